@@ -1,0 +1,162 @@
+import itertools
+import math
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from linkage_cli.arcs import TAU
+from linkage_cli.equation import (
+    Factor,
+    closes,
+    closure_range,
+    normalize,
+    polygon_closes,
+    vertex_set,
+)
+
+from .oracles.spherical import RawFactor, residual, sample_configurations
+from .oracles.strategies import raw_equations, to_equation
+
+FIG4 = [4.5, 3.5, 6.1, 1.1, 1.8]
+
+
+def cyclic(sides, names=None, consts=None):
+    raw = []
+    for k, a in enumerate(sides):
+        raw.append(RawFactor("x", (consts or [0.0] * len(sides))[k], (names or [f"t{k+1}" for k in range(len(sides))])[k]))
+        raw.append(RawFactor("z", a))
+    return raw
+
+
+def odd_subset_closes(sides):
+    """Independent closure test: for every odd subset I,
+    sum(I) - sum(not I) <= pi (|I| - 1)."""
+    n = len(sides)
+    for size in range(1, n + 1, 2):
+        for subset in itertools.combinations(range(n), size):
+            inside = sum(sides[i] for i in subset)
+            outside = sum(sides) - inside
+            if inside - outside > math.pi * (size - 1) + 1e-12:
+                return False
+    return True
+
+
+def test_the_two_closure_tests_agree_on_random_polygons():
+    rng = np.random.default_rng(7)
+    disagree = 0
+    for _ in range(3000):
+        n = rng.integers(2, 8)
+        s = list(rng.uniform(0, math.pi, n))
+        disagree += polygon_closes(s) != odd_subset_closes(s)
+    assert disagree == 0
+
+
+def test_closure_of_reduced_triangles_is_the_triangle_inequality():
+    assert closure_range([0.3, 0.5]) == pytest.approx((0.2, 0.8))
+    assert closure_range([]) == (0.0, 0.0)
+    assert closure_range([2.0]) == pytest.approx((2.0, 2.0))
+
+
+def test_normal_form_merges_rotations_and_reduces_sides():
+    eq = to_equation(cyclic(FIG4))
+    assert all(0 < a <= math.pi for a in eq.sides)
+    assert eq.sides == pytest.approx([TAU - 4.5, TAU - 3.5, TAU - 6.1, 1.1, 1.8])
+    # 4.5, 3.5, 6.1 are > pi: each gives +pi to both its end vertices
+    consts = [v.const for v in eq.vertices]
+    assert consts == pytest.approx([math.pi, 0.0, 0.0, math.pi, 0.0])
+
+
+def test_zero_side_merges_vertices_into_one():
+    eq = to_equation(cyclic([0.0, 1.0, 1.2, 0.8]))
+    assert eq.n == 3
+    assert eq.vertices[0].variables == ("t1", "t2")
+
+
+def test_rigid_vertex_is_absorbed():
+    raw = cyclic([1.0, 1.2, 0.9, 1.1])
+    raw.insert(2, RawFactor("x", 0.7))
+    raw.insert(3, RawFactor("z", 0.4))
+    eq = to_equation(raw)
+    assert eq.n == 4
+
+
+def test_rigid_equation_checks_its_product():
+    assert normalize([Factor("z", (), 1.0), Factor("z", (), -1.0)]).rigid_closes
+    assert not normalize([Factor("z", (), 1.0)]).rigid_closes
+
+
+def test_n2_and_n1_and_rigid():
+    # Rx(a) Rz(p) Rx(b) Rz(p) = I only at a = b = pi
+    eq = to_equation(cyclic([0.7, 0.7]))
+    assert vertex_set(eq, 0).arcs == ((math.pi, math.pi),)
+    assert not closes(to_equation(cyclic([0.7, 0.9])))
+    one = to_equation(cyclic([0.0, 0.0]))  # Rx(t1 + t2) = I
+    assert one.n == 1 and vertex_set(one, 0).arcs == ((0.0, 0.0),)
+
+
+def test_triangle_gives_two_isolated_values():
+    eq = to_equation(cyclic([1.0, 1.2, 0.9]))
+    s = vertex_set(eq, 1)
+    assert s.is_finite_points() and len(s) == 2
+    # cosine law for the exterior angle: cos psi = cos a cos b - sin a sin b cos v
+    v = s.arcs[0][0]
+    assert math.cos(0.9) == pytest.approx(
+        math.cos(1.0) * math.cos(1.2) - math.sin(1.0) * math.sin(1.2) * math.cos(v)
+    )
+
+
+def test_flat_triangle_gives_one_exact_value():
+    eq = to_equation(cyclic([0.4, 0.6, 1.0]))  # 0.4 + 0.6 = 1.0: flat
+    assert vertex_set(eq, 1).arcs == ((0.0, 0.0),)
+    assert vertex_set(eq, 0).arcs == ((math.pi, math.pi),)
+
+
+def test_side_pi_makes_a_vertex_free_or_impossible():
+    eq = to_equation(cyclic([math.pi, 1.0, 1.2, 0.8]))
+    assert vertex_set(eq, 0).is_full() or vertex_set(eq, 0).is_empty()
+
+
+def test_fig4_sets_against_a_dense_scan():
+    """The paper's Fig. 4 equation: every sampled configuration lies in the
+    sets, and the sampled extent reaches every end point to grid accuracy."""
+    raw = cyclic(FIG4)
+    eq = to_equation(raw)
+    rng = np.random.default_rng(4)
+    configs = sample_configurations(raw, rng, 6000)
+    for name in ("t1", "t2", "t3", "t4", "t5"):
+        k = eq.vertex_of(name)
+        (term,) = eq.vertices[k].terms
+        s = vertex_set(eq, k).affine(term[1], 0.0).shift(-term[1] * eq.vertices[k].const)
+        seen = [c[name] for c in configs]
+        assert all(s.contains(x, 1e-9) for x in seen)
+        for e in s.endpoints():
+            gap = min(abs((x - e + math.pi) % TAU - math.pi) for x in seen)
+            assert gap < 0.02, (name, e, gap)
+    # the figure: S_1 and S_5 are two arcs each, the others full circles
+    assert len(vertex_set(eq, 0)) == 2 and len(vertex_set(eq, 4)) == 2
+    assert vertex_set(eq, 1).is_full()
+
+
+@settings(max_examples=60, derandomize=True, deadline=None)
+@given(raw_equations())
+def test_random_configurations_lie_in_the_solution_sets(raw):
+    eq = to_equation(raw)
+    rng = np.random.default_rng(1)
+    for config in sample_configurations(raw, rng, 40, tries=300):
+        assert residual(raw, config) < 1e-9
+        for k, vertex in enumerate(eq.vertices):
+            assert vertex_set(eq, k).contains(vertex.angle(config), 1e-7), (str(eq), k)
+
+
+@settings(max_examples=40, derandomize=True, deadline=None)
+@given(raw_equations(), st.integers(0, 100))
+def test_normal_form_preserves_the_product(raw, seed):
+    eq = to_equation(raw)
+    rng = np.random.default_rng(seed)
+    values = {f.var: rng.uniform(0, TAU) for f in raw if f.var}
+    from .oracles.spherical import product
+
+    raw_m = product(raw, values)
+    # a cyclic product is I iff every rotation of it is; compare conjugacy class via the trace
+    assert np.trace(raw_m) == pytest.approx(np.trace(eq.matrix(values)), abs=1e-9)

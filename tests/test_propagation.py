@@ -1,0 +1,134 @@
+"""Projections under joint limits against independent oracles."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from linkage_cli.arcs import TAU, ArcSet
+from linkage_cli.propagation import feasible, project, solve_all, witness
+
+from .oracles.spherical import (
+    RawFactor,
+    in_arcs,
+    least_squares_feasible,
+    residual,
+    sample_configurations,
+)
+from .oracles.strategies import limits_for, raw_equations, to_arcsets, to_equation
+
+FIG4 = [4.5, 3.5, 6.1, 1.1, 1.8]
+
+
+def cyclic(sides):
+    raw = []
+    for k, a in enumerate(sides):
+        raw += [RawFactor("x", 0.0, f"t{k + 1}"), RawFactor("z", a)]
+    return raw
+
+
+def check_witness(raw, w, limits):
+    assert w is not None
+    assert residual(raw, w) < 1e-9
+    for q, arcs in limits.items():
+        assert in_arcs(arcs, w[q], 1e-9), (q, w[q], arcs)
+
+
+def shortest_side(raw):
+    sides = [min(f.const % TAU, TAU - f.const % TAU) for f in raw if f.axis == "z"]
+    return min([s for s in sides if s > 1e-12] + [1.0])
+
+
+def singular_slack(raw, config):
+    """How far an angle of a sampled configuration may sit from the exact set.
+
+    Near a flat (singular) configuration the loop residual grows like
+    side * delta**2, so a configuration closing to rounding error r can be
+    delta ~ sqrt(r / shortest side) away from the exact solution."""
+    r = max(residual(raw, config), 1e-16)
+    return 1e-7 + 10 * math.sqrt(r / shortest_side(raw))
+
+
+def endpoint_slack(raw):
+    """How closely a witness must reach an end point: 1e-9 for ordinary
+    geometry; for sides below 1e-3, flat configurations fix angles only to
+    ~sqrt(eps / side) in floating point."""
+    shortest = shortest_side(raw)
+    return 1e-9 if shortest >= 1e-3 else 10 * math.sqrt(1e-16 / shortest)
+
+
+def assert_sound_and_tight(raw, limits, seed=0, samples=60):
+    eq = to_equation(raw)
+    sets = solve_all(eq, to_arcsets(limits))
+    rng = np.random.default_rng(seed)
+    # (a) no reachable value is missed
+    for config in sample_configurations(raw, rng, samples, limits=limits, tries=400):
+        slack = singular_slack(raw, config)
+        for q, s in sets.items():
+            assert s.contains(config[q], slack), (q, config[q], s)
+    # (b) nothing unreachable: every end point and every arc's middle has a witness
+    for q, s in sets.items():
+        probes = list(s.endpoints()) + [0.5 * (lo + hi) for lo, hi in s.arcs]
+        if s.is_full():
+            probes = [0.0, 2.0, 4.0]
+        slack = endpoint_slack(raw)
+        for x in probes:
+            pinned = dict(limits)
+            pinned[q] = [(x - slack, x + slack)] if slack > 1e-9 else [(x, x)]
+            w = witness(eq, to_arcsets(pinned))
+            check_witness(raw, w, limits | {q: pinned[q]})
+    return sets
+
+
+def test_fig4_with_three_limited_joints():
+    limits = {"t2": [(0.5, 2.0)], "t3": [(1.0, 3.0)], "t4": [(5.0, 1.0 + TAU)]}
+    sets = assert_sound_and_tight(cyclic(FIG4), limits, samples=300)
+    assert len(sets["t1"]) == 2 and len(sets["t5"]) == 2
+
+
+def test_single_limit_matches_the_papers_propagation_by_least_squares():
+    """M_1j([i1, i2]) for Fig. 4: membership on a grid agrees with least squares."""
+    raw = cyclic(FIG4)
+    eq = to_equation(raw)
+    limits = {"t1": [(1.6, 2.2)]}
+    s5 = project(eq, to_arcsets(limits), "t5")
+    rng = np.random.default_rng(3)
+    for x in np.linspace(0, TAU, 37, endpoint=False):
+        if min(abs((x - e + math.pi) % TAU - math.pi) for e in s5.endpoints()) < 0.02:
+            continue
+        expected = least_squares_feasible(raw, {"t5": x}, limits, rng)
+        assert s5.contains(x) == expected, x
+
+
+def test_fixing_a_joint_outside_its_set_is_infeasible():
+    eq = to_equation(cyclic(FIG4))
+    assert not feasible(eq, {"t1": ArcSet.point(0.0)})
+    assert feasible(eq, {"t1": ArcSet.point(2.0)})
+
+
+def test_limits_that_touch_the_solution_set_give_an_isolated_value():
+    raw = cyclic([1.0, 1.2, 0.9, 0.6])
+    eq = to_equation(raw)
+    free = project(eq, {}, "t2")
+    lo = free.arcs[0][0]
+    sets = solve_all(eq, {"t2": ArcSet.closed(lo - 0.5, lo)})
+    assert sets["t2"].is_finite_points()
+    w = witness(eq, {"t2": ArcSet.closed(lo - 0.5, lo)})
+    assert residual(raw, w) < 1e-9
+
+
+def test_unassemblable_equation_has_no_witness():
+    eq = to_equation(cyclic([0.2, 0.2, 2.9]))
+    assert witness(eq, {}) is None
+    assert all(s.is_empty() for s in solve_all(eq, {}).values())
+
+
+@settings(max_examples=40, derandomize=True, deadline=None)
+@given(st.data())
+def test_random_equations_with_random_limits(data):
+    raw = data.draw(raw_equations(min_vars=3, max_vars=7))
+    names = [f.var for f in raw if f.var]
+    limits = data.draw(limits_for(names))
+    assert_sound_and_tight(raw, limits, samples=30)
