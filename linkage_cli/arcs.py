@@ -2,9 +2,9 @@
 
 Tolerance policy
 ----------------
-All sets here are *closed*.  Two pieces whose gap is at most ``ATOL`` (1e-9,
-radians for arcs, the default ``--precision``) touch and are merged; an intersection of pieces that miss
-each other by at most ``ATOL`` is the single point between them; membership
+All sets here are *closed*.  Two pieces whose gap is at most ``ATOL`` (1e-9
+radians for arcs, the default ``--precision``) touch and are merged; an
+intersection of pieces that miss each other by at most ``ATOL`` is the single point between them; membership
 allows the same slack.  Differences and complements return the *closure* of
 the set-theoretic result (the complement of a closed set is open), so
 ``A - {point} == A``.  ``ATOL`` is far below any angle a mechanism designer

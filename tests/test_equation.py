@@ -1,5 +1,6 @@
 import itertools
 import math
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -21,10 +22,10 @@ from .oracles.strategies import raw_equations, to_equation
 FIG4 = [4.5, 3.5, 6.1, 1.1, 1.8]
 
 
-def cyclic(sides, names=None, consts=None):
+def cyclic(sides):
     raw = []
     for k, a in enumerate(sides):
-        raw.append(RawFactor("x", (consts or [0.0] * len(sides))[k], (names or [f"t{k+1}" for k in range(len(sides))])[k]))
+        raw.append(RawFactor("x", 0.0, f"t{k + 1}"))
         raw.append(RawFactor("z", a))
     return raw
 

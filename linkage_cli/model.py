@@ -1,0 +1,86 @@
+"""The mechanism model: what a file says, validated, in radians (frozen dataclasses)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from .arcs import ArcSet, IntervalSet
+
+
+@dataclass(frozen=True)
+class Joint:
+    name: str
+    type: str  # "revolute" or "prismatic"
+    limits: ArcSet | IntervalSet  # full circle / real line when unlimited
+    line: int = 0
+
+    @property
+    def revolute(self) -> bool:
+        return self.type == "revolute"
+
+    @property
+    def limited(self) -> bool:
+        return not self.limits.is_full()
+
+
+@dataclass(frozen=True)
+class LoopFactor:
+    """One factor ``R<x|z>(...)`` or ``T<x|z>(...)`` of a loop: ``sign*joint + const``."""
+
+    kind: str  # "Rx", "Rz", "Tx", "Tz"
+    const: float
+    joint: str | None = None
+    sign: int = 1
+
+
+@dataclass(frozen=True)
+class Loop:
+    name: str
+    factors: tuple[LoopFactor, ...]
+    line: int = 0
+
+    @property
+    def joints(self) -> tuple[str, ...]:
+        return tuple(f.joint for f in self.factors if f.joint)
+
+    @property
+    def spherical(self) -> bool:
+        """No translations: the loop is its own spherical indicatrix."""
+        return all(f.kind in ("Rx", "Rz") for f in self.factors if f.joint or f.const != 0.0)
+
+
+@dataclass(frozen=True)
+class JointExpectation:
+    joint: str
+    kind: str  # "full", "covers", "within", "reaches"
+    value: object  # bool, ArcSet/IntervalSet or float (radians for revolute joints)
+    text: str  # as written in the file
+    line: int
+
+
+@dataclass(frozen=True)
+class Expectations:
+    assembles: bool | None = None
+    assembles_line: int = 0
+    witness: bool | None = None
+    witness_line: int = 0
+    joints: tuple[JointExpectation, ...] = ()
+    line: int = 0
+
+
+@dataclass(frozen=True)
+class Mechanism:
+    name: str
+    file: str
+    units: str  # "deg" or "rad"
+    joints: tuple[Joint, ...]
+    loops: tuple[Loop, ...]
+    description: str = ""
+    expect: Expectations | None = None
+    warnings: tuple[str, ...] = field(default=())
+
+    def joint(self, name: str) -> Joint:
+        for j in self.joints:
+            if j.name == name:
+                return j
+        raise KeyError(name)

@@ -1,0 +1,134 @@
+"""Solutions -> rich renderables and JSON-ready dicts.  No maths, no I/O."""
+
+from __future__ import annotations
+
+import math
+
+from rich.console import Group
+from rich.table import Table
+from rich.text import Text
+
+from .arcs import TAU, ArcSet, IntervalSet
+from .model import Joint
+from .solver import JointResult, Solution
+
+
+def to_units(value: float, joint: Joint, units: str) -> float:
+    return math.degrees(value) if joint.revolute and units == "deg" else value
+
+
+def format_value(value: float, joint: Joint, units: str) -> str:
+    if joint.revolute:
+        if units == "deg":
+            return f"{math.degrees(value):.4g}°"
+        return f"{value:.5g}"
+    return f"{value:.5g}"
+
+
+def format_set(s: ArcSet | IntervalSet, joint: Joint, units: str) -> str:
+    """A set as people read it: ``[300°, 60°] ∪ {90°}``; arcs read counter-clockwise."""
+    if s.is_empty():
+        return "∅"
+    if s.is_full():
+        return "full circle" if joint.revolute else "(-∞, ∞)"
+    parts = []
+    for lo, hi in s:
+        if joint.revolute:
+            hi_shown = hi - TAU if hi > TAU else hi
+        else:
+            hi_shown = hi
+        if hi - lo <= 1e-9:
+            parts.append("{" + format_value(lo, joint, units) + "}")
+        else:
+            parts.append(f"[{format_value(lo, joint, units)}, {format_value(hi_shown, joint, units)}]")
+    return " ∪ ".join(parts)
+
+
+def kind(result: JointResult) -> str:
+    s = result.feasible
+    if s.is_empty():
+        return "unreachable"
+    if s.is_finite_points():
+        return "isolated values"
+    if result.joint.revolute:
+        return "full rotation" if s.is_full() else "rocker"
+    return "slider"
+
+
+def span(result: JointResult, units: str) -> str:
+    m = result.feasible.measure()
+    if math.isinf(m):
+        return "∞"
+    return format_value(m, result.joint, units)
+
+
+def solution_table(solution: Solution, units: str) -> Group:
+    mech = solution.mechanism
+    table = Table(title=Text(mech.name), title_style="bold")
+    for header in ("joint", "type", "limits", "reachable set", "span", "kind", "witness"):
+        table.add_column(header)
+    for r in solution.joints:
+        j = r.joint
+        limits = "none" if not j.limited else format_set(j.limits, j, units)
+        w = solution.witness
+        wval = format_value(w[j.name], j, units) if w and j.name in w else "-"
+        if j.name in solution.fixed:
+            wval += " (fixed)"
+        table.add_row(Text(j.name), j.type, Text(limits), Text(format_set(r.feasible, j, units)),
+                      span(r, units), kind(r), Text(wval))
+    lines = [table]
+    if solution.assembles:
+        lines.append(Text(f"assembles: yes    mobility: {solution.mobility}    "
+                          f"witness residual: {solution.residual:.1e}"))
+    else:
+        lines.append(Text("assembles: no", style="bold red"))
+        if solution.blocked_by is not None:
+            lines.append(Text(blocked_message(solution, units)))
+    lines.append(Text(f"solved in {solution.seconds * 1000:.1f} ms", style="dim"))
+    return Group(*lines)
+
+
+def blocked_message(solution: Solution, units: str) -> str:
+    assert solution.blocked_by is not None
+    name, free = solution.blocked_by
+    mech = solution.mechanism
+    if not name:
+        return "the fixed values cannot be taken together: no configuration closes with all of them"
+    joint = mech.joint(name)
+    value = format_value(solution.fixed[name], joint, units)
+    return (f"{name} cannot be fixed at {value}: its feasible set is "
+            f"{format_set(free, joint, units)}")
+
+
+def _pieces(s: ArcSet | IntervalSet) -> list[list[float | None]]:
+    out = []
+    for lo, hi in s:
+        out.append([None if math.isinf(lo) else lo, None if math.isinf(hi) else hi])
+    return out
+
+
+def solution_json(solution: Solution) -> dict:
+    """The contract's ``solve --json`` document (radians)."""
+    joints = []
+    for r in solution.joints:
+        j = r.joint
+        joints.append({
+            "name": j.name,
+            "type": j.type,
+            "limits": _pieces(j.limits),
+            "feasible": _pieces(r.feasible) if solution.assembles else [],
+            "full": bool(solution.assembles and r.feasible.is_full()),
+            "exact": r.exact,
+        })
+    return {
+        "name": solution.mechanism.name,
+        "file": solution.mechanism.file,
+        "assembles": solution.assembles,
+        "mobility": solution.mobility,
+        "joints": joints,
+        "auxiliary": [],
+        "witness": solution.witness,
+        "residual": solution.residual,
+        "precision": solution.precision,
+        "seconds": solution.seconds,
+    }

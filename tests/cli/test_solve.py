@@ -1,0 +1,165 @@
+"""``linkage solve`` through click's runner, against the contract and closed forms."""
+
+import json
+import math
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from linkage_cli.cli import main
+
+ROOT = Path(__file__).resolve().parents[2]
+EXAMPLES = ROOT / "mechanisms"
+TAU = 2 * math.pi
+
+
+def run(*args):
+    return CliRunner().invoke(main, [str(a) for a in args], catch_exceptions=False)
+
+
+@pytest.mark.parametrize(
+    "name, code",
+    [("fig4-equation", 0), ("spherical-four-bar", 0), ("all-limited-loop", 0),
+     ("unassemblable", 1)],
+)
+def test_examples_solve_with_the_expected_exit_code(name, code):
+    result = run("solve", EXAMPLES / f"{name}.yaml")
+    assert result.exit_code == code, result.output
+    assert ("assembles: yes" if code == 0 else "assembles: no") in result.output
+
+
+def json_of(*args):
+    result = run("solve", *args, "--json")
+    return result, json.loads(result.output)
+
+
+def test_json_follows_the_contract():
+    result, doc = json_of(EXAMPLES / "fig4-equation.yaml")
+    assert result.exit_code == 0
+    assert set(doc) == {"name", "file", "assembles", "mobility", "joints", "auxiliary", "witness",
+                        "residual", "precision", "seconds"}
+    assert doc["assembles"] is True and doc["mobility"] == 2 and doc["auxiliary"] == []
+    assert doc["residual"] < 1e-9 and doc["precision"] == 1e-9
+    for joint in doc["joints"]:
+        assert set(joint) == {"name", "type", "limits", "feasible", "full", "exact"}
+        assert joint["limits"] == [[0.0, TAU]]
+        arcs = joint["feasible"]
+        assert arcs == sorted(arcs)
+        for lo, hi in arcs:
+            assert 0 <= lo < TAU and lo <= hi <= lo + TAU
+        for (_, hi), (lo2, _) in zip(arcs, arcs[1:]):
+            assert hi < lo2
+        assert joint["full"] == (arcs == [[0.0, TAU]])
+    assert set(doc["witness"]) == {"t1", "t2", "t3", "t4", "t5"}
+
+
+def test_json_of_an_unassemblable_mechanism():
+    result, doc = json_of(EXAMPLES / "unassemblable.yaml")
+    assert result.exit_code == 1
+    assert doc["assembles"] is False and doc["witness"] is None
+    assert all(j["feasible"] == [] for j in doc["joints"])
+
+
+def test_arc_through_zero_in_json():
+    _, doc = json_of(EXAMPLES / "all-limited-loop.yaml")
+    b = next(j for j in doc["joints"] if j["name"] == "b")
+    lo, hi = b["limits"][0]
+    assert lo == pytest.approx(math.radians(300)) and hi == pytest.approx(math.radians(80) + TAU)
+
+
+def four_bar_rocker_range():
+    """Rocker-pivot extremes from the cosine law: the diagonal from the wrist to the
+    crank pivot is at most crank + coupler (80) and at least coupler - crank (40)."""
+    a, b = math.radians(45), math.radians(70)  # rocker link, ground link at the pivot
+    out = []
+    for diag in (80, 40):
+        c = (math.cos(a) * math.cos(b) - math.cos(math.radians(diag))) / (math.sin(a) * math.sin(b))
+        out.append(math.degrees(math.acos(c)))
+    return sorted(out)
+
+
+def test_four_bar_against_the_cosine_law():
+    lo, hi = four_bar_rocker_range()
+    _, doc = json_of(EXAMPLES / "spherical-four-bar.yaml")
+    joints = {j["name"]: j for j in doc["joints"]}
+    assert joints["crank"]["full"] is True
+    ((rlo, rhi),) = joints["rocker"]["feasible"]
+    assert math.degrees(rlo) == pytest.approx(lo, abs=1e-9)
+    assert math.degrees(rhi) == pytest.approx(hi, abs=1e-9)
+
+
+def test_fix_narrows_the_other_joints():
+    _, free = json_of(EXAMPLES / "spherical-four-bar.yaml")
+    result, fixed = json_of(EXAMPLES / "spherical-four-bar.yaml", "--fix", "crank=40")
+    assert result.exit_code == 0
+    rocker = next(j for j in fixed["joints"] if j["name"] == "rocker")
+    assert rocker["feasible"][0][1] - rocker["feasible"][0][0] < 1e-9  # one rocker angle
+    assert fixed["witness"]["crank"] == pytest.approx(math.radians(40))
+    assert fixed["residual"] < 1e-9
+    crank = next(j for j in fixed["joints"] if j["name"] == "crank")
+    assert crank["feasible"] == [[pytest.approx(math.radians(40))] * 2]
+    assert fixed["mobility"] == 0 and free["mobility"] == 1
+
+
+def test_fix_outside_the_feasible_set_is_a_no():
+    result = run("solve", EXAMPLES / "spherical-four-bar.yaml", "--fix", "rocker=160")
+    assert result.exit_code == 1
+    assert "rocker cannot be fixed at 160°: its feasible set is [84.11°, 142.1°]" in result.output
+
+
+def test_fix_usage_errors():
+    result = run("solve", EXAMPLES / "spherical-four-bar.yaml", "--fix", "rokcer=100")
+    assert result.exit_code == 2
+    assert "no joint 'rokcer'" in result.output and "did you mean 'rocker'?" in result.output
+    assert run("solve", EXAMPLES / "spherical-four-bar.yaml", "--fix", "rocker").exit_code == 2
+
+
+def test_units_of_the_table():
+    deg = run("solve", EXAMPLES / "spherical-four-bar.yaml").output
+    rad = run("solve", EXAMPLES / "spherical-four-bar.yaml", "--units", "rad").output
+    assert "84.11°" in deg and "1.468" in rad and "°" not in rad
+
+
+def test_invalid_files_give_one_message_and_no_traceback(tmp_path):
+    cases = {
+        "syntax.yaml": "name: x\njoints: {t1: {}\n",
+        "empty.yaml": "",
+        "key.yaml": "name: x\njoints: {t1: {}}\nloops:\n  - links: [{joint: t1, twst: 1}]\n",
+        "bomb.yaml": "a: &a [1]\nb: *a\n",
+        "binary.yaml": "\xff\xfe",
+    }
+    for name, text in cases.items():
+        path = tmp_path / name
+        path.write_bytes(text.encode("latin-1"))
+        result = run("solve", path)
+        assert result.exit_code == 2, name
+        assert "Traceback" not in result.output
+        assert result.output.startswith(f"error: {path}"), result.output
+    missing = run("solve", tmp_path / "nope.yaml")
+    assert missing.exit_code == 2 and "cannot read the file" in missing.output
+
+
+def test_names_are_printed_as_text_not_markup(tmp_path):
+    path = tmp_path / "markup.yaml"
+    path.write_text("name: '[bold red]x[/]'\njoints: {t1: {}, t2: {}, t3: {}}\nloops:\n"
+                    "  - links: [{joint: t1, twist: 60}, {joint: t2, twist: 50},"
+                    " {joint: t3, twist: 40}]\n")
+    result = run("solve", path)
+    assert "[bold red]x[/]" in result.output
+
+
+def test_spatial_loops_are_refused_clearly(tmp_path):
+    path = tmp_path / "spatial.yaml"
+    path.write_text("name: s\njoints: {t1: {}, t2: {}, t3: {}}\nloops:\n  - name: arm\n"
+                    "    links: [{joint: t1, offset: 1, twist: 60}, {joint: t2, twist: 50},"
+                    " {joint: t3, twist: 40}]\n")
+    result = run("solve", path)
+    assert result.exit_code == 2
+    assert "loop 'arm' has translations" in result.output
+
+
+@pytest.mark.parametrize("command", [[], ["solve"]])
+def test_every_command_has_help_with_an_example(command):
+    result = run(*command, "--help")
+    assert result.exit_code == 0 and "Example" in result.output

@@ -1,0 +1,33 @@
+"""The examples in the user docs load and solve as the docs say."""
+
+import re
+from pathlib import Path
+
+from linkage_cli.solver import solve
+from linkage_cli.spec import loads
+
+DOCS = Path(__file__).resolve().parents[1] / "docs"
+
+
+def yaml_blocks():
+    text = (DOCS / "mechanism-format.md").read_text()
+    return re.findall(r"```yaml\n(.*?)```", text, re.S)
+
+
+def test_complete_examples_load_and_solve():
+    complete = [b for b in yaml_blocks() if b.startswith("name:")]
+    assert len(complete) == 2
+    for block in complete:
+        assert solve(loads(block, "doc")).assembles
+
+
+def test_fragments_load_inside_the_first_example():
+    first, joints, _, expect = (yaml_blocks()[i] for i in (0, 1, 2, 3))
+    mech = loads(first + expect, "doc")
+    assert mech.expect.assembles and len(mech.expect.joints) == 4
+    lines = [ln.split(":")[0].strip() for ln in joints.splitlines()[1:]]
+    loop = "loops:\n  - links:\n" + "".join(
+        f"      - {{joint: {q}, twist: 40}}\n" for q in lines if not q.startswith("p"))
+    loop += "      - {joint: p1, length: 1}\n"
+    mech = loads("name: j\n" + joints + loop, "doc")
+    assert mech.joint("t4").limits.is_full() and mech.joint("t3").limits.contains(0.0)
