@@ -18,7 +18,7 @@ SPECIAL = [0.0, 1e-4, math.pi / 2, math.pi, math.pi - 1e-4, 3 * math.pi / 2, TAU
 @st.composite
 def sides(draw):
     if draw(st.integers(0, 4)) == 0:
-        return draw(st.sampled_from(SPECIAL[1:]))
+        return draw(st.sampled_from(SPECIAL))
     return draw(st.floats(0.05, TAU - 0.05))
 
 
