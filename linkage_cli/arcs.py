@@ -281,19 +281,33 @@ class ArcSet:
     def is_full(self) -> bool:
         return self._arcs == ((0.0, TAU),)
 
+    @classmethod
+    def _from_linear(cls, pieces: list[tuple[float, float]]) -> ArcSet:
+        """From valid pieces of [0, 2*pi] (internal: skips the checks of ``__init__``)."""
+        out = object.__new__(cls)
+        out._linear = _merge(pieces, ATOL)
+        out._arcs = cls._arcs_from_linear(out._linear, ATOL)
+        if out._arcs == ((0.0, TAU),):
+            out._linear = ((0.0, TAU),)
+        return out
+
     def union(self, other: ArcSet) -> ArcSet:
-        return ArcSet(self._linear + other._linear)
+        return ArcSet._from_linear(list(self._linear + other._linear))
 
     def intersection(self, other: ArcSet) -> ArcSet:
+        if other.is_full():
+            return self
+        if self.is_full():
+            return other
         pieces = _intersect(self._linear, other._linear, ATOL)
         # pieces that touch across 0 / 2*pi: the sweep cannot see them
-        return ArcSet(pieces + _wrap_touch(self._linear, other._linear))
+        return ArcSet._from_linear(pieces + _wrap_touch(self._linear, other._linear))
 
     def complement(self) -> ArcSet:
         """Closure of the complement."""
         if self.is_full():
             return ArcSet()
-        return ArcSet(_gaps(self._linear, 0.0, TAU))
+        return ArcSet._from_linear(_gaps(self._linear, 0.0, TAU))
 
     def difference(self, other: ArcSet) -> ArcSet:
         """Closure of ``self`` minus ``other``."""

@@ -25,8 +25,9 @@ from .rotations import decompose_xzx, rotation_residual, rx, rz
 SIDE_ATOL = 1e-12
 #: slack of the closure inequalities (radians)
 CLOSURE_ATOL = 1e-12
-#: half-sums of sides this close to 0 or pi are exactly 0 or pi (rounding of a sum of sides)
-HALF_SUM_ATOL = 2e-15
+#: half-sums of sides this close to 0 or pi are exactly 0 or pi: half the closure slack, so
+#: that a polygon the closure test accepts as (just) closing gets non-empty vertex sets
+HALF_SUM_ATOL = CLOSURE_ATOL / 2
 
 Term = tuple[str, int]  # (variable name, sign +-1)
 

@@ -8,14 +8,17 @@ solution set lies inside the range given by its solution set.  Hence every
 end point of the projection onto a vertex, with every limit respected, is an
 end point of that vertex's solution set in an equation obtained by pinning
 some subset of the *binding* limited vertices at end points of their limits
-(a *stratum*).  ``project_vertex`` collects those candidates and tests one
-point in each gap between consecutive candidates (and each candidate) with
-the exact decision procedure ``feasible``.
+(a *stratum*) whose configuration there lies within all limits.
+``project_vertex`` collects those candidates and decides each gap between
+consecutive candidates: known to be in when a stratum strictly inside the
+other limits continues into it, else by testing its midpoint with the exact
+decision procedure ``feasible``.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
 
 from .arcs import ATOL, TAU, ArcSet, wrap_angle
 from .equation import Equation, closes, vertex_set
@@ -35,23 +38,27 @@ def vertex_limit(eq: Equation, k: int, limits: Limits) -> ArcSet:
     return total
 
 
-def _boxes(eq: Equation, limits: Limits) -> list[tuple[ArcSet, ArcSet]] | None:
-    """``(S_k, L_k)`` of every vertex, or None when some ``S_k & L_k`` is empty."""
+Box = tuple[ArcSet, ArcSet, ArcSet]  # (S_k, L_k, S_k & L_k)
+
+
+def _boxes(eq: Equation, limits: Limits) -> list[Box] | None:
+    """``(S_k, L_k, S_k & L_k)`` of every vertex, or None when some ``S_k & L_k`` is empty."""
     if not closes(eq):
         return None
     boxes = []
     for k in range(eq.n):
         s = vertex_set(eq, k)
         lim = vertex_limit(eq, k, limits)
-        if (s & lim).is_empty():
+        both = s if lim.is_full() else s & lim
+        if both.is_empty():
             return None
-        boxes.append((s, lim))
+        boxes.append((s, lim, both))
     return boxes
 
 
-def _binding(boxes: list[tuple[ArcSet, ArcSet]]) -> list[int]:
+def _binding(boxes: list[Box]) -> list[int]:
     """Vertices whose limit actually cuts their solution set."""
-    return [k for k, (s, lim) in enumerate(boxes) if not lim.is_full() and (s & lim) != s]
+    return [k for k, (s, lim, both) in enumerate(boxes) if both != s]
 
 
 def feasible(eq: Equation, limits: Limits) -> bool:
@@ -69,14 +76,13 @@ def feasible(eq: Equation, limits: Limits) -> bool:
     if boxes is None:
         return False
     binding = _binding(boxes)
-    if not binding:
+    if not binding or _greedy_proof(eq, limits, boxes):
         return True
-    for k, (s, lim) in enumerate(boxes):
-        both = s & lim
+    for k, (_, _, both) in enumerate(boxes):
         if both.is_finite_points():
             return any(feasible(eq.pin_vertex(k, lo), limits) for lo, _ in both)
     i = min(binding, key=lambda k: len(boxes[k][1].endpoints()))
-    s_i, lim_i = boxes[i]
+    s_i, lim_i, _ = boxes[i]
     for e in lim_i.endpoints():
         if s_i.contains(e) and feasible(eq.pin_vertex(i, e), limits):
             return True
@@ -92,6 +98,24 @@ def feasible(eq: Equation, limits: Limits) -> bool:
             ):
                 return True
     return False
+
+
+def _greedy_proof(eq: Equation, limits: Limits, boxes) -> bool:
+    """True when pinning binding vertices at the middle of their boxes reaches an
+    equation whose limits no longer bind (then every solution of it is within
+    the limits: a proof of feasibility).  False proves nothing."""
+    current = eq
+    while True:
+        binding = _binding(boxes)
+        if not binding:
+            return True
+        k = min(binding, key=lambda i: boxes[i][2].measure())
+        current = current.pin_vertex(k, boxes[k][2].midpoint_of_largest())
+        if current.n == 0:
+            return current.rigid_closes
+        boxes = _boxes(current, limits)
+        if boxes is None:
+            return False
 
 
 def _vertex_index(eq: Equation, variable: str) -> int | None:
@@ -123,55 +147,114 @@ def _strata(eq: Equation, limits: Limits, keys: list[str]) -> Iterator[Equation]
                 yield from _strata(pinned, limits, keys[idx + 1 :])
 
 
-def _candidates(eq: Equation, limits: Limits, k: int) -> list[float]:
-    """Candidate end points (angles of vertex k in ``eq``) of its projection."""
-    vertex = eq.vertices[k]
-    key = vertex.variables[0]
+#: how far inside its other limits a stratum's configuration must be to open a gap
+INTERIOR_MARGIN = 1e-7
+
+
+@dataclass
+class Candidate:
+    """A candidate end point of a projection, and whether the gap after or before
+    it is known to belong to the projection (a stratum continues into it)."""
+
+    angle: float
+    opens_after: bool = False
+    opens_before: bool = False
+
+
+def _candidates(eq: Equation, limits: Limits) -> list[list[Candidate]]:
+    """Candidate end points of the projection onto every vertex (angles in ``eq``).
+
+    For vertex k: the end points of its limit, and every end point of its
+    solution set in a stratum (not pinning k) whose configuration there lies
+    within all limits.  Every true end point of the projection is one of these.
+    The strata are enumerated once for all vertices.
+    """
     boxes = _boxes(eq, limits)
     assert boxes is not None
-    out = list(boxes[k][1].endpoints()) + list(boxes[k][0].endpoints())
-    others = [eq.vertices[i].variables[0] for i in _binding(boxes) if i != k]
+    out = [[Candidate(e) for e in lim.endpoints()] for _, lim, _ in boxes]
+    keys = [eq.vertices[i].variables[0] for i in _binding(boxes)]
+    for stratum in _strata(eq, limits, keys):
+        for k, vertex in enumerate(eq.vertices):
+            kt = _vertex_index(stratum, vertex.variables[0])
+            if kt is not None:
+                out[k].extend(_stratum_ends(vertex, stratum, kt, limits))
+    return [_dedupe(c) for c in out]
+
+
+def _stratum_ends(vertex, stratum: Equation, kt: int, limits: Limits) -> list[Candidate]:
+    """End points of vertex ``kt``'s solution set in a stratum, mapped to ``vertex``'s angle."""
+    merged = stratum.vertices[kt]
+    shift = merged.const - vertex.const
     own = set(vertex.variables)
-    for stratum in _strata(eq, limits, others):
-        kt = _vertex_index(stratum, key)
-        if kt is None:
-            continue
-        merged = stratum.vertices[kt]
-        shift = merged.const - vertex.const
-        extra = [(q, s) for q, s in merged.terms if q not in own]
-        ends = vertex_set(stratum, kt).endpoints()
-        if not extra:
-            out.extend(e - shift for e in ends)
-            continue
+    extra = [(q, s) for q, s in merged.terms if q not in own]
+    arcs = vertex_set(stratum, kt).arcs
+    if extra:  # merged with other vertices: their limits shift the ends
         rest = ArcSet.point(0.0)
         for q, s in extra:
-            lim = limits.get(q, ArcSet.full())
-            rest = rest.minkowski_sum(lim.affine(s, 0.0))
-        out.extend(e - shift - r for e in ends for r in rest.endpoints())
-    return _dedupe(out)
-
-
-def _dedupe(angles: list[float]) -> list[float]:
-    ordered = sorted(wrap_angle(a) for a in angles)
-    out: list[float] = []
-    for a in ordered:
-        if not out or a - out[-1] > 4 * ATOL:
-            out.append(a)
-    if len(out) > 1 and out[0] + TAU - out[-1] <= 4 * ATOL:
-        out.pop()
+            rest = rest.minkowski_sum(limits.get(q, ArcSet.full()).affine(s, 0.0))
+        ends = {e for arc in arcs for e in arc}
+        return [Candidate(e - shift - r) for e in ends for r in rest.endpoints()]
+    out = []
+    for lo, hi in arcs:
+        if hi - lo >= TAU:
+            continue
+        for end, side in ((lo, 1), (hi, -1)):
+            pinned = stratum.pin_vertex(kt, end)
+            if not feasible(pinned, limits):
+                continue
+            opens = hi - lo > ATOL and _strictly_inside(pinned, limits)
+            out.append(Candidate(end - shift, opens and side > 0, opens and side < 0))
     return out
 
 
-def project_vertex(eq: Equation, limits: Limits, k: int) -> ArcSet:
-    """Exact set of angles of vertex k over all solutions within the limits."""
+def _strictly_inside(eq: Equation, limits: Limits) -> bool:
+    """Every solution of ``eq`` lies at least INTERIOR_MARGIN inside every limit."""
+    if eq.n == 0:
+        return eq.rigid_closes
+    for k in range(eq.n):
+        lim = vertex_limit(eq, k, limits)
+        if lim.is_full():
+            continue
+        inner = ArcSet((lo + INTERIOR_MARGIN, hi - INTERIOR_MARGIN) for lo, hi in lim
+                       if hi - lo > 2 * INTERIOR_MARGIN)
+        s = vertex_set(eq, k)
+        if (s & inner) != s:
+            return False
+    return True
+
+
+def _dedupe(cands: list[Candidate]) -> list[Candidate]:
+    """Sort by angle and merge candidates within 4*ATOL (their gap knowledge too)."""
+    ordered = sorted(cands, key=lambda c: wrap_angle(c.angle))
+    out: list[Candidate] = []
+    for c in ordered:
+        a = wrap_angle(c.angle)
+        if out and a - out[-1].angle <= 4 * ATOL:
+            out[-1].opens_after |= c.opens_after
+            out[-1].opens_before |= c.opens_before
+        else:
+            out.append(Candidate(a, c.opens_after, c.opens_before))
+    if len(out) > 1 and out[0].angle + TAU - out[-1].angle <= 4 * ATOL:
+        last = out.pop()
+        out[0].opens_after |= last.opens_after
+        out[0].opens_before |= last.opens_before
+    return out
+
+
+def project_vertex(eq: Equation, limits: Limits, k: int,
+                   candidates: list[list[Candidate]] | None = None) -> ArcSet:
+    """Exact set of angles of vertex k over all solutions within the limits.
+
+    ``candidates`` (from ``_candidates``) may be passed to share them between vertices.
+    """
     boxes = _boxes(eq, limits)
     if boxes is None:
         return ArcSet.empty()
-    s_k, lim_k = boxes[k]
-    box = s_k & lim_k
-    if not _binding(boxes) or _binding(boxes) == [k]:
+    box = boxes[k][2]
+    binding = _binding(boxes)
+    if not binding or binding == [k]:
         return box
-    cands = _candidates(eq, limits, k)
+    cands = (candidates or _candidates(eq, limits))[k]
     if not cands:
         return box if feasible(eq.pin_vertex(k, 0.0), limits) and box.contains(0.0) else (
             ArcSet.empty()
@@ -180,22 +263,33 @@ def project_vertex(eq: Equation, limits: Limits, k: int) -> ArcSet:
     def ok(t: float) -> bool:
         return box.contains(t) and feasible(eq.pin_vertex(k, t), limits)
 
-    pieces: list[tuple[float, float]] = []
+    # gaps first (known from a stratum that continues into them, else tested):
+    # the projection is closed, so the end points of a gap that is in belong to
+    # it; only a candidate between two gaps that are out needs a test of its own
     m = len(cands)
+    gaps = []
     for idx, c in enumerate(cands):
-        nxt = cands[(idx + 1) % m] + (TAU if idx + 1 == m else 0.0)
-        if ok(c):
-            pieces.append((c, c))
-        if nxt - c > 4 * ATOL and ok(0.5 * (c + nxt)):
-            pieces.append((c, nxt))
+        after = cands[(idx + 1) % m]
+        nxt = after.angle + (TAU if idx + 1 == m else 0.0)
+        mid = 0.5 * (c.angle + nxt)
+        known = (c.opens_after or after.opens_before) and box.contains(mid)
+        gaps.append(nxt - c.angle > 4 * ATOL and (known or ok(mid)))
+    pieces: list[tuple[float, float]] = []
+    for idx, c in enumerate(cands):
+        nxt = cands[(idx + 1) % m].angle + (TAU if idx + 1 == m else 0.0)
+        if gaps[idx]:
+            pieces.append((c.angle, nxt))
+        elif not gaps[idx - 1] and ok(c.angle):
+            pieces.append((c.angle, c.angle))
     return ArcSet(pieces)
 
 
-def project(eq: Equation, limits: Limits, variable: str) -> ArcSet:
+def project(eq: Equation, limits: Limits, variable: str,
+            candidates: list[list[Candidate]] | None = None) -> ArcSet:
     """Exact set of values of ``variable`` over all solutions within the limits."""
     k = eq.vertex_of(variable)
     vertex = eq.vertices[k]
-    angles = project_vertex(eq, limits, k)
+    angles = project_vertex(eq, limits, k, candidates)
     own = limits.get(variable, ArcSet.full())
     (sign,) = [s for q, s in vertex.terms if q == variable]
     rest = ArcSet.point(0.0)
@@ -229,24 +323,41 @@ def split_compound(terms, total: float, limits: Limits) -> dict[str, float]:
 def witness(eq: Equation, limits: Limits) -> dict[str, float] | None:
     """One solution within the limits (§3's constructive procedure), or None.
 
-    Vertices are fixed one at a time at the middle of the longest arc of
-    their current projection; every value chosen this way extends to a
-    solution, so the procedure never backtracks.
+    Vertices are fixed one at a time.  While some limit binds, the most
+    constrained binding vertex goes to the middle of its box if the exact
+    decision says that still extends to a solution, else to the middle of the
+    longest arc of its exact projection.  Once no limit binds, any value of a
+    solution set extends to a solution.  So the procedure never backtracks.
     """
     values: dict[str, float] = {}
     current = eq
     while current.n > 0:
-        allowed = project_vertex(current, limits, 0)
-        if allowed.is_empty():
+        boxes = _boxes(current, limits)
+        if boxes is None:
             return None
-        angle = allowed.midpoint_of_largest()
-        vertex = current.vertices[0]
+        binding = _binding(boxes)
+        if binding:
+            k = min(binding, key=lambda i: boxes[i][2].measure())
+            angle = boxes[k][2].midpoint_of_largest()
+            if not feasible(current.pin_vertex(k, angle), limits):
+                allowed = project_vertex(current, limits, k)
+                if allowed.is_empty():
+                    return None
+                angle = allowed.midpoint_of_largest()
+        else:
+            k = 0
+            angle = boxes[0][0].midpoint_of_largest()
+        vertex = current.vertices[k]
         values.update(split_compound(vertex.terms, angle - vertex.const, limits))
-        current = current.pin_vertex(0, angle)
+        current = current.pin_vertex(k, angle)
     return values if current.rigid_closes else None
 
 
 def solve_all(eq: Equation, limits: Limits) -> dict[str, ArcSet]:
     """Projection onto every variable of the equation."""
-    return {q: project(eq, limits, q) for q in eq.variables}
+    boxes = _boxes(eq, limits)
+    if boxes is None:
+        return {q: ArcSet.empty() for q in eq.variables}
+    candidates = _candidates(eq, limits) if _binding(boxes) else None
+    return {q: project(eq, limits, q, candidates) for q in eq.variables}
 
