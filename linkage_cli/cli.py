@@ -19,13 +19,13 @@ from .errors import LinkageError
 from .expressions import ExpressionError, evaluate
 
 out = Console(highlight=False)
-err = Console(stderr=True, highlight=False)
 
 
 def _fail(message: str, debug: bool) -> None:
+    """One unwrapped line on stderr (editors and CI read ``file ... line``), exit 2."""
     if debug:
-        err.print(traceback.format_exc(), markup=False)
-    err.print(f"error: {message}", markup=False, style="red")
+        click.echo(traceback.format_exc(), err=True)
+    click.echo(f"error: {message}", err=True)
     sys.exit(2)
 
 
@@ -90,7 +90,7 @@ def solve(file: str, as_json: bool, units: str | None, fixes: tuple[str, ...], p
     try:
         mechanism = spec.load(file)
         for warning in mechanism.warnings:
-            err.print(f"warning: {warning}", markup=False, style="yellow")
+            click.echo(f"warning: {warning}", err=True)
         fixed = _parse_fix(mechanism, fixes)
         solution = solve_mechanism(mechanism, fixed, precision)
     except click.BadParameter:
@@ -103,7 +103,7 @@ def solve(file: str, as_json: bool, units: str | None, fixes: tuple[str, ...], p
     if as_json:
         click.echo(json.dumps(report.solution_json(solution), indent=2))
         if solution.blocked_by is not None:
-            err.print(report.blocked_message(solution, shown_units), markup=False)
+            click.echo(report.blocked_message(solution, shown_units), err=True)
     else:
         out.print(report.solution_table(solution, shown_units))
     sys.exit(0 if solution.assembles else 1)

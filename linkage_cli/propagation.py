@@ -19,6 +19,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
+from functools import lru_cache
 
 from .arcs import ATOL, TAU, ArcSet, wrap_angle
 from .equation import Equation, closes, vertex_set
@@ -29,11 +30,20 @@ Limits = Mapping[str, ArcSet]
 def vertex_limit(eq: Equation, k: int, limits: Limits) -> ArcSet:
     """Limit of the angle of vertex k: ``c + sum(s * L_q)`` (Minkowski sum)."""
     vertex = eq.vertices[k]
-    total = ArcSet.point(vertex.const)
+    signed = []
     for name, sign in vertex.terms:
         lim = limits.get(name)
         if lim is None or lim.is_full():
             return ArcSet.full()
+        signed.append((sign, lim))
+    return _signed_sum(tuple(signed)).shift(vertex.const)
+
+
+@lru_cache(maxsize=4096)
+def _signed_sum(signed: tuple[tuple[int, ArcSet], ...]) -> ArcSet:
+    """``sum(s * L)`` over (s, L) pairs (cached: the same vertices recur across strata)."""
+    total = ArcSet.point(0.0)
+    for sign, lim in signed:
         total = total.minkowski_sum(lim.affine(sign, 0.0))
     return total
 
@@ -177,12 +187,17 @@ def _candidates(eq: Equation, limits: Limits) -> list[list[Candidate]]:
         for k, vertex in enumerate(eq.vertices):
             kt = _vertex_index(stratum, vertex.variables[0])
             if kt is not None:
-                out[k].extend(_stratum_ends(vertex, stratum, kt, limits))
+                out[k].extend(_stratum_ends(vertex, stratum, kt, limits, boxes[k][2]))
     return [_dedupe(c) for c in out]
 
 
-def _stratum_ends(vertex, stratum: Equation, kt: int, limits: Limits) -> list[Candidate]:
-    """End points of vertex ``kt``'s solution set in a stratum, mapped to ``vertex``'s angle."""
+def _stratum_ends(vertex, stratum: Equation, kt: int, limits: Limits,
+                  box: ArcSet) -> list[Candidate]:
+    """End points of vertex ``kt``'s solution set in a stratum, mapped to ``vertex``'s angle.
+
+    Only those inside the vertex's box (S & L of the unpinned equation) can bound
+    its projection; the others are dropped.
+    """
     merged = stratum.vertices[kt]
     shift = merged.const - vertex.const
     own = set(vertex.variables)
@@ -199,6 +214,8 @@ def _stratum_ends(vertex, stratum: Equation, kt: int, limits: Limits) -> list[Ca
         if hi - lo >= TAU:
             continue
         for end, side in ((lo, 1), (hi, -1)):
+            if not box.contains(end - shift):
+                continue
             pinned = stratum.pin_vertex(kt, end)
             if not feasible(pinned, limits):
                 continue

@@ -163,3 +163,13 @@ def test_spatial_loops_are_refused_clearly(tmp_path):
 def test_every_command_has_help_with_an_example(command):
     result = run(*command, "--help")
     assert result.exit_code == 0 and "Example" in result.output
+
+
+def test_error_messages_are_one_line_however_long(tmp_path):
+    deep = tmp_path / ("a-very-long-folder-name-" * 6)
+    deep.mkdir()
+    path = deep / "bad.yaml"
+    path.write_text("name: x\njoints: {t1: {}\n")
+    result = run("solve", path)
+    assert result.exit_code == 2
+    assert result.output.count("\n") == 1 and "(line 3, column 1)" in result.output
