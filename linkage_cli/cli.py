@@ -13,6 +13,7 @@ import traceback
 
 import click
 from rich.console import Console
+from rich.text import Text
 
 from . import report, spec
 from .errors import LinkageError
@@ -59,8 +60,9 @@ def main() -> None:
     """Exact assembly solver for closed kinematic chains with limited-range joints.
 
     \b
-    Example:
+    Examples:
       linkage solve mechanisms/spherical-four-bar.yaml
+      linkage check mechanisms/ --junit report.xml
     """
 
 
@@ -108,3 +110,67 @@ def solve(file: str, as_json: bool, units: str | None, fixes: tuple[str, ...], p
         out.print(report.solution_table(solution, shown_units))
     sys.exit(0 if solution.assembles else 1)
 
+
+
+@main.command()
+@click.argument("paths", nargs=-1, required=True, type=click.Path(exists=True))
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON document with every file's results.")
+@click.option("--junit", type=click.Path(dir_okay=False), help="Also write JUnit XML to this path.")
+@click.option("--jobs", type=click.IntRange(min=1), default=None,
+              help="Check files in N processes (default: number of CPUs).")
+@click.option("--timeout", type=click.FloatRange(min=0, min_open=True), default=None,
+              help="Fail a file that takes longer than this many seconds.")
+def check(paths: tuple[str, ...], as_json: bool, junit: str | None, jobs: int | None,
+          timeout: float | None) -> None:
+    """Solve every mechanism file in PATHS (folders: recursive *.yaml/*.yml) and check its expect block.
+
+    \b
+    Examples:
+      linkage check mechanisms/
+      linkage check designs/ --junit linkage.xml --jobs 2 --timeout 60
+
+    A file without an expect block passes when it parses and assembles.
+    Exit code 0: everything passed; 1: some assertion or file failed; 2: no mechanism file found
+    or bad usage.  Under GitHub Actions each failure is also an ::error annotation.
+    """
+    import os
+
+    from . import check as batch
+
+    files = batch.find_files(list(paths))
+    if not files:
+        click.echo(f"error: no mechanism files (*.yaml, *.yml) in {', '.join(paths)}", err=True)
+        sys.exit(2)
+    progress = None
+    if sys.stderr.isatty() and not as_json:
+        from rich.progress import Progress
+
+        progress = Progress(console=Console(stderr=True), transient=True)
+        task = progress.add_task("checking", total=len(files))
+        progress.start()
+    try:
+        results = batch.run_checks(files, jobs or os.cpu_count() or 1, timeout,
+                                   on_done=(lambda _: progress.advance(task)) if progress else None)
+    finally:
+        if progress:
+            progress.stop()
+    failed = [r for r in results if not r.passed]
+    if as_json:
+        click.echo(json.dumps({
+            "files": [r.to_json() for r in results],
+            "passed": len(results) - len(failed),
+            "failed": len(failed),
+            "seconds": sum(r.seconds for r in results),
+        }, indent=2))
+    else:
+        out.print(report.check_table(results))
+        for block in report.check_failures(results):
+            out.print(block)
+        out.print(Text(f"{len(results) - len(failed)} passed, {len(failed)} failed"))
+    if junit:
+        with open(junit, "w", encoding="utf-8") as fh:
+            fh.write(batch.junit_xml(results))
+    if os.environ.get("GITHUB_ACTIONS") == "true":
+        for line in batch.github_annotations(results):
+            click.echo(line)
+    sys.exit(1 if failed else 0)

@@ -132,3 +132,34 @@ def solution_json(solution: Solution) -> dict:
         "precision": solution.precision,
         "seconds": solution.seconds,
     }
+
+
+def check_table(results) -> Table:
+    """Summary of ``linkage check``: a row per file."""
+    table = Table(title="linkage check", title_style="bold")
+    for header in ("file", "result", "passed", "failed", "time"):
+        table.add_column(header)
+    for r in results:
+        passed = sum(a.passed for a in r.assertions)
+        failed = len(r.assertions) - passed + int(bool(r.error))
+        verdict = Text("passed", style="green") if r.passed else Text("FAILED", style="bold red")
+        table.add_row(Text(r.file), verdict, str(passed), str(failed), f"{r.seconds * 1000:.0f} ms")
+    return table
+
+
+def check_failures(results) -> list[Text]:
+    """One block per failing file: its error, or each failed assertion with its line."""
+    blocks = []
+    for r in results:
+        if r.passed:
+            continue
+        lines = [Text(r.file, style="bold")]
+        if r.error:
+            lines.append(Text(f"  {r.error}"))
+        for a in r.assertions:
+            if not a.passed:
+                lines.append(Text(f"  line {a.line}: {a.name}"))
+                lines.append(Text(f"    expected: {a.expected}"))
+                lines.append(Text(f"    measured: {a.measured}"))
+        blocks.append(Text("\n").join(lines))
+    return blocks

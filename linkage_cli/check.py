@@ -1,0 +1,224 @@
+"""Batch checks: find mechanism files, solve each, evaluate its ``expect`` block.
+
+Each file runs in its own worker process so that one slow or crashing file
+fails alone (with ``--timeout``) and never loses the others' results; the
+result order is the sorted file order, whatever the number of jobs.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import time
+from dataclasses import asdict, dataclass, field
+from multiprocessing.connection import wait
+from pathlib import Path
+from xml.etree import ElementTree
+
+from .arcs import ArcSet, IntervalSet
+from .errors import LinkageError
+from .model import JointExpectation, Mechanism
+
+#: slack of the set comparisons of ``covers`` and ``within`` (radians or length units)
+SET_ATOL = 1e-9
+
+
+@dataclass(frozen=True)
+class AssertionResult:
+    name: str  # e.g. "assembles", "joints.t1.covers"
+    passed: bool
+    expected: str
+    measured: str
+    line: int
+
+
+@dataclass
+class FileResult:
+    file: str
+    passed: bool
+    assertions: list[AssertionResult] = field(default_factory=list)
+    error: str = ""  # why the file could not be checked (invalid, unsupported, timeout)
+    line: int = 0
+    seconds: float = 0.0
+
+    def to_json(self) -> dict:
+        return asdict(self)
+
+
+def find_files(paths: list[str]) -> list[Path]:
+    """Files as given, and ``*.yaml``/``*.yml`` below folders (recursive), sorted, unique."""
+    found: set[Path] = set()
+    for p in map(Path, paths):
+        if p.is_dir():
+            found.update(q for q in p.rglob("*") if q.suffix in (".yaml", ".yml") and q.is_file())
+        else:
+            found.add(p)
+    return sorted(found)
+
+
+def covers(feasible: ArcSet | IntervalSet, wanted: ArcSet | IntervalSet) -> bool:
+    """Every value of ``wanted`` is in ``feasible`` (up to SET_ATOL)."""
+    missing = wanted - feasible
+    ends_in = all(feasible.contains(e, SET_ATOL) for e in wanted.endpoints())
+    return missing.measure() <= SET_ATOL and ends_in
+
+
+def evaluate(mechanism: Mechanism, solution) -> list[AssertionResult]:
+    """Every assertion of the file's ``expect`` block (or ``assembles: true`` without one)."""
+    from .report import format_set, format_value
+
+    units = mechanism.units
+    expect = mechanism.expect
+    results = []
+    yes_no = {True: "true", False: "false"}
+    if expect is None or expect.assembles is not None:
+        wanted = True if expect is None else expect.assembles
+        line = 1 if expect is None else expect.assembles_line
+        results.append(AssertionResult("assembles", solution.assembles == wanted, yes_no[wanted],
+                                       yes_no[solution.assembles], line))
+    feasible = {r.joint.name: r.feasible for r in solution.joints}
+    for item in expect.joints if expect else ():
+        joint = mechanism.joint(item.joint)
+        measured = feasible[item.joint]
+        results.append(AssertionResult(
+            f"joints.{item.joint}.{item.kind}", _holds(item, measured),
+            _expected_text(item, joint, units, format_value, format_set),
+            format_set(measured, joint, units), item.line))
+    if expect is not None and expect.witness is not None:
+        has = solution.witness is not None and (solution.residual or 0.0) < 1e-9
+        measured = (f"residual {solution.residual:.1e}" if solution.witness is not None
+                    else "no closing configuration")
+        results.append(AssertionResult("witness", has == expect.witness, yes_no[expect.witness],
+                                       measured, expect.witness_line))
+    return results
+
+
+def _holds(item: JointExpectation, measured: ArcSet | IntervalSet) -> bool:
+    if item.kind == "full":
+        return measured.is_full() == item.value
+    if item.kind == "reaches":
+        return measured.contains(float(item.value), SET_ATOL)
+    if item.kind == "covers":
+        return covers(measured, item.value)
+    return covers(item.value, measured)  # within
+
+
+def _expected_text(item, joint, units, format_value, format_set) -> str:
+    if item.kind == "full":
+        return "full circle" if item.value else "not the full circle"
+    if item.kind == "reaches":
+        return f"reaches {format_value(float(item.value), joint, units)}"
+    return f"{item.kind} {format_set(item.value, joint, units)}"
+
+
+def check_file(path: str) -> FileResult:
+    """Load, solve and evaluate one file; every failure becomes data, never an exception."""
+    from . import spec
+    from .solver import solve
+
+    start = time.perf_counter()
+    try:
+        mechanism = spec.load(path)
+        solution = solve(mechanism)
+        assertions = evaluate(mechanism, solution)
+    except LinkageError as exc:
+        line = getattr(exc, "line", None) or 0
+        return FileResult(path, False, error=str(exc), line=line,
+                          seconds=time.perf_counter() - start)
+    except Exception as exc:  # an internal error fails this file only
+        return FileResult(path, False, error=f"internal error: {exc!r}",
+                          seconds=time.perf_counter() - start)
+    return FileResult(path, all(a.passed for a in assertions), assertions,
+                      seconds=time.perf_counter() - start)
+
+
+def _worker(path: str, conn) -> None:
+    conn.send(check_file(path))
+    conn.close()
+
+
+def run_checks(files: list[Path], jobs: int, timeout: float | None = None,
+               on_done=None) -> list[FileResult]:
+    """Check files in up to ``jobs`` worker processes; a file past ``timeout`` seconds
+    is stopped and fails with that message.  ``on_done(result)`` reports progress."""
+    context = multiprocessing.get_context("fork" if os.name == "posix" else "spawn")
+    pending = [str(f) for f in files]
+    running: dict[str, tuple] = {}
+    results: dict[str, FileResult] = {}
+    while pending or running:
+        while pending and len(running) < max(1, jobs):
+            path = pending.pop(0)
+            receive, send = context.Pipe(duplex=False)
+            proc = context.Process(target=_worker, args=(path, send), daemon=True)
+            proc.start()
+            send.close()
+            running[path] = (proc, receive, time.perf_counter())
+        for path, (proc, receive, started) in list(running.items()):
+            result = None
+            if receive.poll():
+                try:
+                    result = receive.recv()
+                except EOFError:
+                    result = FileResult(path, False, error="the checking process died")
+            elif not proc.is_alive():
+                result = FileResult(path, False, error="the checking process died")
+            elif timeout is not None and time.perf_counter() - started > timeout:
+                proc.kill()
+                result = FileResult(path, False, error=f"timed out after {timeout:g} s",
+                                    seconds=time.perf_counter() - started)
+            if result is not None:
+                proc.join()
+                receive.close()
+                del running[path]
+                results[path] = result
+                if on_done:
+                    on_done(result)
+        if running:
+            wait([r for _, r, _ in running.values()], timeout=0.05)
+    return [results[str(f)] for f in files]
+
+
+def junit_xml(results: list[FileResult]) -> str:
+    """JUnit XML: one testsuite per file, one testcase per assertion (or one for an error)."""
+    suites = ElementTree.Element("testsuites", name="linkage check")
+    for r in results:
+        failed = [a for a in r.assertions if not a.passed]
+        suite = ElementTree.SubElement(
+            suites, "testsuite", name=r.file, tests=str(max(len(r.assertions), 1)),
+            failures=str(len(failed)), errors=str(int(bool(r.error))), time=f"{r.seconds:.3f}")
+        if r.error:
+            case = ElementTree.SubElement(suite, "testcase", classname=r.file, name="load and solve",
+                                          time=f"{r.seconds:.3f}")
+            ElementTree.SubElement(case, "error", message=r.error).text = r.error
+        for a in r.assertions:
+            case = ElementTree.SubElement(suite, "testcase", classname=r.file, name=a.name)
+            if not a.passed:
+                message = failure_text(a)
+                ElementTree.SubElement(case, "failure", message=message).text = (
+                    f"{r.file}:{a.line}: {message}")
+    return ElementTree.tostring(suites, encoding="unicode", xml_declaration=True)
+
+
+def failure_text(a: AssertionResult) -> str:
+    return f"{a.name}: expected {a.expected}, measured {a.measured}"
+
+
+def github_annotations(results: list[FileResult]) -> list[str]:
+    """``::error file=...,line=...::`` lines for GitHub Actions, one per failure."""
+    out = []
+    for r in results:
+        if r.error:
+            out.append(_annotation(r.file, r.line or 1, "linkage check", r.error))
+        for a in r.assertions:
+            if not a.passed:
+                out.append(_annotation(r.file, a.line or 1, a.name, failure_text(a)))
+    return out
+
+
+def _annotation(file: str, line: int, title: str, message: str) -> str:
+    def prop(text: str) -> str:
+        return (text.replace("%", "%25").replace("\r", "%0D").replace("\n", "%0A")
+                .replace(":", "%3A").replace(",", "%2C"))
+
+    data = message.replace("%", "%25").replace("\r", "%0D").replace("\n", "%0A")
+    return f"::error file={prop(file)},line={line},title={prop(title)}::{data}"

@@ -1,0 +1,189 @@
+"""``linkage check`` over a temporary folder of good, failing, invalid and unassemblable files."""
+
+import json
+import sys
+from xml.etree import ElementTree
+
+import pytest
+from click.testing import CliRunner
+
+from linkage_cli.cli import main
+
+FOUR_BAR = """\
+name: four-bar
+units: deg
+joints: {crank: {}, elbow: {}, wrist: {}, rocker: {limits: [80, 150]}}
+loops:
+  - links:
+      - {joint: crank, twist: 20}
+      - {joint: elbow, twist: 60}
+      - {joint: wrist, twist: 45}
+      - {joint: rocker, twist: 70}
+"""
+GOOD = FOUR_BAR + """expect:
+  assembles: true
+  joints:
+    crank: {full: true}
+    rocker: {covers: [85, 142], within: [84, 143], reaches: 100}
+  witness: true
+"""
+FAILING = FOUR_BAR + """expect:
+  assembles: true
+  joints:
+    rocker: {covers: [80, 142]}
+    wrist: {full: true}
+"""
+NO_EXPECT = FOUR_BAR
+INVALID = "name: bad\njoints: {t1: {}}\nloops:\n  - links: [{joint: t1, twsit: 3}]\n"
+UNASSEMBLABLE = """\
+name: too short
+units: deg
+joints: {p: {}, q: {}, r: {}, s: {}}
+loops:
+  - links: [{joint: p, twist: 10}, {joint: q, twist: 15}, {joint: r, twist: 20}, {joint: s, twist: 90}]
+"""
+SLOW = """\
+name: seven joints, all limited
+units: rad
+joints:
+  t1: {limits: [0.5, 3.0]}
+  t2: {limits: [4.0, 7.0]}
+  t3: {limits: [0.3, 2.5]}
+  t4: {limits: [2.0, 4.5]}
+  t5: {limits: [5.0, 7.5]}
+  t6: {limits: [1.0, 3.5]}
+  t7: {limits: [3.0, 5.5]}
+loops:
+  - equation: "Rx(t1) Rz(0.9) Rx(t2) Rz(1.2) Rx(t3) Rz(0.7) Rx(t4) Rz(1.4)
+      Rx(t5) Rz(0.8) Rx(t6) Rz(1.1) Rx(t7) Rz(1.0)"
+"""
+
+
+@pytest.fixture
+def designs(tmp_path):
+    (tmp_path / "sub").mkdir()
+    files = {"good.yaml": GOOD, "failing.yaml": FAILING, "sub/plain.yml": NO_EXPECT,
+             "invalid.yaml": INVALID, "unassemblable.yaml": UNASSEMBLABLE}
+    for name, text in files.items():
+        (tmp_path / name).write_text(text)
+    (tmp_path / "notes.txt").write_text("not a mechanism")
+    return tmp_path
+
+
+def run(*args, env=None):
+    return CliRunner().invoke(main, ["check", *map(str, args)], catch_exceptions=False, env=env)
+
+
+def results_of(*args):
+    result = run(*args, "--json")
+    return result, json.loads(result.output)
+
+
+def by_name(doc):
+    return {f["file"].rsplit("/", 1)[-1]: f for f in doc["files"]}
+
+
+def test_exit_codes(designs):
+    assert run(designs / "good.yaml").exit_code == 0
+    assert run(designs / "good.yaml", designs / "sub").exit_code == 0
+    assert run(designs).exit_code == 1
+    empty = designs / "empty"
+    empty.mkdir()
+    result = run(empty)
+    assert result.exit_code == 2 and "no mechanism files" in result.output
+    assert run(designs / "missing").exit_code == 2
+
+
+def test_json_counts_and_assertions(designs):
+    result, doc = results_of(designs, "--jobs", "2")
+    assert result.exit_code == 1
+    assert doc["passed"] == 2 and doc["failed"] == 3
+    files = by_name(doc)
+    assert set(files) == {"good.yaml", "failing.yaml", "plain.yml", "invalid.yaml",
+                          "unassemblable.yaml"}
+    good = files["good.yaml"]
+    assert good["passed"] and [a["name"] for a in good["assertions"]] == [
+        "assembles", "joints.crank.full", "joints.rocker.covers", "joints.rocker.within",
+        "joints.rocker.reaches", "witness"]
+    failing = {a["name"]: a for a in files["failing.yaml"]["assertions"]}
+    covers = failing["joints.rocker.covers"]
+    assert not covers["passed"] and covers["line"] == 13
+    assert covers["expected"] == "covers [80°, 142°]" and covers["measured"] == "[84.11°, 142.1°]"
+    assert not failing["joints.wrist.full"]["passed"]
+    assert failing["assembles"]["passed"]
+    assert files["plain.yml"]["passed"]  # no expect: parses and assembles
+    invalid = files["invalid.yaml"]
+    assert not invalid["passed"] and "unknown key 'twsit'" in invalid["error"]
+    assert invalid["line"] == 4
+    unassemblable = files["unassemblable.yaml"]
+    assert not unassemblable["passed"]
+    assert unassemblable["assertions"][0]["measured"] == "false"
+
+
+def test_results_do_not_depend_on_jobs(designs):
+    _, one = results_of(designs, "--jobs", "1")
+    _, two = results_of(designs, "--jobs", "2")
+    for doc in (one, two):
+        for f in doc["files"]:
+            f.pop("seconds")
+        doc.pop("seconds")
+    assert one == two
+
+
+def test_junit_xml_is_valid_and_complete(designs, tmp_path):
+    report = tmp_path / "out" / "junit.xml"
+    report.parent.mkdir()
+    run(designs, "--junit", report)
+    root = ElementTree.parse(report).getroot()
+    assert root.tag == "testsuites"
+    suites = {s.get("name").rsplit("/", 1)[-1]: s for s in root.findall("testsuite")}
+    assert len(suites) == 5
+    failing = suites["failing.yaml"]
+    assert failing.get("failures") == "2" and failing.get("tests") == "3"
+    failures = [c for c in failing.findall("testcase") if c.find("failure") is not None]
+    assert {c.get("name") for c in failures} == {"joints.rocker.covers", "joints.wrist.full"}
+    message = failures[0].find("failure").get("message")
+    assert "expected" in message and "measured" in message
+    invalid = suites["invalid.yaml"]
+    assert invalid.get("errors") == "1" and invalid.find("testcase/error") is not None
+    assert all(c.find("failure") is None for c in suites["good.yaml"].findall("testcase"))
+
+
+def test_github_annotations_point_at_the_failing_lines(designs):
+    plain = run(designs)
+    assert "::error" not in plain.output
+    result = run(designs, env={"GITHUB_ACTIONS": "true"})
+    lines = [ln for ln in result.output.splitlines() if ln.startswith("::error")]
+    failing = str(designs / "failing.yaml")
+    assert f"::error file={failing},line=13,title=joints.rocker.covers::" in "\n".join(lines)
+    assert any(ln.startswith(f"::error file={failing},line=14,title=joints.wrist.full::")
+               for ln in lines)
+    assert any(f"file={designs / 'invalid.yaml'},line=4," in ln for ln in lines)
+    assert len(lines) == 4
+
+
+def test_a_slow_file_times_out_alone(designs):
+    (designs / "slow.yaml").write_text(SLOW)
+    result, doc = results_of(designs / "slow.yaml", designs / "good.yaml", "--timeout", "0.05",
+                             "--jobs", "1")
+    files = by_name(doc)
+    assert files["slow.yaml"]["error"] == "timed out after 0.05 s"
+    assert files["good.yaml"]["passed"]
+    assert result.exit_code == 1
+
+
+def test_table_and_failure_blocks(designs):
+    output = run(designs).output
+    assert "FAILED" in output and "2 passed, 3 failed" in output
+    assert "line 13: joints.rocker.covers" in output
+    assert "expected: covers [80°, 142°]" in output and "measured: [84.11°, 142.1°]" in output
+
+
+def test_check_does_not_import_matplotlib(designs):
+    run(designs / "good.yaml")
+    assert "matplotlib" not in sys.modules
+
+
+def test_check_help_has_an_example():
+    result = CliRunner().invoke(main, ["check", "--help"])
+    assert result.exit_code == 0 and "Example" in result.output
