@@ -174,3 +174,69 @@ def check(paths: tuple[str, ...], as_json: bool, junit: str | None, jobs: int | 
         for line in batch.github_annotations(results):
             click.echo(line)
     sys.exit(1 if failed else 0)
+
+
+@main.command()
+@click.argument("file", type=click.Path(dir_okay=False))
+@click.option("-o", "--output", type=click.Path(dir_okay=False),
+              help="Picture to write (.png, .svg, .pdf; .gif for --sweep). Default: from FILE's name.")
+@click.option("--fix", "fixes", multiple=True, metavar="NAME=VALUE",
+              help="Draw the configuration with these joints fixed (file units); repeatable.")
+@click.option("--sweep", "sweep_joint", metavar="NAME",
+              help="Animate the mechanism driven through NAME's reachable set (GIF).")
+@click.option("--frames", type=click.IntRange(min=2), default=48, show_default=True,
+              help="Frames of a --sweep.")
+@click.option("--at-limits", is_flag=True,
+              help="Small multiples: a configuration at each end of every joint's range.")
+@click.option("--debug", is_flag=True, help="Show tracebacks of errors.")
+def draw(file: str, output: str | None, fixes: tuple[str, ...], sweep_joint: str | None,
+         frames: int, at_limits: bool, debug: bool) -> None:
+    """Draw a closing configuration of the mechanism in FILE (spherical loops on the unit sphere).
+
+    \b
+    Examples:
+      linkage draw mechanisms/spherical-four-bar.yaml -o four-bar.png
+      linkage draw mechanisms/spherical-four-bar.yaml --fix crank=40
+      linkage draw mechanisms/spherical-four-bar.yaml --sweep crank
+      linkage draw mechanisms/spherical-four-bar.yaml --at-limits
+
+    Every drawn configuration closes every loop (residual < 1e-9).  Prints the path written.
+    Exit code 0: drawn; 1: the mechanism cannot be assembled; 2: invalid file or usage.
+    """
+    from pathlib import Path
+
+    from .solver import solve as solve_mechanism
+
+    try:
+        mechanism = spec.load(file)
+        fixed = _parse_fix(mechanism, fixes)
+        if sweep_joint and sweep_joint not in [j.name for j in mechanism.joints]:
+            raise click.BadParameter(f"no joint {sweep_joint!r} in {file}", param_hint="--sweep")
+        solution = solve_mechanism(mechanism, fixed)
+    except click.BadParameter:
+        raise
+    except LinkageError as exc:
+        _fail(str(exc), debug)
+    if not solution.assembles:
+        reason = report.blocked_message(solution, mechanism.units) if solution.blocked_by else ""
+        click.echo(f"{file}: cannot be assembled, nothing to draw{': ' + reason if reason else ''}",
+                   err=True)
+        sys.exit(1)
+    from . import draw as pictures
+    from . import motion
+
+    stem = Path(file).stem
+    if sweep_joint:
+        reachable = next(r.feasible for r in solution.joints if r.joint.name == sweep_joint)
+        path = Path(output or f"{stem}-sweep-{sweep_joint}.gif")
+        configurations = motion.sweep(mechanism, sweep_joint, solution.witness, reachable, frames)
+        written = pictures.draw_sweep(mechanism, sweep_joint, configurations, path)
+    elif at_limits:
+        path = Path(output or f"{stem}-limits.png")
+        written = pictures.draw_at_limits(mechanism, motion.at_limits(mechanism, solution), path)
+    else:
+        path = Path(output or f"{stem}.png")
+        what = ("fixed " + ", ".join(fixes)) if fixes else "witness"
+        written = pictures.draw_configuration(
+            mechanism, solution.witness, path, f"{what}: residual {solution.residual:.1e}")
+    click.echo(str(written))

@@ -36,8 +36,11 @@ def check_witness(raw, w, limits):
 
 
 def shortest_side(raw):
-    sides = [min(f.const % TAU, TAU - f.const % TAU) for f in raw if f.axis == "z"]
-    return min([s for s in sides if s > 1e-12] + [1.0])
+    """The shortest side after reduction: a side s and pi - s are equally
+    conditioned (eq. 3 swaps them), so sides near pi count as short too."""
+    folded = [min(f.const % TAU, TAU - f.const % TAU) for f in raw if f.axis == "z"]
+    reduced = [min(s, math.pi - s) for s in folded]
+    return min([s for s in reduced if s > 1e-12] + [1.0])
 
 
 def singular_slack(raw, config):

@@ -1,0 +1,150 @@
+"""Pictures of mechanisms (matplotlib, Agg; imported only by ``linkage draw``).
+
+A spherical loop is drawn on a translucent unit sphere: joint axes as labelled
+points (with their values), links as great-circle arcs (the polygon traced by
+the x axis round the loop).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .model import Mechanism  # noqa: E402
+from .motion import joint_axes, polygon  # noqa: E402
+
+LINK_COLOURS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"]
+
+
+def _value_text(mechanism: Mechanism, name: str, value: float) -> str:
+    joint = mechanism.joint(name)
+    if joint.revolute and mechanism.units == "deg":
+        return f"{name} = {math.degrees(value):.1f}°"
+    return f"{name} = {value:.3f}"
+
+
+def _sphere(ax) -> None:
+    u, v = np.mgrid[0 : 2 * np.pi : 25j, 0 : np.pi : 13j]
+    ax.plot_surface(np.cos(u) * np.sin(v), np.sin(u) * np.sin(v), np.cos(v),
+                    color="#bcd4e6", alpha=0.18, linewidth=0, shade=False)
+    ax.plot_wireframe(np.cos(u) * np.sin(v), np.sin(u) * np.sin(v), np.cos(v),
+                      color="#8aa9c1", linewidth=0.2, alpha=0.5, rstride=3, cstride=3)
+    ax.set_box_aspect((1, 1, 1))
+    for setter in (ax.set_xlim, ax.set_ylim, ax.set_zlim):
+        setter(-1.05, 1.05)
+    for setter in (ax.set_xticks, ax.set_yticks, ax.set_zticks):
+        setter([-1, 0, 1])
+    ax.set_xlabel("x (unit sphere)")
+    ax.set_ylabel("y")
+    ax.set_zlabel("z")
+
+
+def facing(mechanism: Mechanism, values: Mapping[str, float]) -> tuple[float, float]:
+    """(elevation, azimuth) in degrees looking at the mechanism's polygons from outside."""
+    c = np.vstack([polygon(loop, values) for loop in mechanism.loops]).mean(axis=0)
+    if np.linalg.norm(c) < 1e-6:
+        return 22.0, 35.0
+    c = c / np.linalg.norm(c)
+    return (math.degrees(math.asin(max(-1.0, min(1.0, c[2])))) * 0.8 + 10,
+            math.degrees(math.atan2(c[1], c[0])))
+
+
+def _draw_loops(ax, mechanism: Mechanism, values: Mapping[str, float], labels: bool = True,
+                view: tuple[float, float] | None = None, axes_text: bool = True) -> None:
+    _sphere(ax)
+    ax.view_init(*(view or facing(mechanism, values)))
+    if not axes_text:
+        for setter in (ax.set_xticklabels, ax.set_yticklabels, ax.set_zticklabels):
+            setter([])
+        for label in (ax.set_xlabel, ax.set_ylabel, ax.set_zlabel):
+            label("")
+    drawn: set[str] = set()
+    for i, loop in enumerate(mechanism.loops):
+        pts = polygon(loop, values)
+        colour = LINK_COLOURS[i % len(LINK_COLOURS)]
+        ax.plot(pts[:, 0], pts[:, 1], pts[:, 2], color=colour, linewidth=2.5, label=loop.name)
+        for name, axis in joint_axes(loop, values):
+            if name in drawn:  # a joint shared by several loops is drawn once
+                continue
+            drawn.add(name)
+            ax.plot([0, axis[0]], [0, axis[1]], [0, axis[2]], color="#555555", linewidth=0.6)
+            ax.scatter(*axis, color="black", s=28, depthshade=False)
+            if labels:
+                ax.text(*(axis * 1.18), _value_text(mechanism, name, values[name]), fontsize=8,
+                        bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "none", "pad": 1})
+
+
+def _save(fig, path: Path) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def draw_configuration(mechanism: Mechanism, values: Mapping[str, float], path: Path,
+                       subtitle: str) -> Path:
+    """One closing configuration on the unit sphere (PNG, SVG or PDF by the suffix)."""
+    fig = plt.figure(figsize=(7, 6.5))
+    ax = fig.add_subplot(projection="3d")
+    _draw_loops(ax, mechanism, values)
+    ax.set_title(f"{mechanism.name}\n{subtitle}", fontsize=11)
+    if len(mechanism.loops) > 1:
+        ax.legend(loc="upper left", fontsize=8)
+    return _save(fig, path)
+
+
+def draw_at_limits(mechanism: Mechanism, items, path: Path) -> Path:
+    """Small multiples: one panel per end point of each joint's reachable set."""
+    count = max(1, len(items))
+    cols = min(4, count)
+    rows = math.ceil(count / cols)
+    fig = plt.figure(figsize=(3.6 * cols, 3.6 * rows + 0.6))
+    for k, (name, end, values) in enumerate(items):
+        ax = fig.add_subplot(rows, cols, k + 1, projection="3d")
+        _draw_loops(ax, mechanism, values, labels=False, axes_text=False)
+        ax.set_title(f"at the end point {_value_text(mechanism, name, end)}", fontsize=9)
+    fig.suptitle(f"{mechanism.name}: configurations at the ends of every joint's range",
+                 fontsize=11)
+    return _save(fig, path)
+
+
+def draw_sweep(mechanism: Mechanism, joint: str, frames: list[dict[str, float]],
+               path: Path) -> Path:
+    """An animation (GIF) of the sweep, or a strip of frames when the path is a PNG
+    or no GIF writer is available (then the suffix becomes ``.png``)."""
+    from matplotlib import animation
+
+    view = facing(mechanism, frames[len(frames) // 2])  # one camera for every frame
+    if path.suffix.lower() == ".gif" and animation.PillowWriter.isAvailable():
+        fig = plt.figure(figsize=(6, 5.6))
+        ax = fig.add_subplot(projection="3d")
+
+        def show(k):
+            ax.clear()
+            _draw_loops(ax, mechanism, frames[k], view=view)
+            ax.set_title(f"{mechanism.name}\nsweep of {_value_text(mechanism, joint, frames[k][joint])}"
+                         f"  (frame {k + 1}/{len(frames)})", fontsize=10)
+
+        anim = animation.FuncAnimation(fig, show, frames=len(frames))
+        path.parent.mkdir(parents=True, exist_ok=True)
+        anim.save(path, writer=animation.PillowWriter(fps=12), dpi=80)
+        plt.close(fig)
+        return path
+    path = path.with_suffix(".png")
+    picks = np.linspace(0, len(frames) - 1, min(8, len(frames))).round().astype(int)
+    cols = min(4, len(picks))
+    rows = math.ceil(len(picks) / cols)
+    fig = plt.figure(figsize=(3.4 * cols, 3.4 * rows + 0.5))
+    for i, k in enumerate(picks):
+        ax = fig.add_subplot(rows, cols, i + 1, projection="3d")
+        _draw_loops(ax, mechanism, frames[k], labels=False, view=view, axes_text=False)
+        ax.set_title(_value_text(mechanism, joint, frames[k][joint]), fontsize=9)
+    fig.suptitle(f"{mechanism.name}: sweep of {joint}", fontsize=11)
+    return _save(fig, path)

@@ -1,0 +1,145 @@
+"""Configurations for pictures: joint axes, the polygon of a loop, and sweeps along one branch.
+
+No matplotlib here.  A sweep drives one joint through the arc of its reachable
+set that holds the starting configuration, and follows the assembly branch by
+Gauss-Newton continuation from frame to frame (least-norm steps), so
+consecutive frames are close; every frame is checked by its loop residual.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+
+from .arcs import TAU, ArcSet, angle_distance
+from .model import Loop, Mechanism
+from .rotations import rx, rz
+from .solver import residual
+
+
+def joint_axes(loop: Loop, values: Mapping[str, float]) -> list[tuple[str, np.ndarray]]:
+    """Unit vectors of the loop's joint axes (the x axis where each joint acts)."""
+    m = np.eye(3)
+    axes = []
+    for f in loop.factors:
+        arg = f.const + (f.sign * values[f.joint] if f.joint else 0.0)
+        if f.kind == "Rx":
+            if f.joint:
+                axes.append((f.joint, m[:, 0].copy()))
+            m = m @ rx(arg)
+        elif f.kind == "Rz":
+            m = m @ rz(arg)
+    return axes
+
+
+def polygon(loop: Loop, values: Mapping[str, float], step: float = 0.02) -> np.ndarray:
+    """Points of the spherical polygon traced by the x axis round the loop (N x 3).
+
+    Each ``Rz(a)`` moves the x axis along a great circle by the arc a; each
+    ``Rx`` turns the frame about the x axis without moving it.
+    """
+    m = np.eye(3)
+    points = [m[:, 0].copy()]
+    for f in loop.factors:
+        arg = f.const + (f.sign * values[f.joint] if f.joint else 0.0)
+        if f.kind == "Rx":
+            m = m @ rx(arg)
+        elif f.kind == "Rz":
+            count = max(2, int(abs(arg) / step) + 1)
+            for s in np.linspace(0.0, 1.0, count)[1:]:
+                points.append((m @ rz(s * arg))[:, 0])
+            m = m @ rz(arg)
+    return np.array(points)
+
+
+def _closure_vector(mechanism: Mechanism, values: Mapping[str, float]) -> np.ndarray:
+    from .solver import loop_matrix
+
+    return np.concatenate([(loop_matrix(loop, values) - np.eye(4))[:3, :].ravel()
+                           for loop in mechanism.loops])
+
+
+def close_near(mechanism: Mechanism, start: Mapping[str, float], fixed: Mapping[str, float],
+               iterations: int = 30) -> dict[str, float] | None:
+    """Gauss-Newton from ``start`` to a closing configuration with ``fixed`` joints held.
+
+    Returns the configuration when its residual is below 1e-12, else None.
+    """
+    values = dict(start)
+    values.update(fixed)
+    free = [q for q in values if q not in fixed]
+    h = 1e-7
+    for _ in range(iterations):
+        r = _closure_vector(mechanism, values)
+        if np.max(np.abs(r)) < 1e-13:
+            break
+        jac = np.empty((r.size, len(free)))
+        for i, q in enumerate(free):
+            shifted = dict(values)
+            shifted[q] += h
+            jac[:, i] = (_closure_vector(mechanism, shifted) - r) / h
+        step, *_ = np.linalg.lstsq(jac, -r, rcond=None)
+        for q, d in zip(free, step):
+            values[q] += float(d)
+    if residual(mechanism, values) >= 1e-12:
+        return None
+    return {q: v % TAU for q, v in values.items()}
+
+
+def sweep(mechanism: Mechanism, joint: str, start: Mapping[str, float], reachable: ArcSet,
+          frames: int = 48) -> list[dict[str, float]]:
+    """Configurations with ``joint`` driven through the arc of ``reachable`` that holds
+    ``start[joint]``, continued along the branch of ``start``.
+
+    Frames that leave a joint limit or fail to close end the sweep in that direction.
+    """
+    limits = {j.name: j.limits for j in mechanism.joints}
+    value = start[joint]
+    lo, hi = next(((a, b) for a, b in reachable.arcs
+                   if reachable.is_full() or ArcSet([(a, b)]).contains(value)), (value, value))
+    if reachable.is_full():
+        lo, hi = value, value + TAU
+    elif value < lo:
+        value += TAU
+    margin = 1e-9 * (hi - lo)
+    ahead = np.linspace(value, hi - margin, max(2, int(frames * (hi - value) / max(hi - lo, 1e-12))))
+    behind = np.linspace(value, lo + margin, max(2, int(frames * (value - lo) / max(hi - lo, 1e-12))))
+
+    def follow(targets) -> list[dict[str, float]]:
+        path = []
+        current = dict(start)
+        for t in targets[1:]:
+            nxt = close_near(mechanism, current, {joint: float(t) % TAU})
+            if nxt is None or not all(limits[q].contains(v) for q, v in nxt.items()):
+                break
+            path.append(nxt)
+            current = nxt
+        return path
+
+    forward = follow(ahead)
+    backward = follow(behind)
+    return list(reversed(backward)) + [dict(start)] + forward
+
+
+def largest_step(configurations: list[Mapping[str, float]]) -> float:
+    """The largest change of any joint between consecutive configurations (radians)."""
+    steps = [angle_distance(a[q], b[q]) for a, b in zip(configurations, configurations[1:])
+             for q in a]
+    return max(steps, default=0.0)
+
+
+def at_limits(mechanism: Mechanism, solution) -> list[tuple[str, float, dict[str, float]]]:
+    """A verified configuration at each end point of each joint's reachable set."""
+    from .solver import solve
+
+    out = []
+    for r in solution.joints:
+        if r.feasible.is_full() or r.feasible.is_empty():
+            continue
+        for end in r.feasible.endpoints():
+            fixed = solve(mechanism, {**solution.fixed, r.joint.name: end})
+            if fixed.witness is not None and fixed.residual is not None and fixed.residual < 1e-9:
+                out.append((r.joint.name, end, fixed.witness))
+    return out
+

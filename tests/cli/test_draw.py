@@ -1,0 +1,114 @@
+"""``linkage draw``: files are valid pictures, every drawn configuration closes, sweeps are continuous."""
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from linkage_cli import motion, spec
+from linkage_cli.arcs import angle_distance
+from linkage_cli.cli import main
+from linkage_cli.solver import residual, solve
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "mechanisms"
+FOUR_BAR = EXAMPLES / "spherical-four-bar.yaml"
+
+
+def run(*args):
+    return CliRunner().invoke(main, ["draw", *map(str, args)], catch_exceptions=False)
+
+
+def assert_picture(path: Path):
+    data = path.read_bytes()
+    if path.suffix == ".png":
+        import matplotlib.image
+
+        assert data[:8] == b"\x89PNG\r\n\x1a\n"
+        pixels = matplotlib.image.imread(path)
+        assert pixels.shape[0] > 300 and pixels.shape[1] > 300
+        assert pixels[..., :3].std() > 0.05  # not blank
+    elif path.suffix == ".svg":
+        assert b"<svg" in data[:2000] and len(data) > 20_000
+    elif path.suffix == ".pdf":
+        assert data[:5] == b"%PDF-" and len(data) > 5_000
+    elif path.suffix == ".gif":
+        from PIL import Image
+
+        assert Image.open(path).n_frames > 10
+
+
+@pytest.mark.parametrize("suffix", [".png", ".svg", ".pdf"])
+def test_configuration_pictures(tmp_path, suffix):
+    out = tmp_path / f"four-bar{suffix}"
+    result = run(FOUR_BAR, "-o", out)
+    assert result.exit_code == 0 and result.output.strip() == str(out)
+    assert_picture(out)
+
+
+def test_fix_selects_the_configuration_and_a_no_is_exit_1(tmp_path):
+    out = tmp_path / "fixed.png"
+    assert run(FOUR_BAR, "--fix", "crank=40", "-o", out).exit_code == 0
+    assert_picture(out)
+    result = run(FOUR_BAR, "--fix", "rocker=160", "-o", tmp_path / "no.png")
+    assert result.exit_code == 1 and "cannot be assembled" in result.output
+    assert not (tmp_path / "no.png").exists()
+
+
+def test_sweep_frames_close_are_continuous_and_span_the_range():
+    mech = spec.load(FOUR_BAR)
+    sol = solve(mech)
+    rocker = next(r.feasible for r in sol.joints if r.joint.name == "rocker")
+    frames = motion.sweep(mech, "rocker", sol.witness, rocker, frames=48)
+    assert len(frames) >= 40
+    assert max(residual(mech, f) for f in frames) < 1e-9  # loop transforms multiplied out
+    assert motion.largest_step(frames) < 0.4
+    values = [f["rocker"] for f in frames]
+    (lo, hi), = rocker.arcs
+    assert min(values) == pytest.approx(lo, abs=1e-6) and max(values) == pytest.approx(hi, abs=1e-6)
+    assert all(np.diff(values) > 0)  # one branch, driven one way
+    limits = {j.name: j.limits for j in mech.joints}
+    assert all(limits[q].contains(v) for f in frames for q, v in f.items())
+
+
+def test_full_rotation_sweep_goes_round_once():
+    mech = spec.load(FOUR_BAR)
+    sol = solve(mech)
+    crank = next(r.feasible for r in sol.joints if r.joint.name == "crank")
+    frames = motion.sweep(mech, "crank", sol.witness, crank, frames=36)
+    assert max(residual(mech, f) for f in frames) < 1e-9
+    assert motion.largest_step(frames) < 0.4
+    travelled = sum(angle_distance(a["crank"], b["crank"]) for a, b in zip(frames, frames[1:]))
+    assert travelled == pytest.approx(2 * math.pi, abs=0.2)
+
+
+def test_sweep_animation_and_strip(tmp_path):
+    gif = tmp_path / "sweep.gif"
+    assert run(FOUR_BAR, "--sweep", "rocker", "--frames", "12", "-o", gif).exit_code == 0
+    assert_picture(gif)
+    strip = tmp_path / "sweep.png"
+    assert run(FOUR_BAR, "--sweep", "rocker", "--frames", "12", "-o", strip).exit_code == 0
+    assert_picture(strip)
+    assert run(FOUR_BAR, "--sweep", "rokcer").exit_code == 2
+
+
+def test_at_limits_configurations_close_at_the_end_points(tmp_path):
+    mech = spec.load(FOUR_BAR)
+    sol = solve(mech)
+    items = motion.at_limits(mech, sol)
+    assert {name for name, _, _ in items} == {"wrist", "rocker"}
+    for name, end, values in items:
+        assert residual(mech, values) < 1e-9
+        assert angle_distance(values[name], end) < 1e-9
+    out = tmp_path / "limits.png"
+    assert run(FOUR_BAR, "--at-limits", "-o", out).exit_code == 0
+    assert_picture(out)
+
+
+def test_unassemblable_and_invalid(tmp_path):
+    assert run(EXAMPLES / "unassemblable.yaml", "-o", tmp_path / "x.png").exit_code == 1
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: x\n")
+    result = run(bad)
+    assert result.exit_code == 2 and "missing key 'joints'" in result.output
