@@ -65,7 +65,7 @@ def covers(feasible: ArcSet | IntervalSet, wanted: ArcSet | IntervalSet) -> bool
 
 def evaluate(mechanism: Mechanism, solution) -> list[AssertionResult]:
     """Every assertion of the file's ``expect`` block (or ``assembles: true`` without one)."""
-    from .report import format_set, format_value
+    from .report import format_set
 
     units = mechanism.units
     expect = mechanism.expect
@@ -82,7 +82,7 @@ def evaluate(mechanism: Mechanism, solution) -> list[AssertionResult]:
         measured = feasible[item.joint]
         results.append(AssertionResult(
             f"joints.{item.joint}.{item.kind}", _holds(item, measured),
-            _expected_text(item, joint, units, format_value, format_set),
+            _expected_text(item, joint, units),
             format_set(measured, joint, units), item.line))
     if expect is not None and expect.witness is not None:
         has = solution.witness is not None and (solution.residual or 0.0) < 1e-9
@@ -103,7 +103,9 @@ def _holds(item: JointExpectation, measured: ArcSet | IntervalSet) -> bool:
     return covers(item.value, measured)  # within
 
 
-def _expected_text(item, joint, units, format_value, format_set) -> str:
+def _expected_text(item: JointExpectation, joint, units: str) -> str:
+    from .report import format_set, format_value
+
     if item.kind == "full":
         return "full circle" if item.value else "not the full circle"
     if item.kind == "reaches":

@@ -5,7 +5,6 @@ Exit codes: 0 the answer is yes, 1 the answer is no, 2 the command could not do 
 
 from __future__ import annotations
 
-import difflib
 import json
 import math
 import sys
@@ -39,10 +38,9 @@ def _parse_fix(mechanism, items: tuple[str, ...]) -> dict[str, float]:
         if not sep:
             raise click.BadParameter(f"expected NAME=VALUE, got {item!r}", param_hint="--fix")
         if name not in names:
-            close = difflib.get_close_matches(name, names, n=1)
-            hint = f": did you mean {close[0]!r}?" if close else ""
-            raise click.BadParameter(f"no joint {name!r} in {mechanism.file}{hint}",
-                                     param_hint="--fix")
+            hint = spec.suggest(name, names)
+            raise click.BadParameter(f"no joint {name!r} in {mechanism.file}" +
+                                     (f": {hint}" if hint else ""), param_hint="--fix")
         try:
             value = evaluate(text)
         except ExpressionError as exc:

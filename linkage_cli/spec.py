@@ -100,7 +100,7 @@ def _refuse(file: str, problem: str, mark, hint: str = "") -> MechanismFileError
     return MechanismFileError(file, problem, "", mark.line + 1, mark.column + 1, hint)
 
 
-def _suggest(word: str, choices) -> str:
+def suggest(word: str, choices) -> str:
     """``did you mean 'x'?`` for the nearest choice (short names like t1/t2 differ by 0.5)."""
     close = difflib.get_close_matches(word, list(choices), n=1, cutoff=0.5)
     return f"did you mean {close[0]!r}?" if close else ""
@@ -130,7 +130,7 @@ class _Reader:
             name = key.value
             if allowed is not None and name not in allowed:
                 raise self.error(key, f"unknown key {name!r}", where,
-                                 _suggest(name, allowed) or f"expected one of {', '.join(allowed)}")
+                                 suggest(name, allowed) or f"expected one of {', '.join(allowed)}")
             if name in out:
                 raise self.error(key, f"duplicate key {name!r}", where)
             out[name] = (key, value)
@@ -239,7 +239,7 @@ class _Reader:
                 kind = self.string(fields["type"][1], f"{where}.type")
                 if kind not in ("revolute", "prismatic"):
                     raise self.error(fields["type"][1], f"unknown joint type {kind!r}",
-                                     f"{where}.type", _suggest(kind, ("revolute", "prismatic"))
+                                     f"{where}.type", suggest(kind, ("revolute", "prismatic"))
                                      or "expected 'revolute' or 'prismatic'")
             if "limits" in fields:
                 lim_node = fields["limits"][1]
@@ -283,7 +283,7 @@ class _Reader:
     def check_joint(self, node, name: str, where: str, joints, seen: set) -> None:
         if name not in joints:
             raise self.error(node, f"undeclared joint {name!r}", where,
-                             _suggest(name, joints) or "declare it under 'joints'")
+                             suggest(name, joints) or "declare it under 'joints'")
         if name in seen:
             raise self.error(node, f"joint {name!r} used twice in one loop", where,
                              "a joint appears at most once in each loop")
@@ -376,7 +376,7 @@ class _Reader:
                                                    None).items():
                 if name not in joints:
                     raise self.error(key, f"unknown joint {name!r}", "expect.joints",
-                                     _suggest(name, joints) or "expected a joint from 'joints'")
+                                     suggest(name, joints) or "expected a joint from 'joints'")
                 items += self.assertions(value, joints[name])
         return Expectations(assembles, a_line, witness, w_line, tuple(items),
                             node.start_mark.line + 1)
