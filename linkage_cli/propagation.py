@@ -21,8 +21,9 @@ from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from functools import lru_cache
 
-from .arcs import ATOL, TAU, ArcSet, wrap_angle
+from .arcs import ATOL, TAU, ArcSet, angle_distance, wrap_angle
 from .equation import Equation, closes, vertex_set
+from .polish import polish
 
 Limits = Mapping[str, ArcSet]
 
@@ -338,12 +339,56 @@ def split_compound(terms, total: float, limits: Limits) -> dict[str, float]:
 
 
 def witness(eq: Equation, limits: Limits) -> dict[str, float] | None:
+    """One solution within the limits, or None.
+
+    When the exact construction fails and some limits are single values (fixed
+    joints, or a value asked for) or arcs narrower than NARROW, a value that
+    close to a flat (singular) configuration or an isolated solution is only
+    known to rounding.  Then a rough solution is built
+    with those values widened by a growing room (POLISH_ROOMS, starting at ATOL,
+    the membership tolerance of arc sets) and polished by Gauss-Newton onto the
+    exact values; it is accepted only when it closes within every limit.
+    """
+    found = _construct(eq, limits)
+    if found is not None:
+        return found
+    narrow = {q: lim for q, lim in limits.items() if lim.measure() < NARROW}
+    if not narrow:
+        return None
+    for room in POLISH_ROOMS:
+        rough = _construct(eq, _widen(limits, narrow, room))
+        if rough is None:
+            continue
+        targets = {q: min((lo for lo, _ in lim), key=lambda v: angle_distance(v, rough[q]))
+                   for q, lim in narrow.items() if lim.is_finite_points()}
+        polished = polish([eq], rough, targets, limits)
+        if polished is not None and all(lim.contains(polished[q]) for q, lim in limits.items()):
+            return polished
+    return None
+
+
+#: how far from asked-for values the rough configurations of the polishing fallback may be
+POLISH_ROOMS = (ATOL, 1e-6, 1e-4, 1e-2)
+#: limits narrower than this are widened for the rough configuration of that fallback
+NARROW = 1e-6
+
+
+def _widen(limits: Limits, points: Limits, by: float) -> dict[str, ArcSet]:
+    out = dict(limits)
+    for q, lim in points.items():
+        out[q] = ArcSet((lo - by, hi + by) for lo, hi in lim)
+    return out
+
+
+def _construct(eq: Equation, limits: Limits) -> dict[str, float] | None:
     """One solution within the limits (§3's constructive procedure), or None.
 
     Vertices are fixed one at a time.  While some limit binds, the most
     constrained binding vertex goes to the middle of its box if the exact
-    decision says that still extends to a solution, else to the middle of the
-    longest arc of its exact projection.  Once no limit binds, any value of a
+    decision says that it, and values INTERIOR_MARGIN to either side, still
+    extend to a solution (a value on the edge of the projection leaves an
+    ill-conditioned, isolated rest), else to the middle of the longest arc of
+    its exact projection.  Once no limit binds, any value of a
     solution set extends to a solution.  So the procedure never backtracks.
     """
     values: dict[str, float] = {}
@@ -356,7 +401,8 @@ def witness(eq: Equation, limits: Limits) -> dict[str, float] | None:
         if binding:
             k = min(binding, key=lambda i: boxes[i][2].measure())
             angle = boxes[k][2].midpoint_of_largest()
-            if not feasible(current.pin_vertex(k, angle), limits):
+            if not all(feasible(current.pin_vertex(k, angle + d), limits)
+                       for d in (0.0, -INTERIOR_MARGIN, INTERIOR_MARGIN)):
                 allowed = project_vertex(current, limits, k)
                 if allowed.is_empty():
                     return None
@@ -372,9 +418,16 @@ def witness(eq: Equation, limits: Limits) -> dict[str, float] | None:
 
 def solve_all(eq: Equation, limits: Limits) -> dict[str, ArcSet]:
     """Projection onto every variable of the equation."""
+    return solve_some(eq, limits, eq.variables)
+
+
+def solve_some(eq: Equation, limits: Limits, variables) -> dict[str, ArcSet]:
+    """Projection onto each of ``variables`` (of the equation)."""
+    if not variables:
+        return {}
     boxes = _boxes(eq, limits)
     if boxes is None:
-        return {q: ArcSet.empty() for q in eq.variables}
+        return {q: ArcSet.empty() for q in variables}
     candidates = _candidates(eq, limits) if _binding(boxes) else None
-    return {q: project(eq, limits, q, candidates) for q in eq.variables}
+    return {q: project(eq, limits, q, candidates) for q in variables}
 

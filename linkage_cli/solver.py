@@ -8,11 +8,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import graph
 from .arcs import ArcSet, IntervalSet
 from .equation import Equation, Factor, normalize
 from .errors import UnsupportedMechanism
 from .model import Joint, Loop, Mechanism
-from .propagation import project, witness
 from .rotations import rx4, rz4, tx4, tz4
 
 _MATRIX = {"Rx": rx4, "Rz": rz4, "Tx": tx4, "Tz": tz4}
@@ -71,66 +71,48 @@ def rotation_equation(loop: Loop) -> Equation:
     return normalize(factors)
 
 
-def _shared_joints(mechanism: Mechanism) -> set[str]:
-    seen: set[str] = set()
-    shared: set[str] = set()
-    for loop in mechanism.loops:
-        for q in loop.joints:
-            (shared if q in seen else seen).add(q)
-    return shared
-
-
 def solve(mechanism: Mechanism, fix: Mapping[str, float] | None = None,
           precision: float = 1e-9) -> Solution:
-    """Exact reachable set of every joint, one verified witness and the mobility.
+    """Reachable set of every joint, one verified witness and the mobility.
 
+    The loops become a graph of rotation equations (``graph``): exact when
+    they share joints without a cycle; an outer enclosure whose every arc of a
+    shared joint holds a witness or is narrower than ``precision`` otherwise.
     ``fix`` pins joints (radians); when the mechanism then cannot be
     assembled, ``blocked_by`` names the fixed joint that cannot take its value.
     """
     start = time.perf_counter()
     fix = dict(fix or {})
-    shared = _shared_joints(mechanism)
-    if shared:
-        raise UnsupportedMechanism(
-            f"joints {', '.join(sorted(shared))} are shared between loops: multiloop mechanisms "
-            "are not solved by this version"
-        )
     equations = [rotation_equation(loop) for loop in mechanism.loops]
-    limits = {j.name: j.limits for j in mechanism.joints}
+    domains = {j.name: j.limits for j in mechanism.joints}
     for name, value in fix.items():
-        limits[name] = limits[name] & ArcSet.point(value)
-    sets: dict[str, ArcSet] = {}
-    values: dict[str, float] = {}
-    assembles = True
-    for eq in equations:
-        eq_limits = {q: limits[q] for q in eq.variables}
-        for q in eq.variables:
-            sets[q] = project(eq, eq_limits, q)
-        found = witness(eq, eq_limits) if all(not sets[q].is_empty() for q in eq.variables) \
-            else None
-        if found is None:
-            assembles = False
-        else:
-            values.update(found)
+        domains[name] = domains[name] & ArcSet.point(value)
+    exact = graph.is_acyclic(equations)
+    sets = graph.propagate(equations, domains, precision)
+    if sets is not None and not exact:
+        sets = graph.refine(equations, sets, precision)
+    values = graph.mechanism_witness(equations, sets, precision, limits=domains) if sets is not None else None
+    assembles = values is not None
     blocked_by = None
     if not assembles:
-        blocked_by = _why_fix_fails(mechanism, fix, equations) if fix else None
-        sets = {q: ArcSet.empty() for q in sets}
-    results = tuple(JointResult(j, sets[j.name]) for j in mechanism.joints)
+        blocked_by = _why_fix_fails(mechanism, fix, equations, precision) if fix else None
+        sets = {j.name: ArcSet.empty() for j in mechanism.joints}
+    results = tuple(JointResult(j, sets[j.name], exact) for j in mechanism.joints)
     res = residual(mechanism, values) if assembles else None
     mobility = _mobility(mechanism, values, sets, fix) if assembles else None
-    return Solution(mechanism, assembles, mobility, results, values if assembles else None, res,
+    return Solution(mechanism, assembles, mobility, results, values, res,
                     precision, time.perf_counter() - start, fix, blocked_by)
 
 
-def _why_fix_fails(mechanism: Mechanism, fix: Mapping[str, float],
-                   equations) -> tuple[str, ArcSet | None]:
-    limits = {j.name: j.limits for j in mechanism.joints}
+def _why_fix_fails(mechanism: Mechanism, fix: Mapping[str, float], equations,
+                   precision: float) -> tuple[str, ArcSet | None]:
+    """The first fixed joint whose value alone is impossible, with its unfixed set."""
+    domains = {j.name: j.limits for j in mechanism.joints}
+    free = graph.propagate(equations, domains, precision)
     for name, value in fix.items():
-        eq = next(e for e in equations if name in e.variables)
-        free = project(eq, {q: limits[q] for q in eq.variables}, name)
-        if not free.contains(value):
-            return name, free
+        alone = {**domains, name: domains[name] & ArcSet.point(value)}
+        if graph.propagate(equations, alone, precision) is None:
+            return name, free[name] if free is not None else ArcSet.empty()
     return "", None
 
 

@@ -21,7 +21,7 @@ def run(*args):
 @pytest.mark.parametrize(
     "name, code",
     [("fig4-equation", 0), ("spherical-four-bar", 0), ("all-limited-loop", 0),
-     ("unassemblable", 1)],
+     ("unassemblable", 1), ("two-loop-chain", 0), ("paper-fig9-loop", 1)],
 )
 def test_examples_solve_with_the_expected_exit_code(name, code):
     result = run("solve", EXAMPLES / f"{name}.yaml")

@@ -1,0 +1,415 @@
+"""Graphs of rotation equations sharing variables (method notes §5-§7).
+
+Every variable keeps a domain (a union of arcs).  Each equation narrows the
+domains of its variables to its exact projection given the others' domains
+(§4), until nothing changes: this is the paper's double pass on chains (§5)
+and its ``I <- I & Succ(I)``, ``I <- I & Pred(I)`` iteration on loops of
+equations (§6) at once.  Nothing feasible is ever removed, so the domains
+are an outer enclosure.
+
+- When the equations share variables without a cycle (a chain, a tree), the
+  fixed point is exact: every value of every domain extends to a solution.
+- With a cycle, a domain can stay wider than the truth (stable intervals,
+  paper Fig. 10-12).  ``refine`` splits the arcs of the shared variables and
+  propagates each piece: a piece that empties is proven infeasible; a piece
+  where a closing configuration of the whole mechanism is built is proven
+  feasible.  What is left unproven is narrower than the precision.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+from .arcs import TAU, ArcSet
+from .equation import Equation, Vertex
+from .polish import polish
+from .propagation import feasible, project, solve_some, witness
+
+Domains = dict[str, ArcSet]
+
+
+def shared_variables(equations: Sequence[Equation]) -> set[str]:
+    seen: set[str] = set()
+    shared: set[str] = set()
+    for eq in equations:
+        for q in set(eq.variables):
+            (shared if q in seen else seen).add(q)
+    return shared
+
+
+def is_acyclic(equations: Sequence[Equation]) -> bool:
+    """Whether the graph of equations and shared variables has no cycle (a forest)."""
+    shared = shared_variables(equations)
+    nodes = len(equations) + len(shared)
+    edges = sum(1 for eq in equations for q in set(eq.variables) if q in shared)
+    parent = list(range(nodes))
+
+    def find(i: int) -> int:
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    index = {q: len(equations) + i for i, q in enumerate(sorted(shared))}
+    components = nodes
+    for e, eq in enumerate(equations):
+        for q in set(eq.variables) & shared:
+            a, b = find(e), find(index[q])
+            if a != b:
+                parent[a] = b
+                components -= 1
+    return edges == nodes - components
+
+
+def _changed(old: ArcSet, new: ArcSet, precision: float) -> bool:
+    if new == old:
+        return False
+    return len(new) != len(old) or old.measure() - new.measure() > precision
+
+
+def propagate(equations: Sequence[Equation], domains: Mapping[str, ArcSet],
+              precision: float = 1e-9, max_rounds: int = 200,
+              only: set[str] | None = None) -> Domains | None:
+    """Narrow every domain (or those in ``only``) to a fixed point of the
+    per-equation exact projections.
+
+    Returns None when some domain becomes empty (no solution within the domains).
+    """
+    current = dict(domains)
+    queue = list(range(len(equations)))
+    rounds = 0
+    while queue and rounds < max_rounds * len(equations):
+        rounds += 1
+        e = queue.pop(0)
+        eq = equations[e]
+        targets = eq.variables if only is None else [q for q in eq.variables if q in only]
+        sets = _narrow(eq, current, targets)
+        if sets is None:
+            return None
+        for q, new in sets.items():
+            new = new & current[q]
+            if new.is_empty():
+                return None
+            if _changed(current[q], new, precision):
+                for other, eq2 in enumerate(equations):
+                    if other != e and q in eq2.variables and other not in queue:
+                        queue.append(other)
+            current[q] = new
+    return current
+
+
+def _narrow(eq: Equation, domains: Mapping[str, ArcSet], targets) -> Domains | None:
+    """``_narrow_exact``, made robust to rounding: when it finds no solution (or
+    an empty projection) while some domain is a value or an arc narrower than
+    TINY, it is asked again with those domains widened by TINY.  Near isolated
+    solutions the closed forms are only accurate to about sqrt(eps), and a
+    domain contracted onto such a solution must not be lost to that."""
+    sets = _narrow_exact(eq, domains, targets)
+    if sets is not None and not any(v.is_empty() for v in sets.values()):
+        return sets
+    tiny = [q for q in eq.variables if domains[q].measure() < TINY]
+    if not tiny:
+        return sets
+    widened = {**domains, **{q: _widen(domains[q], TINY) for q in tiny}}
+    sets = _narrow_exact(eq, widened, targets)
+    if sets is None or any(v.is_empty() for v in sets.values()):
+        return None
+    return sets
+
+
+#: see ``_narrow``
+TINY = 1e-7
+
+
+def _narrow_exact(eq: Equation, domains: Mapping[str, ArcSet], targets) -> Domains | None:
+    """The projections of ``eq`` onto ``targets`` given the domains, or None when
+    it has no solution in them.
+
+    A variable whose domain is a few isolated values is pinned at each in turn
+    and the projections of the pinned equations (a rigid vertex: fewer
+    variables, often closed form) are united: the same set, much cheaper than
+    placing candidates for a limit of isolated points.
+    """
+    discrete = next((q for q in eq.variables
+                     if domains[q].is_finite_points() and len(domains[q]) <= MAX_BRANCHES), None)
+    if discrete is None:
+        limits = {q: domains[q] for q in eq.variables if not domains[q].is_full()}
+        if not targets:
+            return {} if feasible(eq, limits) else None
+        if len(limits) == 1 and list(limits) == list(targets):
+            # only the target is limited: its unlimited solution set (closed form) cut by it
+            (q,) = targets
+            sets = {q: project(eq, {}, q) & limits[q]}
+            return None if sets[q].is_empty() else sets
+        return solve_some(eq, limits, targets)
+    rest = [q for q in targets if q != discrete]
+    found: dict[str, list[tuple[float, float]]] = {q: [] for q in rest}
+    values = []
+    for value, _ in domains[discrete].arcs:
+        pinned = eq.pin({discrete: value})
+        if pinned.n == 0:
+            sets = {} if pinned.rigid_closes else None
+        else:
+            sets = _narrow_exact(pinned, domains, [q for q in rest if q in pinned.variables])
+        if sets is None:
+            continue
+        values.append(value)
+        for q in rest:
+            # a variable that pinning made rigid keeps its (one-value) domain
+            found[q] += (sets[q] if q in sets else domains[q]).arcs
+    if not values:
+        return None
+    out = {q: ArcSet(arcs) for q, arcs in found.items()}
+    if discrete in targets:
+        out[discrete] = ArcSet.points(values)
+    return out
+
+
+#: a domain of at most this many isolated values is branched on value by value
+MAX_BRANCHES = 16
+
+
+def _widen(domain: ArcSet, by: float) -> ArcSet:
+    return ArcSet((lo - by, hi + by) for lo, hi in domain.arcs)
+
+
+def mechanism_witness(equations: Sequence[Equation], domains: Mapping[str, ArcSet],
+                      precision: float = 1e-9, budget: int = 64,
+                      limits: Mapping[str, ArcSet] | None = None) -> dict[str, float] | None:
+    """One configuration closing every equation with every variable in its domain.
+
+    Shared variables are fixed one at a time (middle of the longest arc first,
+    then other trial points) with propagation after each choice, backtracking
+    when a domain empties; then each equation is closed on its own (§3) under
+    ``limits`` (the joints' own limits; default the domains) for the variables
+    it does not share: their propagated domains add nothing exact, only rounding.
+    """
+    cuts = cut_variables(equations)
+    shared_set = shared_variables(equations)
+    shared = cuts + sorted(shared_set - set(cuts))
+    own = limits if limits is not None else domains
+    tries = [budget]
+
+    def extend(doms: Domains, todo: list[str]) -> dict[str, float] | None:
+        if not todo:
+            values: dict[str, float] = {}
+            for eq in equations:
+                found = witness(eq, {q: doms[q] if q in shared_set else own[q]
+                                     for q in eq.variables})
+                if found is None:
+                    return None
+                values.update(found)
+            return values
+        q, rest = todo[0], todo[1:]
+        for point in _trial_points(doms[q]):
+            if tries[0] <= 0:
+                return None
+            tries[0] -= 1
+            narrowed = propagate(equations, {**doms, q: ArcSet.point(point)}, precision)
+            if narrowed is not None:
+                found = extend(narrowed, rest)
+                if found is not None:
+                    return found
+        return None
+
+    if cuts and all(domains[x].measure() < TINY for x in cuts):
+        # isolated values of the cut variables: exact fixing would fight rounding
+        return _witness_across_cuts(equations, domains, cuts, precision)
+    found = extend(dict(domains), shared)
+    if found is None and cuts:
+        found = _witness_across_cuts(equations, domains, cuts, precision)
+    if found is not None and len(equations) > 1 and max(eq.residual(found) for eq in equations) > 1e-13:
+        # shared values fixed to rounding: one Gauss-Newton pass over every equation
+        polished = polish(list(equations), found, {q: v for q, v in found.items()
+                                                    if domains[q].is_finite_points()}, own)
+        if polished is not None and all(own[q].contains(v) for q, v in polished.items()):
+            found = polished
+    return found
+
+
+#: how far apart the two copies of a cut variable may be in a rough configuration
+CUT_ROOM = 1e-6
+
+
+def _witness_across_cuts(equations, domains, cuts, precision) -> dict[str, float] | None:
+    """A witness where the cycles close only at isolated values (rounding defeats
+    fixing them exactly): each cut variable is split into two copies, one per
+    side of the cut, allowed CUT_ROOM apart, and every domain is widened by as
+    much; the acyclic rough configuration is then polished onto the real
+    equations and must lie in the real domains."""
+    split = list(equations)
+    doms = {q: ArcSet((lo - CUT_ROOM, hi + CUT_ROOM) for lo, hi in d.arcs)
+            for q, d in domains.items()}
+    for x in cuts:
+        last = max(i for i, eq in enumerate(split) if x in eq.variables)
+        copy = x + "'"
+        split[last] = _rename(split[last], x, copy)
+        p = domains[x].midpoint_of_largest()
+        doms[x] = ArcSet.point(p)
+        doms[copy] = ArcSet.closed(p - CUT_ROOM, p + CUT_ROOM)
+    narrowed = propagate(split, doms, precision)
+    if narrowed is None:
+        return None
+    rough = mechanism_witness(split, narrowed, precision, budget=16)
+    if rough is None:
+        if any(narrowed[q].measure() >= TINY for q in domains):
+            return None
+        # an isolated solution: every domain is within TINY of it
+        rough = {q: narrowed[q].midpoint_of_largest() for q in domains}
+    start = {q: v for q, v in rough.items() if not q.endswith("'")}
+    room = {q: _widen(d, PROOF_MARGIN) for q, d in domains.items()}
+    polished = polish(list(equations), start, {}, room)
+    if polished is None or not all(room[q].contains(v) for q, v in polished.items()):
+        return None
+    return polished
+
+
+def _rename(eq: Equation, old: str, new: str) -> Equation:
+    vertices = tuple(Vertex(tuple((new if q == old else q, s) for q, s in v.terms), v.const)
+                     for v in eq.vertices)
+    return Equation(vertices, eq.sides, eq.rigid_closes)
+
+
+def _trial_points(domain: ArcSet) -> list[float]:
+    """Middles of the arcs (longest first), then their quarter points and ends."""
+    arcs = sorted(domain.arcs, key=lambda a: a[0] - a[1])
+    points = [0.5 * (lo + hi) for lo, hi in arcs]
+    points += [lo + f * (hi - lo) for lo, hi in arcs for f in (0.25, 0.75)]
+    points += [e for lo, hi in arcs for e in (lo, hi)]
+    return [p % TAU for p in points]
+
+
+def cut_variables(equations: Sequence[Equation]) -> list[str]:
+    """Shared variables whose fixing leaves the graph without a cycle (greedy:
+    the variable in the most equations first)."""
+    cuts: list[str] = []
+    remaining = list(equations)
+    while not is_acyclic(remaining):
+        shared = shared_variables(remaining)
+        best = max(sorted(shared), key=lambda q: sum(q in eq.variables for eq in remaining))
+        cuts.append(best)
+        remaining = [eq.pin({best: 0.0}) if best in eq.variables else eq for eq in remaining]
+    return cuts
+
+
+def closes_at(equations: Sequence[Equation], domains: Mapping[str, ArcSet], q: str,
+              value: float, precision: float = 1e-9) -> dict[str, float] | None:
+    """A whole-mechanism configuration with ``q`` at ``value``, or None."""
+    pinned = {**domains, q: ArcSet.point(value)}
+    if propagate(equations, pinned, precision, only=shared_variables(equations)) is None:
+        return None
+    narrowed = propagate(equations, pinned, precision)
+    if narrowed is None:
+        return None
+    return mechanism_witness(equations, narrowed, precision, budget=16)
+
+
+def _decides(equations, domains, x: str, value: float, precision: float, exact: bool) -> bool:
+    """Whether the mechanism closes with x at ``value``.  With x the only cut
+    (``exact``), the rest is acyclic and propagation decides exactly; else a
+    witness is asked for (a sound yes; a no may be wrong, and only guides
+    splitting: nothing is removed without a propagation proof)."""
+    pinned = {**domains, x: ArcSet.point(value)}
+    if propagate(equations, pinned, precision, only=shared_variables(equations)) is None:
+        return False
+    return exact or closes_at(equations, domains, x, value, precision) is not None
+
+
+def refine(equations: Sequence[Equation], domains: Domains, precision: float = 1e-9,
+           samples: int = 180, block: float = TAU / 90) -> Domains | None:
+    """Tighten the domains of a graph with cycles (method notes §6-§7).
+
+    For each cut variable x (fixing it breaks the cycles), its domain is
+    scanned at ``samples`` points per turn.  Between neighbouring points that
+    both close, the arc is kept (a gap narrower than one step that propagation
+    cannot exclude would be kept too: the enclosure never loses a value).  A
+    run of points that do not close is removed only when propagation proves it
+    empty; otherwise it is bisected, boundaries down to ``precision``.  The
+    other variables' domains are then the union of the propagations over
+    blocks of x's domain no wider than ``block``.  None when x has no value.
+    """
+    result = dict(domains)
+    cuts = cut_variables(equations)
+    for x in cuts:
+        kept: list[tuple[float, float]] = []
+        for lo, hi in result[x].arcs:
+            kept += _refine_arc(equations, result, x, lo, hi, precision, TAU / samples,
+                                len(cuts) == 1)
+        if not kept:
+            return None
+        result[x] = ArcSet(kept, tol=PROOF_MARGIN)
+        result = _union_over_blocks(equations, result, x, precision, block)
+        if result is None:
+            return None
+    return result
+
+
+def _refine_arc(equations, domains: Domains, x: str, lo: float, hi: float, precision: float,
+                step: float, exact: bool) -> list[tuple[float, float]]:
+    if hi - lo <= precision:
+        return [(lo, hi)]
+    count = max(1, int(-(-(hi - lo) // step)))
+    grid = [lo + (hi - lo) * i / count for i in range(count + 1)]
+    ok = [_decides(equations, domains, x, g, precision, exact) for g in grid]
+    kept: list[tuple[float, float]] = []
+    for i in range(count):
+        kept += _settle(equations, domains, x, grid[i], grid[i + 1], ok[i], ok[i + 1], precision, exact)
+    return kept
+
+
+def _settle(equations, domains, x, a, b, ok_a, ok_b, precision, exact) -> list[tuple[float, float]]:
+    """What to keep of [a, b]: whole when both ends close; else what propagation
+    cannot exclude, bisected until its pieces are narrower than the precision.
+
+    A piece is excluded only when it is empty even widened by PROOF_MARGIN on
+    both sides: the end points of propagated sets are only known to rounding,
+    so a piece narrower than that would be lost next to a solution."""
+    if ok_a and ok_b:
+        return [(a, b)]
+    if b - a <= precision:
+        return [(a, b)]
+    piece = {**domains, x: domains[x] & ArcSet.closed(a - PROOF_MARGIN, b + PROOF_MARGIN)}
+    narrowed = propagate(equations, piece, precision, max_rounds=PROOF_ROUNDS,
+                         only=shared_variables(equations))
+    if narrowed is None:
+        return []
+    kept: list[tuple[float, float]] = []
+    for lo, hi in (narrowed[x] & ArcSet.closed(a, b)).arcs:
+        if hi - lo <= max(precision, PROOF_MARGIN):
+            kept.append((lo, hi))
+            continue
+        mid = 0.5 * (lo + hi)
+        ok_lo, ok_mid, ok_hi = (_decides(equations, domains, x, v, precision, exact)
+                                for v in (lo, mid, hi))
+        kept += _settle(equations, domains, x, lo, mid, ok_lo, ok_mid, precision, exact)
+        kept += _settle(equations, domains, x, mid, hi, ok_mid, ok_hi, precision, exact)
+    return kept
+
+
+#: rounds of propagation spent trying to exclude a piece before it is split
+PROOF_ROUNDS = 3
+#: how far a piece is widened before propagation may exclude it (10 x ATOL)
+PROOF_MARGIN = 1e-8
+
+
+def _union_over_blocks(equations, domains: Domains, x: str, precision: float,
+                       block: float) -> Domains | None:
+    """Each variable's domain: the union, over blocks of x's arcs no wider than
+    ``block`` (widened by PROOF_MARGIN, as in ``_settle``), of the propagation
+    with x in the block."""
+    union: dict[str, list[tuple[float, float]]] = {q: [] for q in domains}
+    any_block = False
+    for lo, hi in domains[x].arcs:
+        count = max(1, int(-(-(hi - lo) // block)))
+        for k in range(count):
+            piece = ArcSet.closed(lo + (hi - lo) * k / count - PROOF_MARGIN,
+                                  lo + (hi - lo) * (k + 1) / count + PROOF_MARGIN)
+            narrowed = propagate(equations, {**domains, x: piece}, precision)
+            if narrowed is None:
+                continue
+            any_block = True
+            for q, s in narrowed.items():
+                union[q] += s.arcs
+    if not any_block:
+        return None
+    return {q: ArcSet(arcs) & domains[q] for q, arcs in union.items()}

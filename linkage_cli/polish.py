@@ -1,0 +1,72 @@
+"""Gauss-Newton refinement of a nearly closing configuration onto exact closure.
+
+Used only where the exact constructions meet rounding (flat configurations,
+isolated solutions of loops of equations).  Its result is accepted only when
+every equation closes to 1e-12 and every variable is within its limits, so it
+never adds an unverified configuration.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+
+from .arcs import ArcSet, angle_distance, wrap_angle
+from .equation import Equation
+from .rotations import rotation_residual, rx, rz
+
+#: residual (largest entry of M - I) below which a polished configuration is accepted
+ACCEPT = 1e-12
+
+
+def _residual_and_jacobian(eq: Equation, values: Mapping[str, float],
+                           column: Mapping[str, int]) -> tuple[np.ndarray, np.ndarray, float]:
+    """Rotation vector w of the product M (w ~ vee(M - M^T)/2 near I) and its Jacobian.
+
+    d M = [u_i]x M d(theta_i), u_i the axis of vertex i in the base frame, so the
+    column of variable q is the sum of ``sign * u_i`` over the vertices i containing q.
+    """
+    m = np.eye(3)
+    jac = np.zeros((3, len(column)))
+    for vertex, side in zip(eq.vertices, eq.sides):
+        axis = m[:, 0].copy()
+        for q, sign in vertex.terms:
+            if q in column:
+                jac[:, column[q]] += sign * axis
+        m = m @ rx(vertex.angle(values)) @ rz(side)
+    skew = 0.5 * (m - m.T)
+    return np.array([skew[2, 1], skew[0, 2], skew[1, 0]]), jac, rotation_residual(m)
+
+
+def polish(equations: Sequence[Equation], start: Mapping[str, float],
+           fixed: Mapping[str, float], limits: Mapping[str, ArcSet],
+           iterations: int = 60) -> dict[str, float] | None:
+    """Gauss-Newton (least-norm steps) from ``start`` onto every equation with
+    ``fixed`` values held; the configuration when the residual falls below
+    ACCEPT, else None.
+
+    A variable that a step takes out of its limits is put back on the nearest
+    end point and held there from then on (an active set).  At a flat
+    configuration the Jacobian loses rank and convergence is only linear,
+    hence the many iterations.
+    """
+    values = {**start, **fixed}
+    free = [q for q in values if q not in fixed]
+    for _ in range(iterations):
+        column = {q: i for i, q in enumerate(free)}
+        parts = [_residual_and_jacobian(eq, values, column) for eq in equations]
+        if max(r for _, _, r in parts) < 1e-15 or not free:
+            break
+        w = np.concatenate([p[0] for p in parts])
+        jac = np.vstack([p[1] for p in parts])
+        step, *_ = np.linalg.lstsq(jac, -w, rcond=1e-12)
+        for q, d in zip(free, step):
+            values[q] += float(d)
+        for q in list(free):
+            if q in limits and not limits[q].contains(values[q]):
+                values[q] = min(limits[q].endpoints(), key=lambda e: angle_distance(e, values[q]))
+                free.remove(q)
+    if max(eq.residual(values) for eq in equations) >= ACCEPT:
+        return None
+    return {q: wrap_angle(v) for q, v in values.items()}

@@ -1,0 +1,134 @@
+"""Mechanisms of several loops (graphs of rotation equations) against a
+numerical oracle (least squares over every joint of every loop)."""
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from linkage_cli import graph, spec
+from linkage_cli.arcs import ArcSet
+from linkage_cli.solver import rotation_equation, solve
+
+from .oracles.mechanism import closure_residual, solutions
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "mechanisms"
+TAU = 2 * math.pi
+
+
+def load(name):
+    return spec.load(EXAMPLES / f"{name}.yaml")
+
+
+def sets_of(solution):
+    return {r.joint.name: r.feasible for r in solution.joints}
+
+
+def arc_witness(equations, sets, limits, name, lo, hi):
+    """The solver's whole-mechanism witness with ``name`` in [lo, hi]; the
+    domains are widened by the solver's proof margin when the exact ones fail
+    (the end points of an enclosure of an isolated value are known to rounding)."""
+    margin = graph.PROOF_MARGIN
+    widened = {q: ArcSet((a - margin, b + margin) for a, b in v.arcs) for q, v in sets.items()}
+    for doms, piece in ((sets, ArcSet.closed(lo, hi)),
+                        (widened, ArcSet.closed(lo - margin, hi + margin))):
+        narrowed = graph.propagate(equations, {**doms, name: piece})
+        if narrowed is not None:
+            w = graph.mechanism_witness(equations, narrowed, limits=limits)
+            if w is not None:
+                return w
+    return None
+
+
+def assert_every_arc_has_a_witness(mechanism, sets):
+    """Every arc of every joint holds a configuration closing every loop."""
+    equations = [rotation_equation(loop) for loop in mechanism.loops]
+    limits = {j.name: j.limits for j in mechanism.joints}
+    found = []  # verified witnesses so far: one may serve several arcs
+    for name, s in sets.items():
+        for lo, hi in s.arcs:
+            arc = ArcSet.closed(lo, hi)
+            w = next((w for w in found if arc.contains(w[name], 2 * graph.PROOF_MARGIN)), None)
+            if w is None:
+                w = arc_witness(equations, sets, limits, name, lo, hi)
+            assert w is not None, (name, lo, hi)
+            assert closure_residual(mechanism, w) < 1e-9
+            assert arc.contains(w[name], 2 * graph.PROOF_MARGIN)
+            for q, v in w.items():
+                assert limits[q].contains(v, 1e-9)
+            found.append(w)
+
+
+@pytest.fixture(scope="module")
+def fig8():
+    mechanism = load("paper-fig8-loop")
+    return mechanism, solve(mechanism)
+
+
+def test_fig8_fixed_points_are_the_oracles_and_isolated(fig8):
+    mechanism, sol = fig8
+    assert sol.assembles and sol.mobility == 0
+    t31 = sets_of(sol)["t31"]
+    assert len(t31) == 4 and t31.measure() < 1e-7
+    found = solutions(mechanism, np.random.default_rng(8), starts=40)
+    assert found, "the oracle should find configurations"
+    seen = set()
+    for config in found:
+        assert t31.contains(config["t31"], 1e-7), config["t31"]
+        seen.add(min(range(4), key=lambda k: abs(t31.arcs[k][0] - config["t31"])))
+    assert seen == {0, 1, 2, 3}  # every computed fixed point is found by the oracle too
+
+
+def test_fig8_every_fixed_point_has_a_witness(fig8):
+    mechanism, sol = fig8
+    assert_every_arc_has_a_witness(mechanism, {"t31": sets_of(sol)["t31"]} | {
+        q: s for q, s in sets_of(sol).items() if q != "t31"})
+    assert sol.residual < 1e-9
+
+
+def test_fig9_loop_cannot_be_assembled_and_the_oracle_agrees():
+    mechanism = load("paper-fig9-loop")
+    sol = solve(mechanism)
+    assert not sol.assembles
+    assert solutions(mechanism, np.random.default_rng(9), starts=12, tol=1e-6) == []
+
+
+@pytest.mark.parametrize("name, probe", [("two-loop-chain", "output"),
+                                          ("two-loops-sharing-two-joints", "f")])
+def test_multiloop_sets_agree_with_least_squares(name, probe):
+    mechanism = load(name)
+    sol = solve(mechanism)
+    assert sol.assembles and sol.residual < 1e-9
+    sets = sets_of(sol)
+    rng = np.random.default_rng(4)
+    # (a) nothing the oracle reaches is missing
+    for config in solutions(mechanism, rng, starts=12):
+        for q, s in sets.items():
+            assert s.contains(config[q], 1e-7), (q, config[q], s)
+    # (b) membership of the probe joint on a grid agrees with the oracle
+    s = sets[probe]
+    own = next(j.limits for j in mechanism.joints if j.name == probe)
+    for x in np.linspace(0, TAU, 25, endpoint=False):
+        if not own.contains(x):
+            assert not s.contains(x)
+            continue
+        if min((abs((x - e + math.pi) % TAU - math.pi) for e in s.endpoints()), default=1) < 0.03:
+            continue
+        reached = bool(solutions(mechanism, rng, starts=6, fixed={probe: float(x)}))
+        if s.contains(x):
+            assert reached or bool(solutions(mechanism, rng, starts=20, fixed={probe: float(x)})), x
+        else:
+            assert not reached, x
+
+
+def test_multiloop_every_arc_has_a_witness():
+    mechanism = load("two-loops-sharing-two-joints")
+    sol = solve(mechanism)
+    assert not all(r.exact for r in sol.joints)
+    assert_every_arc_has_a_witness(mechanism, sets_of(sol))
+
+
+def test_chain_is_exact():
+    sol = solve(load("two-loop-chain"))
+    assert all(r.exact for r in sol.joints)
