@@ -72,9 +72,12 @@ def main() -> None:
               help="Fix a joint at a value (file units); repeatable.")
 @click.option("--precision", type=float, default=1e-9, show_default=True,
               help="Target precision (radians) of sets found by iteration.")
+@click.option("--plots", "plots_dir", type=click.Path(file_okay=False), default=None,
+              help="Also write the Succ plot of every loop of rotation equations and the M_ij map "
+                   "of every single-equation loop into this folder (PNG).")
 @click.option("--debug", is_flag=True, help="Show tracebacks of errors.")
 def solve(file: str, as_json: bool, units: str | None, fixes: tuple[str, ...], precision: float,
-          debug: bool) -> None:
+          plots_dir: str | None, debug: bool) -> None:
     """Reachable set of every joint of the mechanism in FILE, and a closing configuration.
 
     \b
@@ -106,7 +109,77 @@ def solve(file: str, as_json: bool, units: str | None, fixes: tuple[str, ...], p
             click.echo(report.blocked_message(solution, shown_units), err=True)
     else:
         out.print(report.solution_table(solution, shown_units))
+    if plots_dir:
+        from . import figures
+
+        for path in figures.all_plots(mechanism, solution, plots_dir):
+            click.echo(f"wrote {path}", err=True)
     sys.exit(0 if solution.assembles else 1)
+
+
+@main.command("plot-succ")
+@click.argument("file", type=click.Path(dir_okay=False))
+@click.option("-o", "--output", type=click.Path(dir_okay=False),
+              help="Image to write (.png, .svg or .pdf; default <file stem>-succ.png).")
+@click.option("--var", "variable", metavar="NAME", help="The cut variable (default: the solver's choice).")
+@click.option("--samples", type=click.IntRange(min=8), default=720, show_default=True,
+              help="Resolution of the drawing.")
+@click.option("--debug", is_flag=True, help="Show tracebacks of errors.")
+def plot_succ(file: str, output: str | None, variable: str | None, samples: int, debug: bool) -> None:
+    """Plot the Succ mapping of the loop of rotation equations in FILE (the paper's Figs. 8, 9, 15).
+
+    \b
+    Examples:
+      linkage plot-succ mechanisms/paper-fig8-loop.yaml
+      linkage plot-succ mechanisms/paper-fig8-loop.yaml --var t31 -o fig8.svg
+
+    Prints the cut variable and the path written.  Exit code 2 when the
+    mechanism has no loop of rotation equations, or on an invalid file.
+    """
+    from pathlib import Path
+
+    try:
+        mechanism = spec.load(file)
+        from . import figures
+
+        path = Path(output or f"{Path(file).stem}-succ.png")
+        cut, written = figures.succ_plot(mechanism, path, variable, samples)
+    except LinkageError as exc:
+        _fail(str(exc), debug)
+    click.echo(f"cut variable: {cut}")
+    click.echo(str(written))
+
+
+@main.command("plot-map")
+@click.argument("file", type=click.Path(dir_okay=False))
+@click.option("--from", "source", required=True, metavar="A", help="Joint on the horizontal axis.")
+@click.option("--to", "target", required=True, metavar="B", help="Joint on the vertical axis.")
+@click.option("-o", "--output", type=click.Path(dir_okay=False),
+              help="Image to write (.png, .svg or .pdf; default <file stem>-map-A-B.png).")
+@click.option("--samples", type=click.IntRange(min=8), default=360, show_default=True,
+              help="Resolution of the drawing.")
+@click.option("--debug", is_flag=True, help="Show tracebacks of errors.")
+def plot_map(file: str, source: str, target: str, output: str | None, samples: int,
+             debug: bool) -> None:
+    """Plot the mapping M_AB of one loop equation in FILE (the paper's Figs. 4 and 6).
+
+    \b
+    Examples:
+      linkage plot-map mechanisms/fig4-equation.yaml --from t1 --to t5
+
+    Prints the path written.  Exit code 2 when A and B are not in one loop, or on an invalid file.
+    """
+    from pathlib import Path
+
+    try:
+        mechanism = spec.load(file)
+        from . import figures
+
+        path = Path(output or f"{Path(file).stem}-map-{source}-{target}.png")
+        written = figures.map_plot(mechanism, source, target, path, samples)
+    except LinkageError as exc:
+        _fail(str(exc), debug)
+    click.echo(str(written))
 
 
 

@@ -243,7 +243,7 @@ def _witness_across_cuts(equations, domains, cuts, precision) -> dict[str, float
     for x in cuts:
         last = max(i for i, eq in enumerate(split) if x in eq.variables)
         copy = x + "'"
-        split[last] = _rename(split[last], x, copy)
+        split[last] = rename(split[last], x, copy)
         p = domains[x].midpoint_of_largest()
         doms[x] = ArcSet.point(p)
         doms[copy] = ArcSet.closed(p - CUT_ROOM, p + CUT_ROOM)
@@ -264,7 +264,8 @@ def _witness_across_cuts(equations, domains, cuts, precision) -> dict[str, float
     return polished
 
 
-def _rename(eq: Equation, old: str, new: str) -> Equation:
+def rename(eq: Equation, old: str, new: str) -> Equation:
+    """The equation with variable ``old`` called ``new``."""
     vertices = tuple(Vertex(tuple((new if q == old else q, s) for q, s in v.terms), v.const)
                      for v in eq.vertices)
     return Equation(vertices, eq.sides, eq.rigid_closes)

@@ -1,0 +1,76 @@
+"""Which figures a mechanism has, and writing them (imports matplotlib)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from . import graph
+from .arcs import ArcSet
+from .errors import UnsupportedMechanism
+from .mappings import cycle_cut, equation_mapping, succ_mapping
+from .model import Mechanism
+from .plots import plot_map, plot_succ
+from .propagation import project
+from .solver import rotation_equation, solve
+
+
+def _limits(mechanism: Mechanism) -> dict[str, ArcSet]:
+    return {j.name: j.limits for j in mechanism.joints}
+
+
+def succ_plot(mechanism: Mechanism, path: Path, variable: str | None = None, samples: int = 720,
+              solution=None) -> tuple[str, Path]:
+    """Write the Succ plot of the mechanism's loop of rotation equations; (cut variable, path)."""
+    equations = [rotation_equation(loop) for loop in mechanism.loops]
+    cut = cycle_cut(equations)
+    if cut is None:
+        raise UnsupportedMechanism(
+            f"{mechanism.file}: no loop of rotation equations to plot: its {len(equations)} "
+            f"loop(s) share no joints in a cycle (use plot-map for one loop's mapping)")
+    x = variable or cut
+    holding = [eq for eq in equations if x in eq.variables]
+    if len(holding) < 2 or x not in graph.shared_variables(equations):
+        shared = ", ".join(sorted(graph.shared_variables(equations)))
+        raise UnsupportedMechanism(
+            f"{mechanism.file}: --var {x} is not a joint shared by the loops (shared: {shared})")
+    solution = solution or solve(mechanism)
+    fixed = next(r.feasible for r in solution.joints if r.joint.name == x)
+    sampled = succ_mapping(equations, _limits(mechanism), x, samples)
+    return x, plot_succ(mechanism.name, mechanism.units, sampled, fixed, path)
+
+
+def map_plot(mechanism: Mechanism, a: str, b: str, path: Path, samples: int = 360) -> Path:
+    """Write M_ab of the first loop holding both joints."""
+    loop = next((lp for lp in mechanism.loops if a in lp.joints and b in lp.joints), None)
+    if loop is None or a == b:
+        raise UnsupportedMechanism(
+            f"{mechanism.file}: no loop holds both {a} and {b} (plot-map needs two joints of one loop; "
+            f"loops: " + "; ".join(f"{lp.name}: {', '.join(lp.joints)}" for lp in mechanism.loops) + ")")
+    eq = rotation_equation(loop)
+    limits = {q: lim for q, lim in _limits(mechanism).items() if q in eq.variables}
+    sampled = equation_mapping(eq, limits, a, b, samples)
+    s_a, s_b = project(eq, {}, a), project(eq, {}, b)
+    limited = not limits[a].is_full()
+    image = project(eq, {a: limits[a]}, b) if limited else None
+    return plot_map(f"{mechanism.name} (loop {loop.name})", mechanism.units, sampled, s_a, s_b,
+                    limits[a], image, path)
+
+
+def all_plots(mechanism: Mechanism, solution, folder: str) -> list[Path]:
+    """``solve --plots``: the Succ plot of the loop of equations (when there is one)
+    and M from the first to the second joint of every loop sharing no joint."""
+    out_dir = Path(folder)
+    stem = Path(mechanism.file).stem
+    equations = [rotation_equation(loop) for loop in mechanism.loops]
+    written = []
+    cut = cycle_cut(equations)
+    if cut is not None:
+        written.append(succ_plot(mechanism, out_dir / f"{stem}-succ-{cut}.png", cut,
+                                 solution=solution)[1])
+    shared = graph.shared_variables(equations)
+    for loop in mechanism.loops:
+        joints = loop.joints
+        if len(joints) >= 2 and not shared & set(joints):
+            a, b = joints[0], joints[1]
+            written.append(map_plot(mechanism, a, b, out_dir / f"{stem}-map-{a}-{b}.png"))
+    return written

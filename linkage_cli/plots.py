@@ -1,0 +1,143 @@
+"""Figures of the paper's mappings (matplotlib, Agg; imported only to plot).
+
+``plot_succ``: Succ of a cut variable (Figs. 8, 9, 15): the shaded images,
+the diagonal, the fixed points marked and labelled.  ``plot_map``: M_AB of
+one loop equation (Figs. 4, 6): shaded images, the solution sets S_A and S_B
+along the axes, and the image of A's limit.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.collections import LineCollection  # noqa: E402
+
+from .arcs import TAU, ArcSet  # noqa: E402
+from .mappings import SampledMap  # noqa: E402
+
+SHADE = "#4c72b0"
+FIXED = "#d62728"
+#: an arc narrower than this is drawn (and labelled) as one value
+POINT_WIDTH = 1e-6
+
+
+def _scale(units: str) -> float:
+    return 180.0 / math.pi if units == "deg" else 1.0
+
+
+def _linear_pieces(arcs) -> list[tuple[float, float]]:
+    """Arcs as pieces of [0, 2pi] (an arc through 0 becomes two)."""
+    out = []
+    for lo, hi in arcs:
+        if hi > TAU:
+            out += [(lo, TAU), (0.0, hi - TAU)]
+        else:
+            out.append((lo, hi))
+    return out
+
+
+def _shade(ax, sampled: SampledMap, k: float) -> None:
+    segments, px, py = [], [], []
+    for p, image in zip(sampled.grid, sampled.images):
+        for lo, hi in _linear_pieces(image.arcs):
+            if hi - lo < POINT_WIDTH:
+                px.append(p * k)
+                py.append(lo * k)
+            else:
+                segments.append([(p * k, lo * k), (p * k, hi * k)])
+    width = max(1.0, 400.0 / max(len(sampled.grid), 1))
+    ax.add_collection(LineCollection(segments, colors=SHADE, linewidths=width, alpha=0.55))
+    if px:
+        ax.scatter(px, py, s=3, color=SHADE, linewidths=0, label=None)
+
+
+def _frame(ax, units: str, xlabel: str, ylabel: str) -> float:
+    k = _scale(units)
+    unit = "deg" if units == "deg" else "rad"
+    ax.set_xlim(0, TAU * k)
+    ax.set_ylim(0, TAU * k)
+    ticks = np.arange(0, 361, 60) if units == "deg" else np.arange(0, 7, 1)
+    ax.set_xticks(ticks)
+    ax.set_yticks(ticks)
+    ax.set_xlabel(f"{xlabel} ({unit})")
+    ax.set_ylabel(f"{ylabel} ({unit})")
+    ax.set_aspect("equal")
+    ax.grid(True, linewidth=0.3, alpha=0.5)
+    return k
+
+
+def _fmt(v: float, units: str) -> str:
+    return f"{math.degrees(v):.2f}°" if units == "deg" else f"{v:.3f}"
+
+
+def _save(fig, path: Path) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_succ(name: str, units: str, sampled: SampledMap, fixed_points: ArcSet,
+              path: Path) -> Path:
+    """Succ(x) shaded over x, the diagonal, and ``fixed_points`` marked and labelled."""
+    x = sampled.horizontal
+    fig, ax = plt.subplots(figsize=(7, 7))
+    k = _frame(ax, units, x, f"Succ({x})")
+    _shade(ax, sampled, k)
+    ax.plot([0, TAU * k], [0, TAU * k], color="black", linewidth=0.8, label="diagonal: p = Succ(p)")
+    labelled = False
+    for lo, hi in _linear_pieces(fixed_points.arcs):
+        kw = {"label": "fixed points"} if not labelled else {}
+        labelled = True
+        if hi - lo < POINT_WIDTH:
+            ax.plot([lo * k], [lo * k], "o", color=FIXED, markersize=7, markerfacecolor="none",
+                    markeredgewidth=2, **kw)
+            ax.annotate(_fmt(lo, units), (lo * k, lo * k), textcoords="offset points",
+                        xytext=(8, -14), color=FIXED, fontsize=9)
+        else:
+            ax.plot([lo * k, hi * k], [lo * k, hi * k], color=FIXED, linewidth=4, **kw)
+            for v, dy in ((lo, -14), (hi, 6)):
+                ax.annotate(_fmt(v, units), (v * k, v * k), textcoords="offset points",
+                            xytext=(8, dy), color=FIXED, fontsize=9)
+    count = len(fixed_points)
+    ax.set_title(f"{name}\nSucc mapping of {x} ({count} fixed-point "
+                 f"{'set' if count == 1 else 'sets'} marked)", fontsize=11)
+    ax.legend(loc="upper left", fontsize=8, framealpha=0.9)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def plot_map(name: str, units: str, sampled: SampledMap, s_a: ArcSet, s_b: ArcSet,
+             limit_a: ArcSet, image_of_limit: ArcSet | None, path: Path) -> Path:
+    """M_AB shaded, S_A and S_B along the axes, and the image of A's limit (if limited)."""
+    a, b = sampled.horizontal, sampled.vertical
+    fig, ax = plt.subplots(figsize=(7, 7))
+    k = _frame(ax, units, a, b)
+    if image_of_limit is not None:
+        for lo, hi in _linear_pieces(limit_a.arcs):
+            ax.axvspan(lo * k, hi * k, color="#f2c14e", alpha=0.18, label=None)
+        first = True
+        for lo, hi in _linear_pieces(image_of_limit.arcs):
+            ax.axhspan(lo * k, max(hi, lo + 0.004) * k, color="#f2c14e", alpha=0.35,
+                       label=f"M({a} limit): image of {a}'s limit" if first else None)
+            first = False
+    _shade(ax, sampled, k)
+    edge = 0.012 * TAU * k
+    for lo, hi in _linear_pieces(s_a.arcs):
+        ax.plot([lo * k, max(hi, lo + 0.004) * k], [edge, edge], color="#2ca02c", linewidth=5,
+                solid_capstyle="butt")
+    for lo, hi in _linear_pieces(s_b.arcs):
+        ax.plot([edge, edge], [lo * k, max(hi, lo + 0.004) * k], color="#2ca02c", linewidth=5,
+                solid_capstyle="butt")
+    ax.plot([], [], color="#2ca02c", linewidth=5, label=f"S_{a}, S_{b}: solution sets (on the axes)")
+    ax.plot([], [], color=SHADE, linewidth=5, alpha=0.55, label=f"M_{a}{b}({a}): compatible {b}")
+    ax.set_title(f"{name}\nmapping M from {a} to {b}", fontsize=11)
+    ax.legend(loc="upper right", fontsize=8, framealpha=0.9)
+    fig.tight_layout()
+    return _save(fig, path)
