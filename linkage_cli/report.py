@@ -25,8 +25,14 @@ def format_value(value: float, joint: Joint, units: str) -> str:
     return f"{value:.5g}"
 
 
-def format_set(s: ArcSet | IntervalSet, joint: Joint, units: str) -> str:
-    """A set as people read it: ``[300°, 60°] ∪ {90°}``; arcs read counter-clockwise."""
+#: an arc of an enclosure (``exact`` false) narrower than this is shown as one value:
+#: isolated values found by splitting come out about 1e-8 wide
+ENCLOSED_POINT = 1e-6
+
+
+def format_set(s: ArcSet | IntervalSet, joint: Joint, units: str, point: float = 1e-9) -> str:
+    """A set as people read it: ``[300°, 60°] ∪ {90°}``; arcs read counter-clockwise.
+    An arc narrower than ``point`` is shown as its middle value."""
     if s.is_empty():
         return "∅"
     if s.is_full():
@@ -37,8 +43,8 @@ def format_set(s: ArcSet | IntervalSet, joint: Joint, units: str) -> str:
             hi_shown = hi - TAU if hi > TAU else hi
         else:
             hi_shown = hi
-        if hi - lo <= 1e-9:
-            parts.append("{" + format_value(lo, joint, units) + "}")
+        if hi - lo <= point:
+            parts.append("{" + format_value(0.5 * (lo + hi), joint, units) + "}")
         else:
             parts.append(f"[{format_value(lo, joint, units)}, {format_value(hi_shown, joint, units)}]")
     return " ∪ ".join(parts)
@@ -48,7 +54,8 @@ def kind(result: JointResult) -> str:
     s = result.feasible
     if s.is_empty():
         return "unreachable"
-    if s.is_finite_points():
+    if s.is_finite_points() or (not result.exact and all(
+            hi - lo <= ENCLOSED_POINT for lo, hi in s)):
         return "isolated values"
     if result.joint.revolute:
         return "full rotation" if s.is_full() else "rocker"
@@ -74,7 +81,8 @@ def solution_table(solution: Solution, units: str) -> Group:
         wval = format_value(w[j.name], j, units) if w and j.name in w else "-"
         if j.name in solution.fixed:
             wval += " (fixed)"
-        table.add_row(Text(j.name), j.type, Text(limits), Text(format_set(r.feasible, j, units)),
+        reachable = format_set(r.feasible, j, units, 1e-9 if r.exact else ENCLOSED_POINT)
+        table.add_row(Text(j.name), j.type, Text(limits), Text(reachable),
                       span(r, units), kind(r), Text(wval))
     lines = [table]
     if solution.assembles:
@@ -84,6 +92,9 @@ def solution_table(solution: Solution, units: str) -> Group:
         lines.append(Text("assembles: no", style="bold red"))
         if solution.blocked_by is not None:
             lines.append(Text(blocked_message(solution, units)))
+    if solution.assembles and not all(r.exact for r in solution.joints):
+        lines.append(Text("sets are enclosures (the loops share joints in a cycle): end points to "
+                          f"{max(solution.precision, 1e-8):g} rad; isolated values shown as {{v}}"))
     lines.append(Text(f"solved in {solution.seconds * 1000:.1f} ms", style="dim"))
     return Group(*lines)
 

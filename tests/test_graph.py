@@ -132,3 +132,16 @@ def test_multiloop_every_arc_has_a_witness():
 def test_chain_is_exact():
     sol = solve(load("two-loop-chain"))
     assert all(r.exact for r in sol.joints)
+
+
+def test_fig8_table_shows_isolated_values_and_says_enclosure(fig8):
+    from rich.console import Console
+
+    from linkage_cli import report
+
+    _, sol = fig8
+    console = Console(width=200, record=True)
+    console.print(report.solution_table(sol, "rad"))
+    text = console.export_text()
+    assert "{2.3991} ∪ {2.8747} ∪ {3.4085} ∪ {3.8841}" in text
+    assert "isolated values" in text and "enclosures" in text
