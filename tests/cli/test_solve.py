@@ -173,3 +173,16 @@ def test_error_messages_are_one_line_however_long(tmp_path):
     result = run("solve", path)
     assert result.exit_code == 2
     assert result.output.count("\n") == 1 and "(line 3, column 1)" in result.output
+
+
+def test_fix_works_across_loops():
+    """Fixing the first loop's crank fixes the second loop's output (mobility 0)."""
+    data = json.loads(run("solve", EXAMPLES / "two-loop-chain.yaml", "--fix", "crank=40", "--json").output)
+    assert data["assembles"] and data["mobility"] == 0
+    assert data["witness"]["crank"] == pytest.approx(math.radians(40))
+    output = next(j for j in data["joints"] if j["name"] == "output")
+    assert output["feasible"] and all(hi - lo < 1e-9 for lo, hi in output["feasible"])
+    assert data["residual"] < 1e-9
+    blocked = run("solve", EXAMPLES / "two-loop-chain.yaml", "--fix", "output=100")
+    assert blocked.exit_code == 1
+    assert "output cannot be fixed at 100°" in blocked.output
