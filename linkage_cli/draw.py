@@ -18,7 +18,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .model import Mechanism  # noqa: E402
-from .motion import joint_axes, polygon  # noqa: E402
+from .motion import joint_axes, loop_frames, polygon  # noqa: E402
 
 LINK_COLOURS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"]
 
@@ -48,7 +48,8 @@ def _sphere(ax) -> None:
 
 def facing(mechanism: Mechanism, values: Mapping[str, float]) -> tuple[float, float]:
     """(elevation, azimuth) in degrees looking at the mechanism's polygons from outside."""
-    c = np.vstack([polygon(loop, values) for loop in mechanism.loops]).mean(axis=0)
+    frames = loop_frames(mechanism, values)
+    c = np.vstack([polygon(loop, values) @ r.T for loop, r in zip(mechanism.loops, frames)]).mean(axis=0)
     if np.linalg.norm(c) < 1e-6:
         return 22.0, 35.0
     c = c / np.linalg.norm(c)
@@ -66,11 +67,12 @@ def _draw_loops(ax, mechanism: Mechanism, values: Mapping[str, float], labels: b
         for label in (ax.set_xlabel, ax.set_ylabel, ax.set_zlabel):
             label("")
     drawn: set[str] = set()
-    for i, loop in enumerate(mechanism.loops):
-        pts = polygon(loop, values)
+    for i, (loop, frame) in enumerate(zip(mechanism.loops, loop_frames(mechanism, values))):
+        pts = polygon(loop, values) @ frame.T
         colour = LINK_COLOURS[i % len(LINK_COLOURS)]
         ax.plot(pts[:, 0], pts[:, 1], pts[:, 2], color=colour, linewidth=2.5, label=loop.name)
         for name, axis in joint_axes(loop, values):
+            axis = frame @ axis
             if name in drawn:  # a joint shared by several loops is drawn once
                 continue
             drawn.add(name)

@@ -8,6 +8,7 @@ consecutive frames are close; every frame is checked by its loop residual.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 
 import numpy as np
@@ -51,6 +52,54 @@ def polygon(loop: Loop, values: Mapping[str, float], step: float = 0.02) -> np.n
                 points.append((m @ rz(s * arg))[:, 0])
             m = m @ rz(arg)
     return np.array(points)
+
+
+def _rotation_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The smallest rotation taking unit vector a to unit vector b (Rodrigues)."""
+    v = np.cross(a, b)
+    c = float(np.dot(a, b))
+    if np.linalg.norm(v) < 1e-12:
+        if c > 0:
+            return np.eye(3)
+        perp = np.cross(a, [1.0, 0.0, 0.0] if abs(a[0]) < 0.9 else [0.0, 1.0, 0.0])
+        perp /= np.linalg.norm(perp)
+        return 2 * np.outer(perp, perp) - np.eye(3)
+    k = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+    return np.eye(3) + k + k @ k / (1 + c)
+
+
+def loop_frames(mechanism: Mechanism, values: Mapping[str, float]) -> list[np.ndarray]:
+    """One rotation per loop placing its picture so that joints shared with loops
+    placed before it sit on the same axis (the file does not say how loops'
+    base frames relate; this keeps a shared joint at one point).
+
+    With two shared joints at the same angular distance in both loops, both
+    coincide: the first is matched by the smallest rotation, then the loop is
+    turned about that axis to bring the second onto its place.
+    """
+    placed: dict[str, np.ndarray] = {}
+    frames = []
+    for loop in mechanism.loops:
+        axes = joint_axes(loop, values)
+        common = [(name, axis) for name, axis in axes if name in placed]
+        r = np.eye(3)
+        if common:
+            name, axis = common[0]
+            r = _rotation_between(axis, placed[name])
+            if len(common) > 1:
+                pivot = placed[name]
+                a2, b2 = r @ common[1][1], placed[common[1][0]]
+                pa = a2 - pivot * np.dot(a2, pivot)
+                pb = b2 - pivot * np.dot(b2, pivot)
+                if np.linalg.norm(pa) > 1e-9 and np.linalg.norm(pb) > 1e-9:
+                    angle = math.atan2(np.dot(np.cross(pa, pb), pivot), np.dot(pa, pb))
+                    k = np.array([[0, -pivot[2], pivot[1]], [pivot[2], 0, -pivot[0]],
+                                  [-pivot[1], pivot[0], 0]])
+                    r = (np.eye(3) + math.sin(angle) * k + (1 - math.cos(angle)) * k @ k) @ r
+        for name, axis in axes:
+            placed.setdefault(name, r @ axis)
+        frames.append(r)
+    return frames
 
 
 def _closure_vector(mechanism: Mechanism, values: Mapping[str, float]) -> np.ndarray:

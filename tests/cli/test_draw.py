@@ -112,3 +112,18 @@ def test_unassemblable_and_invalid(tmp_path):
     bad.write_text("name: x\n")
     result = run(bad)
     assert result.exit_code == 2 and "missing key 'joints'" in result.output
+
+
+def test_a_joint_shared_by_two_loops_is_drawn_at_one_place(tmp_path):
+    chain = EXAMPLES / "two-loop-chain.yaml"
+    mech = spec.load(chain)
+    sol = solve(mech)
+    frames = motion.loop_frames(mech, sol.witness)
+    where = [dict(motion.joint_axes(loop, sol.witness)) for loop in mech.loops]
+    first, second = (r @ axes["rocker"] for r, axes in zip(frames, where))
+    assert np.allclose(first, second, atol=1e-12)
+    for r in frames:
+        assert np.allclose(r @ r.T, np.eye(3), atol=1e-12)
+    path = tmp_path / "chain.png"
+    assert run(chain, "-o", path).exit_code == 0
+    assert_picture(path)
