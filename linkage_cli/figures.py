@@ -28,8 +28,7 @@ def succ_plot(mechanism: Mechanism, path: Path, variable: str | None = None, sam
             f"{mechanism.file}: no loop of rotation equations to plot: its {len(equations)} "
             f"loop(s) share no joints in a cycle (use plot-map for one loop's mapping)")
     x = variable or cut
-    holding = [eq for eq in equations if x in eq.variables]
-    if len(holding) < 2 or x not in graph.shared_variables(equations):
+    if x not in graph.shared_variables(equations):
         shared = ", ".join(sorted(graph.shared_variables(equations)))
         raise UnsupportedMechanism(
             f"{mechanism.file}: --var {x} is not a joint shared by the loops (shared: {shared})")

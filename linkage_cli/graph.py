@@ -238,8 +238,7 @@ def _witness_across_cuts(equations, domains, cuts, precision) -> dict[str, float
     much; the acyclic rough configuration is then polished onto the real
     equations and must lie in the real domains."""
     split = list(equations)
-    doms = {q: ArcSet((lo - CUT_ROOM, hi + CUT_ROOM) for lo, hi in d.arcs)
-            for q, d in domains.items()}
+    doms = {q: _widen(d, CUT_ROOM) for q, d in domains.items()}
     for x in cuts:
         last = max(i for i, eq in enumerate(split) if x in eq.variables)
         copy = x + "'"

@@ -129,3 +129,9 @@ def test_solve_without_plots_does_not_import_matplotlib():
             "print('matplotlib' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_plot_succ_refuses_a_cut_that_is_not_shared():
+    result = run("plot-succ", FIG8, "--var", "v1")
+    assert result.exit_code == 2
+    assert "--var v1 is not a joint shared by the loops (shared: t12, t23, t31)" in result.output
