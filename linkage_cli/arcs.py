@@ -352,6 +352,10 @@ class ArcSet:
             return self
         return ArcSet((lo + c, hi + c) for lo, hi in self._arcs)
 
+    def widened(self, by: float) -> ArcSet:
+        """Every arc extended by ``by`` at both ends (the full circle when they meet)."""
+        return ArcSet((lo - by, hi + by) for lo, hi in self._arcs)
+
     def negate(self) -> ArcSet:
         """The image under ``x -> -x``."""
         if self.is_full():

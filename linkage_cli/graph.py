@@ -10,10 +10,10 @@ are an outer enclosure.
 - When the equations share variables without a cycle (a chain, a tree), the
   fixed point is exact: every value of every domain extends to a solution.
 - With a cycle, a domain can stay wider than the truth (stable intervals,
-  paper Fig. 10-12).  ``refine`` splits the arcs of the shared variables and
-  propagates each piece: a piece that empties is proven infeasible; a piece
-  where a closing configuration of the whole mechanism is built is proven
-  feasible.  What is left unproven is narrower than the precision.
+  paper Figs. 10-12).  ``refine`` fixes a cut variable (which leaves no
+  cycle, so a value is decided exactly), scans its domain, and removes a
+  piece only when propagation proves it empty (widened by PROOF_MARGIN);
+  undecided pieces are bisected down to the precision.
 """
 
 from __future__ import annotations
@@ -110,7 +110,7 @@ def _narrow(eq: Equation, domains: Mapping[str, ArcSet], targets) -> Domains | N
     tiny = [q for q in eq.variables if domains[q].measure() < TINY]
     if not tiny:
         return sets
-    widened = {**domains, **{q: _widen(domains[q], TINY) for q in tiny}}
+    widened = {**domains, **{q: domains[q].widened(TINY) for q in tiny}}
     sets = _narrow_exact(eq, widened, targets)
     if sets is None or any(v.is_empty() for v in sets.values()):
         return None
@@ -167,10 +167,6 @@ def _narrow_exact(eq: Equation, domains: Mapping[str, ArcSet], targets) -> Domai
 
 #: a domain of at most this many isolated values is branched on value by value
 MAX_BRANCHES = 16
-
-
-def _widen(domain: ArcSet, by: float) -> ArcSet:
-    return ArcSet((lo - by, hi + by) for lo, hi in domain.arcs)
 
 
 def mechanism_witness(equations: Sequence[Equation], domains: Mapping[str, ArcSet],
@@ -238,11 +234,9 @@ def _witness_across_cuts(equations, domains, cuts, precision) -> dict[str, float
     much; the acyclic rough configuration is then polished onto the real
     equations and must lie in the real domains."""
     split = list(equations)
-    doms = {q: _widen(d, CUT_ROOM) for q, d in domains.items()}
+    doms = {q: d.widened(CUT_ROOM) for q, d in domains.items()}
     for x in cuts:
-        last = max(i for i, eq in enumerate(split) if x in eq.variables)
-        copy = x + "'"
-        split[last] = rename(split[last], x, copy)
+        split, copy = split_at(split, x)
         p = domains[x].midpoint_of_largest()
         doms[x] = ArcSet.point(p)
         doms[copy] = ArcSet.closed(p - CUT_ROOM, p + CUT_ROOM)
@@ -256,18 +250,23 @@ def _witness_across_cuts(equations, domains, cuts, precision) -> dict[str, float
         # an isolated solution: every domain is within TINY of it
         rough = {q: narrowed[q].midpoint_of_largest() for q in domains}
     start = {q: v for q, v in rough.items() if not q.endswith("'")}
-    room = {q: _widen(d, PROOF_MARGIN) for q, d in domains.items()}
+    room = {q: d.widened(PROOF_MARGIN) for q, d in domains.items()}
     polished = polish(list(equations), start, {}, room)
     if polished is None or not all(room[q].contains(v) for q, v in polished.items()):
         return None
     return polished
 
 
-def rename(eq: Equation, old: str, new: str) -> Equation:
-    """The equation with variable ``old`` called ``new``."""
-    vertices = tuple(Vertex(tuple((new if q == old else q, s) for q, s in v.terms), v.const)
-                     for v in eq.vertices)
-    return Equation(vertices, eq.sides, eq.rigid_closes)
+def split_at(equations: Sequence[Equation], x: str) -> tuple[list[Equation], str]:
+    """The equations with shared variable x renamed x' in the last one holding it
+    (the cycle through x is cut there), and the copy's name."""
+    last = max(i for i, eq in enumerate(equations) if x in eq.variables)
+    copy = x + "'"
+    out = list(equations)
+    vertices = tuple(Vertex(tuple((copy if q == x else q, s) for q, s in v.terms), v.const)
+                     for v in out[last].vertices)
+    out[last] = Equation(vertices, out[last].sides, out[last].rigid_closes)
+    return out, copy
 
 
 def _trial_points(domain: ArcSet) -> list[float]:
@@ -309,10 +308,10 @@ def _decides(equations, domains, x: str, value: float, precision: float, exact: 
     (``exact``), the rest is acyclic and propagation decides exactly; else a
     witness is asked for (a sound yes; a no may be wrong, and only guides
     splitting: nothing is removed without a propagation proof)."""
+    if not exact:
+        return closes_at(equations, domains, x, value, precision) is not None
     pinned = {**domains, x: ArcSet.point(value)}
-    if propagate(equations, pinned, precision, only=shared_variables(equations)) is None:
-        return False
-    return exact or closes_at(equations, domains, x, value, precision) is not None
+    return propagate(equations, pinned, precision, only=shared_variables(equations)) is not None
 
 
 def refine(equations: Sequence[Equation], domains: Domains, precision: float = 1e-9,

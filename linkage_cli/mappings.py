@@ -36,12 +36,9 @@ def succ_mapping(equations: Sequence[Equation], limits: Mapping[str, ArcSet], x:
                  samples: int = 720, precision: float = 1e-9,
                  at: Sequence[float] | None = None) -> SampledMap:
     """Succ of the cut variable ``x`` at ``samples`` points of the circle (or at ``at``)."""
-    holding = [i for i, eq in enumerate(equations) if x in eq.variables]
-    if len(holding) < 2:
+    if x not in graph.shared_variables(equations):
         raise ValueError(f"{x} is not shared by two equations")
-    copy = x + "'"
-    split = list(equations)
-    split[holding[-1]] = graph.rename(split[holding[-1]], x, copy)
+    split, copy = graph.split_at(equations, x)
     wanted = graph.shared_variables(split) | {copy}
     grid = np.asarray(at, dtype=float) if at is not None else np.linspace(0.0, TAU, samples,
                                                                           endpoint=False)

@@ -54,18 +54,22 @@ def polygon(loop: Loop, values: Mapping[str, float], step: float = 0.02) -> np.n
     return np.array(points)
 
 
+def _rotation_about(axis: np.ndarray, angle: float) -> np.ndarray:
+    """Rodrigues: ``I + sin(t) K + (1 - cos(t)) K^2`` with K the cross-product matrix of the unit axis."""
+    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return np.eye(3) + math.sin(angle) * k + (1 - math.cos(angle)) * k @ k
+
+
 def _rotation_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """The smallest rotation taking unit vector a to unit vector b (Rodrigues)."""
+    """The smallest rotation taking unit vector a to unit vector b."""
     v = np.cross(a, b)
-    c = float(np.dot(a, b))
-    if np.linalg.norm(v) < 1e-12:
-        if c > 0:
+    sine = float(np.linalg.norm(v))
+    if sine < 1e-12:
+        if np.dot(a, b) > 0:
             return np.eye(3)
         perp = np.cross(a, [1.0, 0.0, 0.0] if abs(a[0]) < 0.9 else [0.0, 1.0, 0.0])
-        perp /= np.linalg.norm(perp)
-        return 2 * np.outer(perp, perp) - np.eye(3)
-    k = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
-    return np.eye(3) + k + k @ k / (1 + c)
+        return _rotation_about(perp / np.linalg.norm(perp), math.pi)
+    return _rotation_about(v / sine, math.atan2(sine, float(np.dot(a, b))))
 
 
 def loop_frames(mechanism: Mechanism, values: Mapping[str, float]) -> list[np.ndarray]:
@@ -93,9 +97,7 @@ def loop_frames(mechanism: Mechanism, values: Mapping[str, float]) -> list[np.nd
                 pb = b2 - pivot * np.dot(b2, pivot)
                 if np.linalg.norm(pa) > 1e-9 and np.linalg.norm(pb) > 1e-9:
                     angle = math.atan2(np.dot(np.cross(pa, pb), pivot), np.dot(pa, pb))
-                    k = np.array([[0, -pivot[2], pivot[1]], [pivot[2], 0, -pivot[0]],
-                                  [-pivot[1], pivot[0], 0]])
-                    r = (np.eye(3) + math.sin(angle) * k + (1 - math.cos(angle)) * k @ k) @ r
+                    r = _rotation_about(pivot, angle) @ r
         for name, axis in axes:
             placed.setdefault(name, r @ axis)
         frames.append(r)

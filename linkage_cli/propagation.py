@@ -356,7 +356,7 @@ def witness(eq: Equation, limits: Limits) -> dict[str, float] | None:
     if not narrow:
         return None
     for room in POLISH_ROOMS:
-        rough = _construct(eq, _widen(limits, narrow, room))
+        rough = _construct(eq, {**limits, **{q: lim.widened(room) for q, lim in narrow.items()}})
         if rough is None:
             continue
         targets = {q: min((lo for lo, _ in lim), key=lambda v: angle_distance(v, rough[q]))
@@ -371,13 +371,6 @@ def witness(eq: Equation, limits: Limits) -> dict[str, float] | None:
 POLISH_ROOMS = (ATOL, 1e-6, 1e-4, 1e-2)
 #: limits narrower than this are widened for the rough configuration of that fallback
 NARROW = 1e-6
-
-
-def _widen(limits: Limits, points: Limits, by: float) -> dict[str, ArcSet]:
-    out = dict(limits)
-    for q, lim in points.items():
-        out[q] = ArcSet((lo - by, hi + by) for lo, hi in lim)
-    return out
 
 
 def _construct(eq: Equation, limits: Limits) -> dict[str, float] | None:

@@ -9,6 +9,7 @@ from rich.table import Table
 from rich.text import Text
 
 from .arcs import TAU, ArcSet, IntervalSet
+from .graph import PROOF_MARGIN
 from .model import Joint
 from .solver import JointResult, Solution
 
@@ -94,7 +95,7 @@ def solution_table(solution: Solution, units: str) -> Group:
             lines.append(Text(blocked_message(solution, units)))
     if solution.assembles and not all(r.exact for r in solution.joints):
         lines.append(Text("sets are enclosures (the loops share joints in a cycle): end points to "
-                          f"{max(solution.precision, 1e-8):g} rad; isolated values shown as {{v}}"))
+                          f"{max(solution.precision, PROOF_MARGIN):g} rad; isolated values shown as {{v}}"))
     lines.append(Text(f"solved in {solution.seconds * 1000:.1f} ms", style="dim"))
     return Group(*lines)
 

@@ -105,3 +105,9 @@ def test_interval_set_operations():
     assert a.measure() == 2 and a.endpoints() == [0, 1, 2, 3]
     with pytest.raises(ValueError, match="lo <= hi"):
         IntervalSet([(1, 0)])
+
+
+def test_widened_extends_every_arc_and_closes_the_circle():
+    s = ArcSet([(1.0, 2.0), (6.0, 6.2)])
+    assert [e for arc in s.widened(0.1).arcs for e in arc] == pytest.approx([0.9, 2.1, 5.9, 6.3])
+    assert ArcSet([(0.0, 3.0), (3.2, 6.2)]).widened(0.1).is_full()

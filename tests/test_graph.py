@@ -30,7 +30,7 @@ def arc_witness(equations, sets, limits, name, lo, hi):
     domains are widened by the solver's proof margin when the exact ones fail
     (the end points of an enclosure of an isolated value are known to rounding)."""
     margin = graph.PROOF_MARGIN
-    widened = {q: ArcSet((a - margin, b + margin) for a, b in v.arcs) for q, v in sets.items()}
+    widened = {q: v.widened(margin) for q, v in sets.items()}
     for doms, piece in ((sets, ArcSet.closed(lo, hi)),
                         (widened, ArcSet.closed(lo - margin, hi + margin))):
         narrowed = graph.propagate(equations, {**doms, name: piece})
