@@ -176,6 +176,25 @@ class IntervalSet:
         """The image under ``x -> k*x``."""
         return IntervalSet(sorted((k * lo, k * hi)) for lo, hi in self._pieces)
 
+    def widened(self, by: float) -> IntervalSet:
+        """Every interval grown by ``by`` at both ends."""
+        return IntervalSet((lo - by, hi + by) for lo, hi in self._pieces)
+
+    def midpoint_of_largest(self) -> float:
+        """A value well inside the longest interval: its midpoint, or a unit (or its
+        own size) inside the finite end of an unbounded one (0 for the whole line)."""
+        lo, hi = max(self._pieces, key=lambda p: p[1] - p[0])
+        if math.isinf(lo) and math.isinf(hi):
+            return 0.0
+        if math.isinf(hi):
+            return lo + max(1.0, abs(lo))
+        if math.isinf(lo):
+            return hi - max(1.0, abs(hi))
+        return 0.5 * (lo + hi)
+
+    def distance(self, a: float, b: float) -> float:
+        return abs(a - b)
+
     def __iter__(self) -> Iterator[tuple[float, float]]:
         return iter(self._pieces)
 
@@ -372,6 +391,10 @@ class ArcSet:
         return ArcSet(
             (a_lo + b_lo, a_hi + b_hi) for a_lo, a_hi in self._arcs for b_lo, b_hi in other._arcs
         )
+
+    def distance(self, a: float, b: float) -> float:
+        """Distance of two values on this set's space: along the circle."""
+        return angle_distance(a, b)
 
     def midpoint_of_largest(self) -> float:
         """The midpoint of the longest arc (a value well inside the set)."""

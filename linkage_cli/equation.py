@@ -8,6 +8,12 @@ i.e. a spherical polygon with vertices (joint axes) and sides ``a_k`` (the
 arc from vertex k to vertex k+1); ``v_k`` is the exterior angle at vertex k.
 In *normal form* every vertex holds free variables (``v = sum(s*q) + c``)
 and every side lies in (0, pi].
+
+A *planar* equation (``planar=True``, method notes §8b) reads ``Rz(a)`` as the
+step ``Tz(a)``: a planar polygon with sides ``a_k > 0``.  Both geometries share
+this module's normal form, closure test and vertex sets; only the closure
+range, the half-angle bound of the diagonal and the split of a rigid stretch
+differ (``planar``).
 """
 
 from __future__ import annotations
@@ -18,7 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .arcs import TAU, ArcSet, wrap_angle
+from . import planar as plane
+from .arcs import TAU, ArcSet, IntervalSet, wrap_angle
 from .rotations import decompose_xzx, rotation_residual, rx, rz
 
 #: sides shorter than this (radians) are zero: their two vertices merge
@@ -48,8 +55,33 @@ class Vertex:
 
 
 @dataclass(frozen=True)
+class Slide:
+    """A planar side of variable length: ``Ty(offset) Tz(sum(sign*q) + const)``.
+
+    The step along z is the slider (a prismatic joint with ``slide: length``);
+    ``offset`` is the fixed step perpendicular to it that normal form leaves.
+    """
+
+    terms: tuple[Term, ...]
+    const: float
+    offset: float
+
+    @property
+    def variables(self) -> tuple[str, ...]:
+        return tuple(name for name, _ in self.terms)
+
+    def length(self, values: Mapping[str, float]) -> float:
+        return self.const + sum(sign * values[name] for name, sign in self.terms)
+
+
+class TooManySlides(ValueError):
+    """Two sliders between the same two revolute joints, or a loop of sliders only."""
+
+
+@dataclass(frozen=True)
 class Factor:
-    """One factor of an equation as written: ``Rx(...)`` or ``Rz(...)``.
+    """One factor of an equation as written: ``Rx(...)``, ``Rz(...)`` (``Tz`` when
+    planar) or, planar only, ``Ty(...)``.
 
     ``terms`` is empty for a constant factor.
     """
@@ -66,12 +98,30 @@ class Equation:
     ``vertices[k]`` is followed by ``sides[k]``; sides are in (0, pi] except for
     the one-vertex equation ``Rx(v) Rz(a) = I`` whose side may be 0.  With no
     vertex at all the equation is rigid and ``rigid_closes`` says whether the
-    constant product is the identity.
+    constant product is the identity.  A planar equation may have ``slides``:
+    ``slides[k]`` is None for a fixed side, else the slide that side k is (and
+    ``sides[k]`` is NaN).
     """
 
     vertices: tuple[Vertex, ...]
     sides: tuple[float, ...]
     rigid_closes: bool = True
+    planar: bool = False
+    slides: tuple[Slide | None, ...] = ()
+
+    def slide(self, k: int) -> Slide | None:
+        return self.slides[k] if self.slides else None
+
+    @property
+    def has_slides(self) -> bool:
+        return any(self.slides)
+
+    def slide_of(self, variable: str) -> int | None:
+        """Index of the side whose slide holds ``variable``, or None."""
+        for k, slide in enumerate(self.slides):
+            if slide is not None and variable in slide.variables:
+                return k
+        return None
 
     @property
     def n(self) -> int:
@@ -79,7 +129,8 @@ class Equation:
 
     @property
     def variables(self) -> tuple[str, ...]:
-        return tuple(name for v in self.vertices for name in v.variables)
+        slid = tuple(name for sl in self.slides if sl is not None for name in sl.variables)
+        return tuple(name for v in self.vertices for name in v.variables) + slid
 
     def vertex_of(self, variable: str) -> int:
         """Index of the vertex holding ``variable``."""
@@ -90,16 +141,29 @@ class Equation:
 
     def factors(self) -> list[Factor]:
         out: list[Factor] = []
-        for vertex, side in zip(self.vertices, self.sides):
+        for k, (vertex, side) in enumerate(zip(self.vertices, self.sides)):
             out.append(Factor("x", vertex.terms, vertex.const))
-            out.append(Factor("z", (), side))
+            slide = self.slide(k)
+            if slide is None:
+                out.append(Factor("z", (), side))
+            else:
+                out += [Factor("y", (), slide.offset), Factor("z", slide.terms, slide.const)]
         return out
+
+    def pin_slide(self, k: int, length: float) -> Equation:
+        """The equation with slide ``k`` fixed at the given length (renormalised)."""
+        factors = self.factors()
+        at = next(i for i, f in enumerate(factors) if f.axis == "z" and f.terms
+                  and f.terms == self.slides[k].terms)
+        factors[at] = Factor("z", (), length)
+        return normalize(factors, self.rigid_closes, self.planar)
 
     def pin_vertex(self, k: int, angle: float) -> Equation:
         """The equation with vertex ``k`` rigid at ``angle`` (renormalised)."""
         factors = self.factors()
-        factors[2 * k] = Factor("x", (), angle)
-        return normalize(factors, rigid_closes=self.rigid_closes)
+        at = [i for i, f in enumerate(factors) if f.axis == "x"][k]
+        factors[at] = Factor("x", (), angle)
+        return normalize(factors, self.rigid_closes, self.planar)
 
     def pin(self, values: Mapping[str, float]) -> Equation:
         """The equation with the given variables fixed (renormalised)."""
@@ -108,10 +172,21 @@ class Equation:
             free = tuple(t for t in f.terms if t[0] not in values)
             const = f.const + sum(s * values[q] for q, s in f.terms if q in values)
             factors.append(Factor(f.axis, free, const))
-        return normalize(factors, rigid_closes=self.rigid_closes)
+        return normalize(factors, self.rigid_closes, self.planar)
 
     def matrix(self, values: Mapping[str, float]) -> np.ndarray:
-        """The product of the equation's rotations at the given values (3x3)."""
+        """The product of the equation's factors at the given values: a 3x3 rotation,
+        or for a planar equation the 3x3 homogeneous planar motion."""
+        if self.planar:
+            steps = []
+            for k, (vertex, side) in enumerate(zip(self.vertices, self.sides)):
+                steps.append(("x", vertex.angle(values)))
+                slide = self.slide(k)
+                if slide is None:
+                    steps.append(("z", side))
+                else:
+                    steps += [("y", slide.offset), ("z", slide.length(values))]
+            return plane.motion_matrix(*plane.compose(steps))
         m = np.eye(3)
         for vertex, side in zip(self.vertices, self.sides):
             m = m @ rx(vertex.angle(values)) @ rz(side)
@@ -135,18 +210,26 @@ class Equation:
 # normal form
 
 
-def normalize(factors: Sequence[Factor], rigid_closes: bool = True) -> Equation:
-    """Bring a cyclic product of Rx/Rz factors to normal form (method notes §1).
+def normalize(factors: Sequence[Factor], rigid_closes: bool = True,
+              planar: bool = False) -> Equation:
+    """Bring a cyclic product of Rx/Rz factors (Rx/Tz when ``planar``) to normal form
+    (method notes §1).
 
     Consecutive constant factors between two variable vertices form one fixed
     rotation ``C = Rx(u) Rz(p) Rx(w)`` (eq. 1/22): u and w are absorbed into
     the neighbouring vertices and p in [0, pi] is the side.  A chain of
     ``Rz`` only is summed exactly instead, a sum in (pi, 2pi) becoming
     ``2pi - a`` with +pi on both end vertices (``Rz(-b) = Rx(pi) Rz(b) Rx(pi)``).
-    A zero side merges its two vertices (their angles add).
+    A zero side merges its two vertices (their angles add).  In the plane a rigid
+    stretch becomes ``Rx(u) Tz(d) Rx(w)`` (``planar.split_rigid``).
     """
     variable_at = [k for k, f in enumerate(factors) if f.axis == "x" and f.terms]
     if not variable_at:
+        if any(f.terms for f in factors):
+            return _rigid_with_slide(list(factors), rigid_closes)
+        if planar:
+            closes = plane.rigid_is_identity([(f.axis, f.const) for f in factors])
+            return Equation((), (), rigid_closes and closes, planar)
         m = np.eye(3)
         for f in factors:
             m = m @ (rx(f.const) if f.axis == "x" else rz(f.const))
@@ -163,12 +246,51 @@ def normalize(factors: Sequence[Factor], rigid_closes: bool = True) -> Equation:
             gaps[-1].append(f)
     n = len(vertices)
     sides: list[float] = []
+    slides: list[Slide | None] = []
     for k in range(n):
-        u, side, w = _fixed_rotation_as_side(gaps[k])
+        slide = None
+        if planar and any(f.terms for f in gaps[k]):
+            u, slide, w = _split_slide(gaps[k])
+            side = math.nan
+        elif planar:
+            u, side, w = plane.split_rigid([(f.axis, f.const) for f in gaps[k]])
+        else:
+            u, side, w = _fixed_rotation_as_side(gaps[k])
         vertices[k][1] += u
         vertices[(k + 1) % n][1] += w
         sides.append(side)
-    return _merge_zero_sides(vertices, sides, rigid_closes)
+        slides.append(slide)
+    return _merge_zero_sides(vertices, sides, slides, rigid_closes, planar)
+
+
+def _rigid_with_slide(factors: list[Factor], rigid_closes: bool) -> Equation:
+    """A planar loop whose only free variable is one slider: ``Rx(u) Ty(h) Tz(l) Rx(w) = I``
+    closes iff ``u + w = 0 (mod 2pi)`` and ``h = 0``, and then only at ``l = 0``."""
+    u, slide, w = _split_slide(factors)
+    scale = max(1.0, sum(abs(f.const) for f in factors if f.axis != "x"))
+    closes = (abs(math.remainder(u + w, TAU)) < 1e-9 and abs(slide.offset) < 1e-9 * scale)
+    return Equation((), (), rigid_closes and closes, True, (slide,))
+
+
+def _split_slide(gap: list[Factor]) -> tuple[float, Slide, float]:
+    """``(u, slide, w)`` with ``prod(gap) = Rx(u) Ty(h) Tz(l) Rx(w)``: a planar stretch
+    holding one slider ``Tz(sign*q + c)``.
+
+    The product is a translation ``t0 + l e`` (t0: the stretch with the slider at
+    0; e: the slider's direction, at the turn u before it) then the total turn;
+    t0 splits into h across e and a part along e that joins the slider's const.
+    """
+    sliders = [i for i, f in enumerate(gap) if f.terms]
+    if len(sliders) > 1:
+        raise TooManySlides("two sliders between the same two revolute joints")
+    (at,) = sliders
+    steps = [(f.axis, 0.0 if i == at else f.const) for i, f in enumerate(gap)]
+    u = math.fsum(f.const for f in gap[:at] if f.axis == "x")
+    turn, ty, tz = plane.compose(steps)
+    along = -ty * math.sin(u) + tz * math.cos(u)
+    across = ty * math.cos(u) + tz * math.sin(u)
+    slider = gap[at]
+    return u, Slide(slider.terms, slider.const + along, across), turn - u
 
 
 def _fixed_rotation_as_side(gap: list[Factor]) -> tuple[float, float, float]:
@@ -192,7 +314,8 @@ def _fixed_rotation_as_side(gap: list[Factor]) -> tuple[float, float, float]:
     return lead + u, p, trail + w
 
 
-def _merge_zero_sides(vertices: list[list], sides: list[float], rigid_closes: bool) -> Equation:
+def _merge_zero_sides(vertices: list[list], sides: list[float], slides: list[Slide | None],
+                      rigid_closes: bool, planar: bool) -> Equation:
     while len(vertices) > 1:
         k = next((i for i, s in enumerate(sides) if s <= SIDE_ATOL), None)
         if k is None:
@@ -201,12 +324,15 @@ def _merge_zero_sides(vertices: list[list], sides: list[float], rigid_closes: bo
         merged = [vertices[k][0] + vertices[nxt][0], vertices[k][1] + vertices[nxt][1]]
         vertices[k] = merged
         sides[k] = sides[nxt]
+        slides[k] = slides[nxt]
         del vertices[nxt]
         del sides[nxt]
+        del slides[nxt]
     if len(vertices) == 1 and sides[0] <= SIDE_ATOL:
         sides[0] = 0.0
     out = tuple(Vertex(tuple(terms), wrap_angle(const)) for terms, const in vertices)
-    return Equation(out, tuple(sides), rigid_closes)
+    return Equation(out, tuple(sides), rigid_closes, planar,
+                    tuple(slides) if any(slides) else ())
 
 
 # ---------------------------------------------------------------------------
@@ -252,8 +378,12 @@ def closes(eq: Equation) -> bool:
     """Whether the equation has a solution (all variables free)."""
     if eq.n == 0:
         return eq.rigid_closes
+    if eq.has_slides and eq.n > 0:
+        return not slide_set(eq, next(k for k, sl in enumerate(eq.slides) if sl)).is_empty()
     if eq.n == 1:
         return eq.sides[0] == 0.0
+    if eq.planar:
+        return plane.polygon_closes(eq.sides)
     return polygon_closes(eq.sides)
 
 
@@ -283,35 +413,39 @@ def _half_angle_bound(a: float, b: float, j: float) -> tuple[float, float]:
     return m, p
 
 
-def vertex_set_from_sides(a: float, b: float, others: Sequence[float]) -> ArcSet:
+def vertex_set_from_sides(a: float, b: float, others: Sequence[float],
+                          planar: bool = False) -> ArcSet:
     """The set of exterior angles v at a vertex between sides a and b.
 
     The remaining sides plus the diagonal psi(v) must close: psi in
     ``J = closure_range(others)``.  Since psi decreases in |v| on [0, pi],
     ``psi >= j1`` iff ``|v| <= v(j1)`` and ``psi <= j2`` iff ``|v| >= v(j2)``,
-    with ``v(j) = 2 atan2(sqrt(m), sqrt(p))`` (see ``_half_angle_bound``).
+    with ``v(j) = 2 atan2(sqrt(m), sqrt(p))`` (see ``_half_angle_bound``, and
+    ``planar.half_angle_bound`` for the cosine law in the plane).
     The result is empty, the full circle, an arc centred on 0 or on pi, two
     arcs symmetric about 0, or isolated values.
     """
-    j1, j2 = closure_range(others)
-    if a >= math.pi - SIDE_ATOL or b >= math.pi - SIDE_ATOL:
-        # a side of pi: the diagonal is pi - (other side) whatever v is
-        if a >= math.pi - SIDE_ATOL and b >= math.pi - SIDE_ATOL:
-            psi = 0.0
-        elif a >= math.pi - SIDE_ATOL:
-            psi = math.pi - b
-        else:
-            psi = math.pi - a
-        ok = j1 - CLOSURE_ATOL <= psi <= j2 + CLOSURE_ATOL
-        return ArcSet.full() if ok else ArcSet.empty()
+    if planar:
+        j1, j2 = plane.closure_range(others)
+        bound = plane.half_angle_bound
+    else:
+        j1, j2 = closure_range(others)
+        bound = _half_angle_bound
+        if a >= math.pi - SIDE_ATOL or b >= math.pi - SIDE_ATOL:
+            return _vertex_set_beside_half_turn(a, b, j1, j2)
+    return _vertex_set_from_reach(a, b, j1, j2, bound)
+
+
+def _vertex_set_from_reach(a: float, b: float, j1: float, j2: float, bound) -> ArcSet:
+    """Angles v whose diagonal across sides (a, b) lies in [j1, j2] (j2 may be inf)."""
     outer = math.pi  # |v| <= outer, from psi >= j1
-    m, p = _half_angle_bound(a, b, j1)
+    m, p = bound(a, b, j1)
     if m < 0.0:
         return ArcSet.empty()
     if p > 0.0:
         outer = 2.0 * math.atan2(math.sqrt(m), math.sqrt(p))
     inner = 0.0  # |v| >= inner, from psi <= j2
-    m, p = _half_angle_bound(a, b, j2)
+    m, p = bound(a, b, j2) if math.isfinite(j2) else (0.0, 1.0)
     if p < 0.0:
         return ArcSet.empty()
     if m > 0.0:
@@ -327,12 +461,67 @@ def vertex_set_from_sides(a: float, b: float, others: Sequence[float]) -> ArcSet
     return ArcSet([(inner, outer), (-outer, -inner)])
 
 
+def _vertex_set_beside_half_turn(a: float, b: float, j1: float, j2: float) -> ArcSet:
+    """A spherical side of pi: the diagonal is pi - (other side) whatever v is."""
+    if a >= math.pi - SIDE_ATOL and b >= math.pi - SIDE_ATOL:
+        psi = 0.0
+    elif a >= math.pi - SIDE_ATOL:
+        psi = math.pi - b
+    else:
+        psi = math.pi - a
+    ok = j1 - CLOSURE_ATOL <= psi <= j2 + CLOSURE_ATOL
+    return ArcSet.full() if ok else ArcSet.empty()
+
+
 def vertex_set(eq: Equation, k: int) -> ArcSet:
     """``S`` of the angle of vertex k: every value for which the equation closes."""
     n = eq.n
+    if eq.has_slides:
+        return _vertex_set_with_slides(eq, k)
     if n == 1:
         return ArcSet.point(0.0) if eq.sides[0] == 0.0 else ArcSet.empty()
     a = eq.sides[k - 1]
     b = eq.sides[k]
     others = [eq.sides[i] for i in range(n) if i != k and i != (k - 1) % n]
-    return vertex_set_from_sides(a, b, others)
+    return vertex_set_from_sides(a, b, others, eq.planar)
+
+
+def _reach_of_others(eq: Equation, skip: set[int]) -> tuple[float, float]:
+    """``planar.chain_reach`` of the sides not in ``skip``."""
+    others = [k for k in range(eq.n) if k not in skip]
+    lengths = [eq.sides[k] for k in others if eq.slide(k) is None]
+    offsets = [eq.slides[k].offset for k in others if eq.slide(k) is not None]
+    return plane.chain_reach(lengths, offsets)
+
+
+def _vertex_set_with_slides(eq: Equation, k: int) -> ArcSet:
+    """``S`` of vertex k of a planar polygon with slides (``planar.vertex_beside_slide``).
+
+    With no slide beside the vertex the fixed-side formula applies with the reach
+    of the others (unbounded when a slide is among them); between two slides
+    every angle is the limit of closing ones (taken as the full circle).
+    """
+    n = eq.n
+    before, after = eq.slide((k - 1) % n), eq.slide(k)
+    if n == 1:
+        return ArcSet.point(0.0) if abs(after.offset) <= SIDE_ATOL else ArcSet.empty()
+    j1, j2 = _reach_of_others(eq, {(k - 1) % n, k})
+    if before is not None and after is not None:
+        return ArcSet.full()
+    if before is not None:
+        return ArcSet(plane.vertex_beside_slide(before.offset, eq.sides[k], j2, True))
+    if after is not None:
+        return ArcSet(plane.vertex_beside_slide(after.offset, eq.sides[k - 1], j2, False))
+    return _vertex_set_from_reach(eq.sides[k - 1], eq.sides[k], j1, j2, plane.half_angle_bound)
+
+
+def slide_set(eq: Equation, k: int) -> IntervalSet:
+    """Lengths (``const + sum(s*q)``) slide k takes over all solutions: its chord
+    ``sqrt(h^2 + l^2)`` spans what the other sides can (``planar.slide_lengths``)."""
+    slide = eq.slides[k]
+    if eq.n == 0:
+        return IntervalSet.point(0.0) if eq.rigid_closes else IntervalSet.empty()
+    if eq.n == 1:
+        return IntervalSet.point(0.0) if abs(slide.offset) <= SIDE_ATOL else IntervalSet.empty()
+    j1, j2 = _reach_of_others(eq, {k})
+    return IntervalSet(plane.slide_lengths(slide.offset, j1, j2))

@@ -11,7 +11,8 @@ from .mappings import cycle_cut, equation_mapping, succ_mapping
 from .model import Mechanism
 from .plots import plot_map, plot_succ
 from .propagation import project
-from .solver import rotation_equation, solve
+from .reduction import loop_equation
+from .solver import solve
 
 
 def _limits(mechanism: Mechanism) -> dict[str, ArcSet]:
@@ -21,7 +22,7 @@ def _limits(mechanism: Mechanism) -> dict[str, ArcSet]:
 def succ_plot(mechanism: Mechanism, path: Path, variable: str | None = None, samples: int = 720,
               solution=None) -> tuple[str, Path]:
     """Write the Succ plot of the mechanism's loop of rotation equations; (cut variable, path)."""
-    equations = [rotation_equation(loop) for loop in mechanism.loops]
+    equations = [loop_equation(loop) for loop in mechanism.loops]
     cut = cycle_cut(equations)
     if cut is None:
         raise UnsupportedMechanism(
@@ -45,7 +46,7 @@ def map_plot(mechanism: Mechanism, a: str, b: str, path: Path, samples: int = 36
         raise UnsupportedMechanism(
             f"{mechanism.file}: no loop holds both {a} and {b} (plot-map needs two joints of one loop; "
             f"loops: " + "; ".join(f"{lp.name}: {', '.join(lp.joints)}" for lp in mechanism.loops) + ")")
-    eq = rotation_equation(loop)
+    eq = loop_equation(loop)
     limits = {q: lim for q, lim in _limits(mechanism).items() if q in eq.variables}
     sampled = equation_mapping(eq, limits, a, b, samples)
     s_a, s_b = project(eq, {}, a), project(eq, {}, b)
@@ -60,7 +61,7 @@ def all_plots(mechanism: Mechanism, solution, folder: str) -> list[Path]:
     and M from the first to the second joint of every loop sharing no joint."""
     out_dir = Path(folder)
     stem = Path(mechanism.file).stem
-    equations = [rotation_equation(loop) for loop in mechanism.loops]
+    equations = [loop_equation(loop) for loop in mechanism.loops]
     written = []
     cut = cycle_cut(equations)
     if cut is not None:

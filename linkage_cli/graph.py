@@ -23,7 +23,7 @@ from collections.abc import Mapping, Sequence
 from .arcs import TAU, ArcSet
 from .equation import Equation, Vertex
 from .polish import polish
-from .propagation import feasible, project, solve_some, witness
+from .propagation import feasible, project, rigid_feasible, solve_some, witness
 
 Domains = dict[str, ArcSet]
 
@@ -145,10 +145,10 @@ def _narrow_exact(eq: Equation, domains: Mapping[str, ArcSet], targets) -> Domai
     rest = [q for q in targets if q != discrete]
     found: dict[str, list[tuple[float, float]]] = {q: [] for q in rest}
     values = []
-    for value, _ in domains[discrete].arcs:
+    for value, _ in domains[discrete]:
         pinned = eq.pin({discrete: value})
         if pinned.n == 0:
-            sets = {} if pinned.rigid_closes else None
+            sets = {} if rigid_feasible(pinned, domains) else None
         else:
             sets = _narrow_exact(pinned, domains, [q for q in rest if q in pinned.variables])
         if sets is None:
@@ -156,12 +156,12 @@ def _narrow_exact(eq: Equation, domains: Mapping[str, ArcSet], targets) -> Domai
         values.append(value)
         for q in rest:
             # a variable that pinning made rigid keeps its (one-value) domain
-            found[q] += (sets[q] if q in sets else domains[q]).arcs
+            found[q] += list(sets[q] if q in sets else domains[q])
     if not values:
         return None
-    out = {q: ArcSet(arcs) for q, arcs in found.items()}
+    out = {q: type(domains[q])(pieces) for q, pieces in found.items()}
     if discrete in targets:
-        out[discrete] = ArcSet.points(values)
+        out[discrete] = type(domains[discrete])((v, v) for v in values)
     return out
 
 

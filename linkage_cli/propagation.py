@@ -13,19 +13,83 @@ some subset of the *binding* limited vertices at end points of their limits
 consecutive candidates: known to be in when a stratum strictly inside the
 other limits continues into it, else by testing its midpoint with the exact
 decision procedure ``feasible``.
+
+A planar equation may also have a *slide* (a side of variable length, method
+notes §8b).  Its variable is treated like a vertex's: a *slot* of the
+equation with a solution set (an interval set of lengths instead of an arc
+set of angles), a limit, and pinning; strata pin binding slides too.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from functools import lru_cache
 
-from .arcs import ATOL, TAU, ArcSet, angle_distance, wrap_angle
-from .equation import Equation, closes, vertex_set
+from .arcs import ATOL, TAU, ArcSet, IntervalSet, wrap_angle
+from .equation import Equation, closes, slide_set, vertex_set
 from .polish import polish
 
-Limits = Mapping[str, ArcSet]
+Limits = Mapping[str, ArcSet | IntervalSet]
+Slot = tuple[str, int]  # ("v", k): the angle of vertex k; ("s", k): the length of slide k
+PointSet = ArcSet | IntervalSet
+
+
+def slots(eq: Equation) -> list[Slot]:
+    """The equation's variable places: its vertices, then its slides."""
+    if eq.n == 0:
+        return []
+    return [("v", k) for k in range(eq.n)] + [("s", k) for k, sl in enumerate(eq.slides) if sl]
+
+
+def _key(eq: Equation, slot: Slot) -> str:
+    """A variable of the slot: it names the slot across pinnings."""
+    kind, k = slot
+    return (eq.vertices[k] if kind == "v" else eq.slides[k]).variables[0]
+
+
+def slot_named(eq: Equation, key: str) -> Slot | None:
+    if eq.n == 0:
+        return None
+    k = eq.slide_of(key)
+    if k is not None:
+        return ("s", k)
+    k = _vertex_index(eq, key)
+    return None if k is None else ("v", k)
+
+
+def slot_set(eq: Equation, slot: Slot) -> PointSet:
+    kind, k = slot
+    return vertex_set(eq, k) if kind == "v" else slide_set(eq, k)
+
+
+def slot_limit(eq: Equation, slot: Slot, limits: Limits) -> PointSet:
+    kind, k = slot
+    return vertex_limit(eq, k, limits) if kind == "v" else slide_limit(eq, k, limits)
+
+
+def pin_slot(eq: Equation, slot: Slot, value: float) -> Equation:
+    kind, k = slot
+    return eq.pin_vertex(k, value) if kind == "v" else eq.pin_slide(k, value)
+
+
+def slide_limit(eq: Equation, k: int, limits: Limits) -> IntervalSet:
+    """Limit of the length of slide k: ``c + s * L_q``."""
+    slide = eq.slides[k]
+    ((name, sign),) = slide.terms
+    lim = limits.get(name)
+    if lim is None or lim.is_full():
+        return IntervalSet.real_line()
+    return lim.scale(sign).shift(slide.const)
+
+
+def rigid_feasible(eq: Equation, limits: Limits) -> bool:
+    """Whether an equation without vertices closes within the limits (a slide left
+    in it must then have length 0)."""
+    if not eq.rigid_closes:
+        return False
+    return all(slide_limit(eq, k, limits).contains(0.0) for k, sl in enumerate(eq.slides) if sl)
 
 
 def vertex_limit(eq: Equation, k: int, limits: Limits) -> ArcSet:
@@ -49,17 +113,18 @@ def _signed_sum(signed: tuple[tuple[int, ArcSet], ...]) -> ArcSet:
     return total
 
 
-Box = tuple[ArcSet, ArcSet, ArcSet]  # (S_k, L_k, S_k & L_k)
+Box = tuple[PointSet, PointSet, PointSet]  # (S_k, L_k, S_k & L_k)
 
 
 def _boxes(eq: Equation, limits: Limits) -> list[Box] | None:
-    """``(S_k, L_k, S_k & L_k)`` of every vertex, or None when some ``S_k & L_k`` is empty."""
+    """``(S_k, L_k, S_k & L_k)`` of every slot (``slots``), or None when some
+    ``S_k & L_k`` is empty."""
     if not closes(eq):
         return None
     boxes = []
-    for k in range(eq.n):
-        s = vertex_set(eq, k)
-        lim = vertex_limit(eq, k, limits)
+    for slot in slots(eq):
+        s = slot_set(eq, slot)
+        lim = slot_limit(eq, slot, limits)
         both = s if lim.is_full() else s & lim
         if both.is_empty():
             return None
@@ -68,7 +133,7 @@ def _boxes(eq: Equation, limits: Limits) -> list[Box] | None:
 
 
 def _binding(boxes: list[Box]) -> list[int]:
-    """Vertices whose limit actually cuts their solution set."""
+    """Slots whose limit actually cuts their solution set."""
     return [k for k, (s, lim, both) in enumerate(boxes) if both != s]
 
 
@@ -82,30 +147,31 @@ def feasible(eq: Equation, limits: Limits) -> bool:
     pinned and decided recursively (pinned equations have fewer variables).
     """
     if eq.n == 0:
-        return eq.rigid_closes
+        return rigid_feasible(eq, limits)
     boxes = _boxes(eq, limits)
     if boxes is None:
         return False
     binding = _binding(boxes)
     if not binding or _greedy_proof(eq, limits, boxes):
         return True
+    places = slots(eq)
     for k, (_, _, both) in enumerate(boxes):
         if both.is_finite_points():
-            return any(feasible(eq.pin_vertex(k, lo), limits) for lo, _ in both)
+            return any(feasible(pin_slot(eq, places[k], lo), limits) for lo, _ in both)
     i = min(binding, key=lambda k: len(boxes[k][1].endpoints()))
     s_i, lim_i, _ = boxes[i]
     for e in lim_i.endpoints():
-        if s_i.contains(e) and feasible(eq.pin_vertex(i, e), limits):
+        if s_i.contains(e) and feasible(pin_slot(eq, places[i], e), limits):
             return True
-    key = eq.vertices[i].variables[0]
-    others = [eq.vertices[k].variables[0] for k in binding if k != i]
+    key = _key(eq, places[i])
+    others = [_key(eq, places[k]) for k in binding if k != i]
     for stratum in _strata(eq, limits, others):
-        ki = _vertex_index(stratum, key)
-        if ki is None:
+        si = slot_named(stratum, key)
+        if si is None:
             continue
-        for c in vertex_set(stratum, ki).endpoints():
-            if vertex_limit(stratum, ki, limits).contains(c) and feasible(
-                stratum.pin_vertex(ki, c), limits
+        for c in slot_set(stratum, si).endpoints():
+            if slot_limit(stratum, si, limits).contains(c) and feasible(
+                pin_slot(stratum, si, c), limits
             ):
                 return True
     return False
@@ -121,9 +187,9 @@ def _greedy_proof(eq: Equation, limits: Limits, boxes) -> bool:
         if not binding:
             return True
         k = min(binding, key=lambda i: boxes[i][2].measure())
-        current = current.pin_vertex(k, boxes[k][2].midpoint_of_largest())
+        current = pin_slot(current, slots(current)[k], boxes[k][2].midpoint_of_largest())
         if current.n == 0:
-            return current.rigid_closes
+            return rigid_feasible(current, limits)
         boxes = _boxes(current, limits)
         if boxes is None:
             return False
@@ -142,16 +208,16 @@ def _strata(eq: Equation, limits: Limits, keys: list[str]) -> Iterator[Equation]
     inside the limits (their refinements have none either)."""
     yield eq
     for idx, key in enumerate(keys):
-        k = _vertex_index(eq, key)
-        if k is None:
+        slot = slot_named(eq, key)
+        if slot is None:
             continue
-        s = vertex_set(eq, k)
-        for e in vertex_limit(eq, k, limits).endpoints():
+        s = slot_set(eq, slot)
+        for e in slot_limit(eq, slot, limits).endpoints():
             if not s.contains(e):
                 continue
-            pinned = eq.pin_vertex(k, e)
+            pinned = pin_slot(eq, slot, e)
             if pinned.n == 0:
-                if pinned.rigid_closes:
+                if rigid_feasible(pinned, limits):
                     yield pinned
                 continue
             if _boxes(pinned, limits) is not None:
@@ -182,23 +248,30 @@ def _candidates(eq: Equation, limits: Limits) -> list[list[Candidate]]:
     """
     boxes = _boxes(eq, limits)
     assert boxes is not None
+    places = slots(eq)
     out = [[Candidate(e) for e in lim.endpoints()] for _, lim, _ in boxes]
-    keys = [eq.vertices[i].variables[0] for i in _binding(boxes)]
+    keys = [_key(eq, places[i]) for i in _binding(boxes)]
     for stratum in _strata(eq, limits, keys):
-        for k, vertex in enumerate(eq.vertices):
-            kt = _vertex_index(stratum, vertex.variables[0])
-            if kt is not None:
-                out[k].extend(_stratum_ends(vertex, stratum, kt, limits, boxes[k][2]))
-    return [_dedupe(c) for c in out]
+        for k, slot in enumerate(places):
+            st = slot_named(stratum, _key(eq, slot))
+            if st is not None:
+                out[k].extend(_stratum_ends(eq, slot, stratum, st, limits, boxes[k][2]))
+    return [_dedupe(c, circular=slot[0] == "v") for c, slot in zip(out, places)]
 
 
-def _stratum_ends(vertex, stratum: Equation, kt: int, limits: Limits,
-                  box: ArcSet) -> list[Candidate]:
-    """End points of vertex ``kt``'s solution set in a stratum, mapped to ``vertex``'s angle.
+def _stratum_ends(eq: Equation, slot: Slot, stratum: Equation, st: Slot, limits: Limits,
+                  box: PointSet) -> list[Candidate]:
+    """End points of slot ``st``'s solution set in a stratum, mapped to ``slot`` of ``eq``.
 
-    Only those inside the vertex's box (S & L of the unpinned equation) can bound
+    Only those inside the slot's box (S & L of the unpinned equation) can bound
     its projection; the others are dropped.
     """
+    kind, k = slot
+    kt = st[1]
+    if kind == "s":
+        shift = stratum.slides[kt].const - eq.slides[k].const
+        return _ends_in_box(slide_set(stratum, kt), stratum, st, shift, limits, box)
+    vertex = eq.vertices[k]
     merged = stratum.vertices[kt]
     shift = merged.const - vertex.const
     own = set(vertex.variables)
@@ -210,14 +283,22 @@ def _stratum_ends(vertex, stratum: Equation, kt: int, limits: Limits,
             rest = rest.minkowski_sum(limits.get(q, ArcSet.full()).affine(s, 0.0))
         ends = {e for arc in arcs for e in arc}
         return [Candidate(e - shift - r) for e in ends for r in rest.endpoints()]
+    return _ends_in_box(vertex_set(stratum, kt), stratum, st, shift, limits, box)
+
+
+def _ends_in_box(pieces: PointSet, stratum: Equation, st: Slot, shift: float,
+                 limits: Limits, box: PointSet) -> list[Candidate]:
+    """The finite end points of a stratum's solution set of slot ``st`` (shifted into
+    the unpinned equation) that lie in ``box`` and extend to a solution within the
+    limits; a piece continuing strictly inside the limits opens the gap beside it."""
     out = []
-    for lo, hi in arcs:
-        if hi - lo >= TAU:
+    for lo, hi in pieces:
+        if hi - lo >= TAU and st[0] == "v":
             continue
         for end, side in ((lo, 1), (hi, -1)):
-            if not box.contains(end - shift):
+            if math.isinf(end) or not box.contains(end - shift):
                 continue
-            pinned = stratum.pin_vertex(kt, end)
+            pinned = pin_slot(stratum, st, end)
             if not feasible(pinned, limits):
                 continue
             opens = hi - lo > ATOL and _strictly_inside(pinned, limits)
@@ -228,31 +309,33 @@ def _stratum_ends(vertex, stratum: Equation, kt: int, limits: Limits,
 def _strictly_inside(eq: Equation, limits: Limits) -> bool:
     """Every solution of ``eq`` lies at least INTERIOR_MARGIN inside every limit."""
     if eq.n == 0:
-        return eq.rigid_closes
-    for k in range(eq.n):
-        lim = vertex_limit(eq, k, limits)
+        return rigid_feasible(eq, limits)
+    for slot in slots(eq):
+        lim = slot_limit(eq, slot, limits)
         if lim.is_full():
             continue
-        inner = ArcSet((lo + INTERIOR_MARGIN, hi - INTERIOR_MARGIN) for lo, hi in lim
-                       if hi - lo > 2 * INTERIOR_MARGIN)
-        s = vertex_set(eq, k)
+        inner = type(lim)((lo + INTERIOR_MARGIN, hi - INTERIOR_MARGIN) for lo, hi in lim
+                          if hi - lo > 2 * INTERIOR_MARGIN)
+        s = slot_set(eq, slot)
         if (s & inner) != s:
             return False
     return True
 
 
-def _dedupe(cands: list[Candidate]) -> list[Candidate]:
-    """Sort by angle and merge candidates within 4*ATOL (their gap knowledge too)."""
-    ordered = sorted(cands, key=lambda c: wrap_angle(c.angle))
+def _dedupe(cands: list[Candidate], circular: bool = True) -> list[Candidate]:
+    """Sort (by angle, wrapped, when ``circular``) and merge candidates within 4*ATOL
+    (their gap knowledge too)."""
+    place = wrap_angle if circular else float
+    ordered = sorted(cands, key=lambda c: place(c.angle))
     out: list[Candidate] = []
     for c in ordered:
-        a = wrap_angle(c.angle)
+        a = place(c.angle)
         if out and a - out[-1].angle <= 4 * ATOL:
             out[-1].opens_after |= c.opens_after
             out[-1].opens_before |= c.opens_before
         else:
             out.append(Candidate(a, c.opens_after, c.opens_before))
-    if len(out) > 1 and out[0].angle + TAU - out[-1].angle <= 4 * ATOL:
+    if circular and len(out) > 1 and out[0].angle + TAU - out[-1].angle <= 4 * ATOL:
         last = out.pop()
         out[0].opens_after |= last.opens_after
         out[0].opens_before |= last.opens_before
@@ -261,26 +344,35 @@ def _dedupe(cands: list[Candidate]) -> list[Candidate]:
 
 def project_vertex(eq: Equation, limits: Limits, k: int,
                    candidates: list[list[Candidate]] | None = None) -> ArcSet:
-    """Exact set of angles of vertex k over all solutions within the limits.
+    """Exact set of angles of vertex k over all solutions within the limits."""
+    return project_slot(eq, limits, ("v", k), candidates)
 
-    ``candidates`` (from ``_candidates``) may be passed to share them between vertices.
+
+def project_slot(eq: Equation, limits: Limits, slot: Slot,
+                 candidates: list[list[Candidate]] | None = None) -> PointSet:
+    """Exact set of values of a slot (a vertex's angle, a slide's length) over all
+    solutions within the limits.
+
+    ``candidates`` (from ``_candidates``) may be passed to share them between slots.
     """
     boxes = _boxes(eq, limits)
+    circular = slot[0] == "v"
     if boxes is None:
-        return ArcSet.empty()
-    box = boxes[k][2]
+        return ArcSet.empty() if circular else IntervalSet.empty()
+    index = slots(eq).index(slot)
+    box = boxes[index][2]
     binding = _binding(boxes)
-    if not binding or binding == [k]:
+    if not binding or binding == [index]:
         return box
-    cands = (candidates or _candidates(eq, limits))[k]
-    if not cands:
-        return box if feasible(eq.pin_vertex(k, 0.0), limits) and box.contains(0.0) else (
-            ArcSet.empty()
-        )
+    cands = (candidates or _candidates(eq, limits))[index]
 
     def ok(t: float) -> bool:
-        return box.contains(t) and feasible(eq.pin_vertex(k, t), limits)
+        return box.contains(t) and feasible(pin_slot(eq, slot, t), limits)
 
+    if not circular:
+        return _project_line(cands, ok)
+    if not cands:
+        return box if ok(0.0) else ArcSet.empty()
     # gaps first (known from a stratum that continues into them, else tested):
     # the projection is closed, so the end points of a gap that is in belong to
     # it; only a candidate between two gaps that are out needs a test of its own
@@ -302,9 +394,41 @@ def project_vertex(eq: Equation, limits: Limits, k: int,
     return ArcSet(pieces)
 
 
+def _project_line(cands: list[Candidate], ok) -> IntervalSet:
+    """The projection onto a slide's length from its sorted candidates: each gap
+    between them (and the two rays beyond) is in or out as a whole."""
+    if not cands:
+        return IntervalSet.real_line() if ok(0.0) else IntervalSet.empty()
+    ends = [-math.inf] + [c.angle for c in cands] + [math.inf]
+    width = max(1.0, ends[-2] - ends[1])
+    gaps = []
+    for lo, hi in zip(ends, ends[1:]):
+        if math.isinf(lo):
+            probe = hi - width
+        elif math.isinf(hi):
+            probe = lo + width
+        else:
+            probe = 0.5 * (lo + hi)
+        gaps.append(hi - lo > 4 * ATOL and ok(probe))
+    pieces = []
+    for idx, (lo, hi) in enumerate(zip(ends, ends[1:])):
+        if gaps[idx]:
+            pieces.append((lo, hi))
+        elif idx > 0 and not gaps[idx - 1] and ok(lo):
+            pieces.append((lo, lo))
+    return IntervalSet(pieces)
+
+
 def project(eq: Equation, limits: Limits, variable: str,
-            candidates: list[list[Candidate]] | None = None) -> ArcSet:
+            candidates: list[list[Candidate]] | None = None) -> PointSet:
     """Exact set of values of ``variable`` over all solutions within the limits."""
+    k = eq.slide_of(variable)
+    if k is not None:  # length = c + sign*q
+        slide = eq.slides[k]
+        ((_, sign),) = slide.terms
+        lengths = project_slot(eq, limits, ("s", k), candidates)
+        own = limits.get(variable, IntervalSet.real_line())
+        return lengths.shift(-slide.const).scale(sign) & own
     k = eq.vertex_of(variable)
     vertex = eq.vertices[k]
     angles = project_vertex(eq, limits, k, candidates)
@@ -359,7 +483,7 @@ def witness(eq: Equation, limits: Limits) -> dict[str, float] | None:
         rough = _construct(eq, {**limits, **{q: lim.widened(room) for q, lim in narrow.items()}})
         if rough is None:
             continue
-        targets = {q: min((lo for lo, _ in lim), key=lambda v: angle_distance(v, rough[q]))
+        targets = {q: min((lo for lo, _ in lim), key=lambda v: lim.distance(v, rough[q]))
                    for q, lim in narrow.items() if lim.is_finite_points()}
         polished = polish([eq], rough, targets, limits)
         if polished is not None and all(lim.contains(polished[q]) for q, lim in limits.items()):
@@ -369,6 +493,9 @@ def witness(eq: Equation, limits: Limits) -> dict[str, float] | None:
 
 #: how far from asked-for values the rough configurations of the polishing fallback may be
 POLISH_ROOMS = (ATOL, 1e-6, 1e-4, 1e-2)
+#: the value a vertex free to turn fully takes in a witness: not 0 or pi, where
+#: symmetric designs (parallelograms, equal sides) are flat and singular
+GENERIC_ANGLE = 1.0
 #: limits narrower than this are widened for the rough configuration of that fallback
 NARROW = 1e-6
 
@@ -386,6 +513,17 @@ def _construct(eq: Equation, limits: Limits) -> dict[str, float] | None:
     """
     values: dict[str, float] = {}
     current = eq
+    for k in [k for k, sl in enumerate(eq.slides) if sl]:  # slides first, while vertices remain
+        if current.n == 0:
+            break
+        lengths = project_slot(current, limits, ("s", k))
+        if lengths.is_empty():
+            return None
+        length = lengths.midpoint_of_largest()
+        slide = current.slides[k]
+        ((q, sign),) = slide.terms
+        values[q] = sign * (length - slide.const)
+        current = current.pin_slide(k, length)
     while current.n > 0:
         boxes = _boxes(current, limits)
         if boxes is None:
@@ -402,7 +540,8 @@ def _construct(eq: Equation, limits: Limits) -> dict[str, float] | None:
                 angle = allowed.midpoint_of_largest()
         else:
             k = 0
-            angle = boxes[0][0].midpoint_of_largest()
+            free = boxes[0][0]
+            angle = GENERIC_ANGLE if free.is_full() else free.midpoint_of_largest()
         vertex = current.vertices[k]
         values.update(split_compound(vertex.terms, angle - vertex.const, limits))
         current = current.pin_vertex(k, angle)

@@ -93,11 +93,28 @@ def solution_table(solution: Solution, units: str) -> Group:
         lines.append(Text("assembles: no", style="bold red"))
         if solution.blocked_by is not None:
             lines.append(Text(blocked_message(solution, units)))
+    lines += [Text(four_bar_line(fb, solution)) for fb in solution.four_bars]
     if solution.assembles and not all(r.exact for r in solution.joints):
         lines.append(Text("sets are enclosures (the loops share joints in a cycle): end points to "
                           f"{max(solution.precision, PROOF_MARGIN):g} rad; isolated values shown as {{v}}"))
     lines.append(Text(f"solved in {solution.seconds * 1000:.1f} ms", style="dim"))
     return Group(*lines)
+
+
+def full_turns(solution: Solution, joints) -> list[str]:
+    """The given joints whose reachable set is the full circle."""
+    sets = {r.joint.name: r.feasible for r in solution.joints}
+    return [q for q in joints if solution.assembles and sets[q].is_full()]
+
+
+def four_bar_line(fb, solution: Solution) -> str:
+    """``four-bar 'loop': crank-rocker (s + l = 6 < p + q = 7.5, ground d-a); turn fully: a, b``."""
+    sl, pq = fb.grashof_sums
+    relation = "=" if fb.kind == "change point" else ("<" if sl < pq else ">")
+    turning = full_turns(solution, fb.joints)
+    return (f"four-bar '{fb.loop}': {fb.kind} (s + l = {sl:.5g} {relation} p + q = {pq:.5g}, "
+            f"ground {fb.joints[3]}-{fb.joints[0]}); joints that turn fully: "
+            f"{', '.join(turning) if turning else 'none'}")
 
 
 def blocked_message(solution: Solution, units: str) -> str:
@@ -139,6 +156,10 @@ def solution_json(solution: Solution) -> dict:
         "mobility": solution.mobility,
         "joints": joints,
         "auxiliary": [],
+        "four_bars": [{"loop": fb.loop, "type": fb.kind, "ground": [fb.joints[3], fb.joints[0]],
+                       "lengths": list(fb.lengths),
+                       "full_turns": full_turns(solution, fb.joints)}
+                      for fb in solution.four_bars],
         "witness": solution.witness,
         "residual": solution.residual,
         "precision": solution.precision,

@@ -10,9 +10,9 @@ import numpy as np
 
 from . import graph
 from .arcs import ArcSet, IntervalSet
-from .equation import Equation, Factor, normalize
-from .errors import UnsupportedMechanism
+from .grashof import FourBar, four_bar
 from .model import Joint, Loop, Mechanism
+from .reduction import loop_equation
 from .rotations import rx4, rz4, tx4, tz4
 
 _MATRIX = {"Rx": rx4, "Rz": rz4, "Tx": tx4, "Tz": tz4}
@@ -39,6 +39,8 @@ class Solution:
     #: when a --fix value is why it does not assemble: (joint, its unfixed feasible set),
     #: or ("", None) when only the combination of fixed values is impossible
     blocked_by: tuple[str, ArcSet | None] | None = None
+    #: the planar four-bar loops, with their Grashof type
+    four_bars: tuple[FourBar, ...] = ()
 
 
 def loop_matrix(loop: Loop, values: Mapping[str, float]) -> np.ndarray:
@@ -56,21 +58,6 @@ def residual(mechanism: Mechanism, values: Mapping[str, float]) -> float:
                for loop in mechanism.loops)
 
 
-def rotation_equation(loop: Loop) -> Equation:
-    """The normal-form rotation equation of a loop without translations."""
-    if not loop.spherical:
-        raise UnsupportedMechanism(
-            f"loop '{loop.name}' has translations (offsets, lengths or prismatic joints): "
-            "this version solves spherical loops only (no 'offset' or 'length', revolute joints)"
-        )
-    factors = [
-        Factor(f.kind[1], ((f.joint, f.sign),) if f.joint else (), f.const)
-        for f in loop.factors
-        if f.kind in ("Rx", "Rz")
-    ]
-    return normalize(factors)
-
-
 def solve(mechanism: Mechanism, fix: Mapping[str, float] | None = None,
           precision: float = 1e-9) -> Solution:
     """Reachable set of every joint, one verified witness and the mobility.
@@ -83,10 +70,10 @@ def solve(mechanism: Mechanism, fix: Mapping[str, float] | None = None,
     """
     start = time.perf_counter()
     fix = dict(fix or {})
-    equations = [rotation_equation(loop) for loop in mechanism.loops]
+    equations = [loop_equation(loop) for loop in mechanism.loops]
     domains = {j.name: j.limits for j in mechanism.joints}
     for name, value in fix.items():
-        domains[name] = domains[name] & ArcSet.point(value)
+        domains[name] = domains[name] & type(domains[name]).point(value)
     exact = graph.is_acyclic(equations)
     sets = graph.propagate(equations, domains, precision)
     if sets is not None and not exact:
@@ -96,12 +83,14 @@ def solve(mechanism: Mechanism, fix: Mapping[str, float] | None = None,
     blocked_by = None
     if not assembles:
         blocked_by = _why_fix_fails(mechanism, fix, equations, precision) if fix else None
-        sets = {j.name: ArcSet.empty() for j in mechanism.joints}
+        sets = {j.name: type(j.limits).empty() for j in mechanism.joints}
     results = tuple(JointResult(j, sets[j.name], exact) for j in mechanism.joints)
     res = residual(mechanism, values) if assembles else None
     mobility = _mobility(mechanism, values, sets, fix) if assembles else None
+    four_bars = tuple(fb for loop, eq in zip(mechanism.loops, equations)
+                      if (fb := four_bar(loop.name, eq)) is not None)
     return Solution(mechanism, assembles, mobility, results, values, res,
-                    precision, time.perf_counter() - start, fix, blocked_by)
+                    precision, time.perf_counter() - start, fix, blocked_by, four_bars)
 
 
 def _why_fix_fails(mechanism: Mechanism, fix: Mapping[str, float], equations,
@@ -110,9 +99,9 @@ def _why_fix_fails(mechanism: Mechanism, fix: Mapping[str, float], equations,
     domains = {j.name: j.limits for j in mechanism.joints}
     free = graph.propagate(equations, domains, precision)
     for name, value in fix.items():
-        alone = {**domains, name: domains[name] & ArcSet.point(value)}
+        alone = {**domains, name: domains[name] & type(domains[name]).point(value)}
         if graph.propagate(equations, alone, precision) is None:
-            return name, free[name] if free is not None else ArcSet.empty()
+            return name, free[name] if free is not None else type(domains[name]).empty()
     return "", None
 
 

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from linkage_cli import graph, spec
-from linkage_cli.arcs import ArcSet
-from linkage_cli.solver import rotation_equation, solve
+from linkage_cli.reduction import loop_equation
+from linkage_cli.solver import solve
 
 from .oracles.mechanism import closure_residual, solutions
 
@@ -31,11 +31,12 @@ def arc_witness(equations, sets, limits, name, lo, hi):
     (the end points of an enclosure of an isolated value are known to rounding)."""
     margin = graph.PROOF_MARGIN
     widened = {q: v.widened(margin) for q, v in sets.items()}
-    for doms, piece in ((sets, ArcSet.closed(lo, hi)),
-                        (widened, ArcSet.closed(lo - margin, hi + margin))):
+    kind = type(sets[name])
+    for doms, piece in ((sets, kind.closed(lo, hi)),
+                        (widened, kind.closed(lo - margin, hi + margin))):
         narrowed = graph.propagate(equations, {**doms, name: piece})
         if narrowed is not None:
-            w = graph.mechanism_witness(equations, narrowed, limits=limits)
+            w = graph.mechanism_witness(equations, narrowed, limits={**limits, name: piece})
             if w is not None:
                 return w
     return None
@@ -43,12 +44,12 @@ def arc_witness(equations, sets, limits, name, lo, hi):
 
 def assert_every_arc_has_a_witness(mechanism, sets):
     """Every arc of every joint holds a configuration closing every loop."""
-    equations = [rotation_equation(loop) for loop in mechanism.loops]
+    equations = [loop_equation(loop) for loop in mechanism.loops]
     limits = {j.name: j.limits for j in mechanism.joints}
     found = []  # verified witnesses so far: one may serve several arcs
     for name, s in sets.items():
-        for lo, hi in s.arcs:
-            arc = ArcSet.closed(lo, hi)
+        for lo, hi in s:
+            arc = type(s).closed(lo, hi)
             w = next((w for w in found if arc.contains(w[name], 2 * graph.PROOF_MARGIN)), None)
             if w is None:
                 w = arc_witness(equations, sets, limits, name, lo, hi)

@@ -12,7 +12,8 @@ from linkage_cli import spec
 from linkage_cli.arcs import ArcSet
 from linkage_cli.cli import main
 from linkage_cli.mappings import equation_mapping, succ_mapping
-from linkage_cli.solver import rotation_equation, solve
+from linkage_cli.reduction import loop_equation
+from linkage_cli.solver import solve
 
 from ..oracles.mechanism import solutions
 from ..oracles.spherical import RawFactor, sample_configurations
@@ -70,7 +71,7 @@ def test_the_fixed_points_drawn_are_the_computed_ones(tmp_path, monkeypatch, fig
 
 def test_succ_contains_every_fixed_point_the_oracle_finds():
     mechanism = spec.load(FIG8)
-    equations = [rotation_equation(loop) for loop in mechanism.loops]
+    equations = [loop_equation(loop) for loop in mechanism.loops]
     limits = {j.name: j.limits for j in mechanism.joints}
     found = solutions(mechanism, np.random.default_rng(2), starts=12)
     assert found
@@ -83,7 +84,7 @@ def test_succ_contains_every_fixed_point_the_oracle_finds():
 def test_equation_mapping_contains_sampled_configurations():
     mechanism = spec.load(FIG4)
     (loop,) = mechanism.loops
-    eq = rotation_equation(loop)
+    eq = loop_equation(loop)
     raw = [RawFactor(f.kind[1].lower(), f.const, f.joint, f.sign) for f in loop.factors]
     sampled = equation_mapping(eq, {}, "t1", "t5", samples=4)
     assert len(sampled.images) == 4

@@ -38,7 +38,8 @@ def test_json_follows_the_contract():
     result, doc = json_of(EXAMPLES / "fig4-equation.yaml")
     assert result.exit_code == 0
     assert set(doc) == {"name", "file", "assembles", "mobility", "joints", "auxiliary", "witness",
-                        "residual", "precision", "seconds"}
+                        "residual", "precision", "seconds", "four_bars"}  # four_bars: an addition
+    assert doc["four_bars"] == []
     assert doc["assembles"] is True and doc["mobility"] == 2 and doc["auxiliary"] == []
     assert doc["residual"] < 1e-9 and doc["precision"] == 1e-9
     for joint in doc["joints"]:
@@ -156,7 +157,8 @@ def test_spatial_loops_are_refused_clearly(tmp_path):
                     " {joint: t3, twist: 40}]\n")
     result = run("solve", path)
     assert result.exit_code == 2
-    assert "loop 'arm' has translations" in result.output
+    assert "loop 'arm' (line 4) is spatial" in result.output
+    assert "twists other than 0 or 180°" in result.output
 
 
 @pytest.mark.parametrize("command", [[], ["solve"]])

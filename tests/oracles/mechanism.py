@@ -16,21 +16,32 @@ from scipy.spatial.transform import Rotation
 TAU = 2 * math.pi
 
 
-def _rotation(kind: str, angle: float) -> np.ndarray:
-    return Rotation.from_euler(kind[1].lower(), angle).as_matrix()
+def _transform(kind: str, arg: float) -> np.ndarray:
+    """4x4 homogeneous ``Rx``/``Rz`` (scipy rotations) or ``Tx``/``Tz``."""
+    m = np.eye(4)
+    axis = kind[1].lower()
+    if kind[0] == "R":
+        m[:3, :3] = Rotation.from_euler(axis, arg).as_matrix()
+    else:
+        m["xyz".index(axis), 3] = arg
+    return m
 
 
 def loop_product(loop, values) -> np.ndarray:
-    m = np.eye(3)
+    m = np.eye(4)
     for f in loop.factors:
-        if f.kind in ("Rx", "Rz"):
-            m = m @ _rotation(f.kind, f.const + (f.sign * values[f.joint] if f.joint else 0.0))
+        m = m @ _transform(f.kind, f.const + (f.sign * values[f.joint] if f.joint else 0.0))
     return m
 
 
 def closure_residual(mechanism, values) -> float:
-    return max(float(np.max(np.abs(loop_product(loop, values) - np.eye(3))))
+    return max(float(np.max(np.abs(loop_product(loop, values) - np.eye(4))))
                for loop in mechanism.loops)
+
+
+def _interval_violation(pieces, x: float) -> float:
+    """Distance from x to a union of intervals (0 inside)."""
+    return min(0.0 if lo <= x <= hi else min(abs(x - lo), abs(x - hi)) for lo, hi in pieces)
 
 
 def _violation(arcs, x: float) -> float:
@@ -46,19 +57,33 @@ def _violation(arcs, x: float) -> float:
 def solutions(mechanism, rng, starts: int, fixed=None, tol: float = 1e-10):
     """Closing configurations found from ``starts`` random starts (within limits)."""
     fixed = dict(fixed or {})
-    names = [j.name for j in mechanism.joints if j.name not in fixed]
-    limits = {j.name: j.limits.arcs for j in mechanism.joints if not j.limits.is_full()}
+    joints = [j for j in mechanism.joints if j.name not in fixed]
+    names = [j.name for j in joints]
+    revolute = {j.name for j in mechanism.joints if j.revolute}
+    limits = {j.name: list(j.limits) for j in mechanism.joints if not j.limits.is_full()}
+    scale = 1.0 + sum(abs(f.const) for loop in mechanism.loops for f in loop.factors
+                      if f.kind[0] == "T")
+
+    def violation(q, x):
+        return (_violation if q in revolute else _interval_violation)(limits[q], x)
 
     def fun(z):
         vals = {**fixed, **dict(zip(names, z))}
-        r = [(loop_product(loop, vals) - np.eye(3)).ravel() for loop in mechanism.loops]
-        pen = [_violation(limits[q], vals[q]) for q in names if q in limits]
+        r = [(loop_product(loop, vals) - np.eye(4))[:3].ravel() for loop in mechanism.loops]
+        pen = [violation(q, vals[q]) for q in names if q in limits]
         return np.concatenate(r + [np.array(pen)])
+
+    def start(j):
+        if j.revolute:
+            return rng.uniform(0, TAU)
+        lo, hi = (list(j.limits)[0] if j.limited else (-scale, scale))
+        return rng.uniform(max(lo, -scale), min(hi, scale))
 
     found = []
     for _ in range(starts):
-        z0 = rng.uniform(0, TAU, len(names))
+        z0 = np.array([start(j) for j in joints])
         sol = least_squares(fun, z0, xtol=1e-15, ftol=1e-15, gtol=1e-15)
         if np.max(np.abs(sol.fun)) < tol:
-            found.append({**fixed, **{q: float(v % TAU) for q, v in zip(names, sol.x)}})
+            found.append({**fixed, **{q: float(v % TAU) if q in revolute else float(v)
+                                      for q, v in zip(names, sol.x)}})
     return found
