@@ -2,7 +2,9 @@
 
 A spherical loop is drawn on a translucent unit sphere: joint axes as labelled
 points (with their values), links as great-circle arcs (the polygon traced by
-the x axis round the loop).
+the x axis round the loop).  A planar mechanism is drawn in its plane: links
+as bars, revolute joints as labelled pins, a slider's stretch as a dashed
+guide with its block.
 """
 
 from __future__ import annotations
@@ -18,7 +20,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .model import Mechanism  # noqa: E402
-from .motion import joint_axes, loop_frames, polygon  # noqa: E402
+from .motion import joint_axes, loop_frames, planar_placements, planar_points, polygon  # noqa: E402
+from .reduction import is_planar  # noqa: E402
 
 LINK_COLOURS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"]
 
@@ -83,6 +86,79 @@ def _draw_loops(ax, mechanism: Mechanism, values: Mapping[str, float], labels: b
                         bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "none", "pad": 1})
 
 
+def planar(mechanism: Mechanism) -> bool:
+    return all(is_planar(loop) for loop in mechanism.loops)
+
+
+def _planar_layout(mechanism: Mechanism, values: Mapping[str, float]):
+    """Per loop: its joints and links placed in the common plane."""
+    out = []
+    for loop, (r, t) in zip(mechanism.loops, planar_placements(mechanism, values)):
+        joints, links = planar_points(loop, values)
+        out.append((loop, [(q, r @ p + t) for q, p in joints],
+                    [(r @ a + t, r @ b + t, slider) for a, b, slider in links]))
+    return out
+
+
+def planar_extent(mechanism: Mechanism, configurations) -> tuple[float, float, float, float]:
+    """(ymin, ymax, zmin, zmax) over the configurations, with a margin (one frame for a sweep)."""
+    pts = [p for values in configurations for _, joints, links in _planar_layout(mechanism, values)
+           for p in [p for _, p in joints] + [e for a, b, _ in links for e in (a, b)]]
+    arr = np.array(pts)
+    lo, hi = arr.min(axis=0), arr.max(axis=0)
+    pad = 0.12 * max(float(np.max(hi - lo)), 1e-9)
+    return lo[0] - pad, hi[0] + pad, lo[1] - pad, hi[1] + pad
+
+
+def _draw_planar(ax, mechanism: Mechanism, values: Mapping[str, float], labels: bool = True,
+                 extent=None, axes_text: bool = True) -> None:
+    drawn: set[str] = set()
+    for i, (loop, joints, links) in enumerate(_planar_layout(mechanism, values)):
+        colour = LINK_COLOURS[i % len(LINK_COLOURS)]
+        for k, (a, b, slider) in enumerate(links):
+            style = {"linestyle": "--", "linewidth": 1.5} if slider else {"linewidth": 4}
+            ax.plot([a[0], b[0]], [a[1], b[1]], color=colour, solid_capstyle="round",
+                    label=loop.name if k == 0 else None, **style)
+            if slider:
+                ax.plot(*a, marker="s", markersize=13, color=colour, alpha=0.6)
+                if labels:
+                    mid = 0.5 * (a + b)
+                    ax.annotate(_value_text(mechanism, slider, values[slider]), mid, fontsize=8,
+                                xytext=(4, -12), textcoords="offset points", color="#333333")
+        for name, p in joints:
+            if name in drawn:  # a joint shared by several loops is drawn once
+                continue
+            drawn.add(name)
+            ax.plot(*p, marker="o", markersize=7, markerfacecolor="white",
+                    markeredgecolor="black", markeredgewidth=1.5, zorder=5)
+            if labels:
+                ax.annotate(_value_text(mechanism, name, values[name]), p, fontsize=8,
+                            xytext=(6, 6), textcoords="offset points",
+                            bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "none", "pad": 1})
+    ax.set_aspect("equal")
+    if extent is not None:
+        ax.set_xlim(extent[0], extent[1])
+        ax.set_ylim(extent[2], extent[3])
+    if axes_text:
+        ax.set_xlabel("y (length units of the file)")
+        ax.set_ylabel("z (length units of the file)")
+        ax.grid(alpha=0.3)
+    else:
+        ax.set_xticks([])
+        ax.set_yticks([])
+
+
+def _panel(fig, rows, cols, k, mechanism):
+    return fig.add_subplot(rows, cols, k, **({} if planar(mechanism) else {"projection": "3d"}))
+
+
+def _draw(ax, mechanism, values, labels=True, view=None, axes_text=True, extent=None):
+    if planar(mechanism):
+        _draw_planar(ax, mechanism, values, labels, extent, axes_text)
+    else:
+        _draw_loops(ax, mechanism, values, labels, view, axes_text)
+
+
 def _save(fig, path: Path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
@@ -92,13 +168,14 @@ def _save(fig, path: Path) -> Path:
 
 def draw_configuration(mechanism: Mechanism, values: Mapping[str, float], path: Path,
                        subtitle: str) -> Path:
-    """One closing configuration on the unit sphere (PNG, SVG or PDF by the suffix)."""
+    """One closing configuration, on the unit sphere or in the plane (PNG, SVG or PDF
+    by the suffix)."""
     fig = plt.figure(figsize=(7, 6.5))
-    ax = fig.add_subplot(projection="3d")
-    _draw_loops(ax, mechanism, values)
+    ax = _panel(fig, 1, 1, 1, mechanism)
+    _draw(ax, mechanism, values)
     ax.set_title(f"{mechanism.name}\n{subtitle}", fontsize=11)
     if len(mechanism.loops) > 1:
-        ax.legend(loc="upper left", fontsize=8)
+        ax.legend(loc="best", fontsize=8)
     return _save(fig, path)
 
 
@@ -108,9 +185,10 @@ def draw_at_limits(mechanism: Mechanism, items, path: Path) -> Path:
     cols = min(4, count)
     rows = math.ceil(count / cols)
     fig = plt.figure(figsize=(3.6 * cols, 3.6 * rows + 0.6))
+    extent = planar_extent(mechanism, [v for _, _, v in items]) if planar(mechanism) and items else None
     for k, (name, end, values) in enumerate(items):
-        ax = fig.add_subplot(rows, cols, k + 1, projection="3d")
-        _draw_loops(ax, mechanism, values, labels=False, axes_text=False)
+        ax = _panel(fig, rows, cols, k + 1, mechanism)
+        _draw(ax, mechanism, values, labels=False, axes_text=False, extent=extent)
         ax.set_title(f"at the end point {_value_text(mechanism, name, end)}", fontsize=9)
     fig.suptitle(f"{mechanism.name}: configurations at the ends of every joint's range",
                  fontsize=11)
@@ -123,14 +201,17 @@ def draw_sweep(mechanism: Mechanism, joint: str, frames: list[dict[str, float]],
     or no GIF writer is available (then the suffix becomes ``.png``)."""
     from matplotlib import animation
 
-    view = facing(mechanism, frames[len(frames) // 2])  # one camera for every frame
+    flat = planar(mechanism)
+    # one camera (or one planar extent) for every frame
+    view = None if flat else facing(mechanism, frames[len(frames) // 2])
+    extent = planar_extent(mechanism, frames) if flat else None
     if path.suffix.lower() == ".gif" and animation.PillowWriter.isAvailable():
         fig = plt.figure(figsize=(6, 5.6))
-        ax = fig.add_subplot(projection="3d")
+        ax = _panel(fig, 1, 1, 1, mechanism)
 
         def show(k):
             ax.clear()
-            _draw_loops(ax, mechanism, frames[k], view=view)
+            _draw(ax, mechanism, frames[k], view=view, extent=extent)
             ax.set_title(f"{mechanism.name}\nsweep of {_value_text(mechanism, joint, frames[k][joint])}"
                          f"  (frame {k + 1}/{len(frames)})", fontsize=10)
 
@@ -145,8 +226,8 @@ def draw_sweep(mechanism: Mechanism, joint: str, frames: list[dict[str, float]],
     rows = math.ceil(len(picks) / cols)
     fig = plt.figure(figsize=(3.4 * cols, 3.4 * rows + 0.5))
     for i, k in enumerate(picks):
-        ax = fig.add_subplot(rows, cols, i + 1, projection="3d")
-        _draw_loops(ax, mechanism, frames[k], labels=False, view=view, axes_text=False)
+        ax = _panel(fig, rows, cols, i + 1, mechanism)
+        _draw(ax, mechanism, frames[k], labels=False, view=view, axes_text=False, extent=extent)
         ax.set_title(_value_text(mechanism, joint, frames[k][joint]), fontsize=9)
     fig.suptitle(f"{mechanism.name}: sweep of {joint}", fontsize=11)
     return _save(fig, path)

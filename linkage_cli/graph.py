@@ -22,6 +22,7 @@ from collections.abc import Mapping, Sequence
 
 from .arcs import TAU, ArcSet
 from .equation import Equation, Vertex
+from .errors import UnsupportedMechanism
 from .polish import polish
 from .propagation import feasible, project, rigid_feasible, solve_some, witness
 
@@ -279,12 +280,17 @@ def _trial_points(domain: ArcSet) -> list[float]:
 
 
 def cut_variables(equations: Sequence[Equation]) -> list[str]:
-    """Shared variables whose fixing leaves the graph without a cycle (greedy:
-    the variable in the most equations first)."""
+    """Shared revolute variables whose fixing leaves the graph without a cycle (greedy:
+    the variable in the most equations first).  Sliders are never cut (the scan
+    is over the circle)."""
     cuts: list[str] = []
     remaining = list(equations)
+    sliders = {q for eq in equations for sl in eq.slides if sl for q in sl.variables}
     while not is_acyclic(remaining):
-        shared = shared_variables(remaining)
+        shared = shared_variables(remaining) - sliders
+        if not shared:
+            raise UnsupportedMechanism("loops share only sliders in a cycle: this version cuts "
+                                       "cycles of loops at revolute joints")
         best = max(sorted(shared), key=lambda q: sum(q in eq.variables for eq in remaining))
         cuts.append(best)
         remaining = [eq.pin({best: 0.0}) if best in eq.variables else eq for eq in remaining]

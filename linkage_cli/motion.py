@@ -54,6 +54,54 @@ def polygon(loop: Loop, values: Mapping[str, float], step: float = 0.02) -> np.n
     return np.array(points)
 
 
+def planar_points(loop: Loop, values: Mapping[str, float]
+                  ) -> tuple[list[tuple[str, np.ndarray]], list[tuple[np.ndarray, np.ndarray, str | None]]]:
+    """A planar loop in its plane (the (y, z) coordinates of the base frame).
+
+    Walks the loop's 4x4 product: returns each revolute joint's position, and each
+    link as a segment (start, end, the slider's name when the segment is a slide).
+    """
+    from .solver import factor_matrix
+
+    m = np.eye(4)
+    joints: list[tuple[str, np.ndarray]] = []
+    links: list[tuple[np.ndarray, np.ndarray, str | None]] = []
+    for f in loop.factors:
+        here = m[1:3, 3].copy()
+        if f.kind == "Rx" and f.joint:
+            joints.append((f.joint, here))
+        m = m @ factor_matrix(f, values)
+        if f.kind == "Tz" and (f.joint or abs(f.const) > 0.0):
+            links.append((here, m[1:3, 3].copy(), f.joint))
+    return joints, links
+
+
+def planar_placements(mechanism: Mechanism, values: Mapping[str, float]
+                      ) -> list[tuple[np.ndarray, np.ndarray]]:
+    """A 2-D rigid motion (rotation R, translation t; ``p -> R p + t``) per planar loop,
+    placing each so that joints shared with loops placed before coincide: one
+    shared joint by a translation, two by the motion matching both."""
+    placed: dict[str, np.ndarray] = {}
+    out = []
+    for loop in mechanism.loops:
+        joints, _ = planar_points(loop, values)
+        common = [(q, p) for q, p in joints if q in placed]
+        r, t = np.eye(2), np.zeros(2)
+        if len(common) > 1:
+            (q1, p1), (q2, p2) = common[:2]
+            a, b = p2 - p1, placed[q2] - placed[q1]
+            turn = math.atan2(a[0] * b[1] - a[1] * b[0], a @ b)
+            c, s_ = math.cos(turn), math.sin(turn)
+            r = np.array([[c, -s_], [s_, c]])
+        if common:
+            q1, p1 = common[0]
+            t = placed[q1] - r @ p1
+        for q, p in joints:
+            placed.setdefault(q, r @ p + t)
+        out.append((r, t))
+    return out
+
+
 def _rotation_about(axis: np.ndarray, angle: float) -> np.ndarray:
     """Rodrigues: ``I + sin(t) K + (1 - cos(t)) K^2`` with K the cross-product matrix of the unit axis."""
     k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
@@ -135,7 +183,7 @@ def close_near(mechanism: Mechanism, start: Mapping[str, float], fixed: Mapping[
             values[q] += float(d)
     if residual(mechanism, values) >= 1e-12:
         return None
-    return {q: v % TAU for q, v in values.items()}
+    return {q: v % TAU if mechanism.joint(q).revolute else v for q, v in values.items()}
 
 
 def sweep(mechanism: Mechanism, joint: str, start: Mapping[str, float], reachable: ArcSet,
@@ -147,12 +195,17 @@ def sweep(mechanism: Mechanism, joint: str, start: Mapping[str, float], reachabl
     """
     limits = {j.name: j.limits for j in mechanism.joints}
     value = start[joint]
-    lo, hi = next(((a, b) for a, b in reachable.arcs
-                   if reachable.is_full() or ArcSet([(a, b)]).contains(value)), (value, value))
-    if reachable.is_full():
-        lo, hi = value, value + TAU
-    elif value < lo:
-        value += TAU
+    revolute = mechanism.joint(joint).revolute
+    if revolute:
+        lo, hi = next(((a, b) for a, b in reachable.arcs
+                       if reachable.is_full() or ArcSet([(a, b)]).contains(value)), (value, value))
+        if reachable.is_full():
+            lo, hi = value, value + TAU
+        elif value < lo:
+            value += TAU
+    else:  # a slider: the interval holding its value (bounded: one slider per loop)
+        lo, hi = next(((a, b) for a, b in reachable if a - 1e-9 <= value <= b + 1e-9),
+                      (value, value))
     margin = 1e-9 * (hi - lo)
     ahead = np.linspace(value, hi - margin, max(2, int(frames * (hi - value) / max(hi - lo, 1e-12))))
     behind = np.linspace(value, lo + margin, max(2, int(frames * (value - lo) / max(hi - lo, 1e-12))))
@@ -161,7 +214,7 @@ def sweep(mechanism: Mechanism, joint: str, start: Mapping[str, float], reachabl
         path = []
         current = dict(start)
         for t in targets[1:]:
-            nxt = close_near(mechanism, current, {joint: float(t) % TAU})
+            nxt = close_near(mechanism, current, {joint: float(t) % TAU if revolute else float(t)})
             if nxt is None or not all(limits[q].contains(v) for q, v in nxt.items()):
                 break
             path.append(nxt)

@@ -34,6 +34,12 @@ def loop_equation(loop: Loop) -> Equation:
     return _planar_equation(loop)
 
 
+def is_planar(loop: Loop) -> bool:
+    """A loop with translations whose every twist is 0 or pi."""
+    return not loop.spherical and all(_twist_parity(f) is not None
+                                      for f in loop.factors if f.kind == "Rz")
+
+
 def _twist_parity(f: LoopFactor) -> int | None:
     """+1 for a twist of 0, -1 for pi, None for anything else (mod 2pi)."""
     turns = math.remainder(f.const, 2 * math.pi)

@@ -43,12 +43,16 @@ class Solution:
     four_bars: tuple[FourBar, ...] = ()
 
 
+def factor_matrix(f, values: Mapping[str, float]) -> np.ndarray:
+    """The 4x4 transform of one loop factor at the given joint values."""
+    return _MATRIX[f.kind](f.const + (f.sign * values[f.joint] if f.joint else 0.0))
+
+
 def loop_matrix(loop: Loop, values: Mapping[str, float]) -> np.ndarray:
     """The 4x4 product of a loop's factors at the given joint values."""
     m = np.eye(4)
     for f in loop.factors:
-        arg = f.const + (f.sign * values[f.joint] if f.joint else 0.0)
-        m = m @ _MATRIX[f.kind](arg)
+        m = m @ factor_matrix(f, values)
     return m
 
 

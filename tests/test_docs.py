@@ -16,13 +16,16 @@ def yaml_blocks():
 
 def test_complete_examples_load_and_solve():
     complete = [b for b in yaml_blocks() if b.startswith("name:")]
-    assert len(complete) == 2
+    assert len(complete) == 3
     for block in complete:
         assert solve(loads(block, "doc")).assembles
 
 
 def test_fragments_load_inside_the_first_example():
-    first, joints, _, expect = (yaml_blocks()[i] for i in (0, 1, 2, 3))
+    blocks = yaml_blocks()
+    first = blocks[0]
+    (joints,) = [b for b in blocks if b.startswith("joints:")]
+    (expect,) = [b for b in blocks if b.startswith("expect:")]
     mech = loads(first + expect, "doc")
     assert mech.expect.assembles and len(mech.expect.joints) == 4
     lines = [ln.split(":")[0].strip() for ln in joints.splitlines()[1:]]
@@ -31,3 +34,11 @@ def test_fragments_load_inside_the_first_example():
     loop += "      - {joint: p1, length: 1}\n"
     mech = loads("name: j\n" + joints + loop, "doc")
     assert mech.joint("t4").limits.is_full() and mech.joint("t3").limits.contains(0.0)
+
+
+def test_the_planar_slider_fragment_is_a_slider_crank():
+    (fragment,) = [b for b in yaml_blocks() if "slide: length" in b]
+    text = ("name: s\nunits: deg\njoints: {crank: {}, rod: {}, pin: {}, stroke: {type: prismatic}}"
+            "\nloops:\n  - links:\n" + fragment)
+    sets = {r.joint.name: r.feasible for r in solve(loads(text, "doc")).joints}
+    assert sets["crank"].is_full() and len(sets["stroke"]) == 2

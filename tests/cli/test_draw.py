@@ -127,3 +127,34 @@ def test_a_joint_shared_by_two_loops_is_drawn_at_one_place(tmp_path):
     path = tmp_path / "chain.png"
     assert run(chain, "-o", path).exit_code == 0
     assert_picture(path)
+
+
+@pytest.mark.parametrize("name", ["planar-slider-crank", "planar-watt-six-bar",
+                                  "planar-stephenson-six-bar"])
+def test_planar_mechanisms_are_drawn_in_their_plane(tmp_path, name):
+    """A 2-D picture; joints shared by two loops are placed at one point."""
+    out = tmp_path / f"{name}.png"
+    assert run(EXAMPLES / f"{name}.yaml", "-o", out).exit_code == 0
+    assert_picture(out)
+    mech = spec.load(EXAMPLES / f"{name}.yaml")
+    witness = solve(mech).witness
+    assert residual(mech, witness) < 1e-9
+    placed = {}
+    for loop, (r, t) in zip(mech.loops, motion.planar_placements(mech, witness)):
+        joints, _ = motion.planar_points(loop, witness)
+        for q, p in joints:
+            placed.setdefault(q, []).append(r @ p + t)
+    for q, points in placed.items():
+        assert all(np.allclose(p, points[0], atol=1e-9) for p in points), q
+
+
+def test_a_planar_sweep_keeps_the_stroke_unwrapped():
+    """Sweeping the crank of a slider-crank: the slider's values stay lengths."""
+    mech = spec.load(EXAMPLES / "planar-slider-crank.yaml")
+    solution = solve(mech)
+    reachable = next(r.feasible for r in solution.joints if r.joint.name == "crank")
+    frames = motion.sweep(mech, "crank", solution.witness, reachable, 16)
+    assert len(frames) > 8
+    for f in frames:
+        assert residual(mech, f) < 1e-9 and 2.5 - 1e-9 <= f["stroke"] <= 3.9 + 1e-9
+    assert motion.largest_step(frames) < 0.5
