@@ -11,18 +11,22 @@ from .mappings import cycle_cut, equation_mapping, succ_mapping
 from .model import Mechanism
 from .plots import plot_map, plot_succ
 from .propagation import project
-from .reduction import loop_equation
+from .reduction import loop_equation, mechanism_equations
 from .solver import solve
 
 
-def _limits(mechanism: Mechanism) -> dict[str, ArcSet]:
-    return {j.name: j.limits for j in mechanism.joints}
+def _limits(mechanism: Mechanism, auxiliary=()) -> dict[str, ArcSet]:
+    """Joint limits, and the full circle for the solver's auxiliary angles."""
+    return {**{j.name: j.limits for j in mechanism.joints}, **{a: ArcSet.full() for a in auxiliary}}
 
 
 def succ_plot(mechanism: Mechanism, path: Path, variable: str | None = None, samples: int = 720,
               solution=None) -> tuple[str, Path]:
-    """Write the Succ plot of the mechanism's loop of rotation equations; (cut variable, path)."""
-    equations = [loop_equation(loop) for loop in mechanism.loops]
+    """Write the Succ plot of the mechanism's loop of rotation equations; (cut variable, path).
+
+    ``variable`` may be a shared joint or an auxiliary angle of a triangulated loop."""
+    reduced = mechanism_equations(mechanism)
+    equations = list(reduced.equations)
     cut = cycle_cut(equations)
     if cut is None:
         raise UnsupportedMechanism(
@@ -34,8 +38,9 @@ def succ_plot(mechanism: Mechanism, path: Path, variable: str | None = None, sam
         raise UnsupportedMechanism(
             f"{mechanism.file}: --var {x} is not a joint shared by the loops (shared: {shared})")
     solution = solution or solve(mechanism)
-    fixed = next(r.feasible for r in solution.joints if r.joint.name == x)
-    sampled = succ_mapping(equations, _limits(mechanism), x, samples)
+    sets = {**{r.joint.name: r.feasible for r in solution.joints}, **dict(solution.auxiliary)}
+    sampled = succ_mapping(equations, _limits(mechanism, reduced.auxiliary), x, samples)
+    fixed = sets[x]
     return x, plot_succ(mechanism.name, mechanism.units, sampled, fixed, path)
 
 
@@ -61,7 +66,7 @@ def all_plots(mechanism: Mechanism, solution, folder: str) -> list[Path]:
     and M from the first to the second joint of every loop sharing no joint."""
     out_dir = Path(folder)
     stem = Path(mechanism.file).stem
-    equations = [loop_equation(loop) for loop in mechanism.loops]
+    equations = list(mechanism_equations(mechanism).equations)
     written = []
     cut = cycle_cut(equations)
     if cut is not None:

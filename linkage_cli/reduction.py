@@ -7,6 +7,9 @@
   loop is a planar polygon of turns ``Rx`` and steps ``Tz`` in the y-z plane,
   closing only when the reversals pair up and the offsets ``Tx`` along the
   axes cancel.
+- Any other loop of revolute joints is triangulated when it can be
+  (``triangulation``: a loop of three rotation equations over its joints and
+  auxiliary angles, paper §9.2).
 - Anything else is outside what this version solves: ``UnsupportedMechanism``
   says which loop and why.
 """
@@ -14,10 +17,12 @@
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 from .equation import Equation, Factor, normalize
 from .errors import UnsupportedMechanism
-from .model import Loop, LoopFactor
+from .model import Loop, LoopFactor, Mechanism
+from .triangulation import triangulate
 
 #: a twist this close to 0 or pi (radians) is exactly that
 PLANAR_ATOL = 1e-9
@@ -25,8 +30,44 @@ PLANAR_ATOL = 1e-9
 ALMOST_PLANAR = 1e-3
 
 
+@dataclass(frozen=True)
+class Reduced:
+    """A mechanism as polygon equations: ``loops[i]`` is the range of ``equations``
+    of loop i; ``auxiliary`` the angles triangulation introduced (method notes §8)."""
+
+    equations: tuple[Equation, ...]
+    auxiliary: tuple[str, ...]
+    loops: tuple[tuple[int, int], ...]
+
+
+def mechanism_equations(mechanism: Mechanism) -> Reduced:
+    """Every loop's equations: one for a spherical or planar loop, three for a
+    triangulated spatial loop (auxiliary angles a, b, c; prefixed by the loop's
+    name when several loops are triangulated or a joint already has the name)."""
+    spatial = [loop for loop in mechanism.loops
+               if not loop.spherical and not is_planar(loop)]
+    taken = {j.name for j in mechanism.joints}
+    equations: list[Equation] = []
+    auxiliary: list[str] = []
+    ranges = []
+    for loop in mechanism.loops:
+        start = len(equations)
+        if loop in spatial:
+            _refuse_almost_planar(loop)
+            names = ("a", "b", "c")
+            if len(spatial) > 1 or taken & set(names):
+                names = tuple(f"{loop.name}.{n}" for n in names)
+            tri = triangulate(loop, names)
+            equations += tri.equations
+            auxiliary += tri.auxiliary
+        else:
+            equations.append(loop_equation(loop))
+        ranges.append((start, len(equations)))
+    return Reduced(tuple(equations), tuple(auxiliary), tuple(ranges))
+
+
 def loop_equation(loop: Loop) -> Equation:
-    """The normal-form polygon equation of a loop (spherical or planar)."""
+    """The normal-form polygon equation of a spherical or planar loop."""
     if loop.spherical:
         factors = [Factor(f.kind[1], ((f.joint, f.sign),) if f.joint else (), f.const)
                    for f in loop.factors if f.kind in ("Rx", "Rz")]
@@ -50,21 +91,28 @@ def _twist_parity(f: LoopFactor) -> int | None:
     return None
 
 
+def _refuse_almost_planar(loop: Loop) -> None:
+    """A loop whose twists are all within ALMOST_PLANAR of 0 or pi, some not exactly:
+    almost certainly a planar design written with a rounding slip."""
+    odd = [f for f in loop.factors if f.kind == "Rz" and _twist_parity(f) is None]
+    near = [f for f in odd if abs(math.remainder(f.const, math.pi)) < ALMOST_PLANAR]
+    if odd and len(near) == len(odd):
+        off = max(abs(math.remainder(f.const, math.pi)) for f in near)
+        raise UnsupportedMechanism(
+            f"loop '{loop.name}' (line {loop.line}) is almost but not quite planar: a twist "
+            f"is {off:.2g} rad from 0 or 180°; write twists of exactly 0 or 180° for a planar "
+            "loop (a spatial loop needs twists well away from them)")
+
+
 def _planar_equation(loop: Loop) -> Equation:
     twists = [f for f in loop.factors if f.kind == "Rz"]
     odd = [f for f in twists if _twist_parity(f) is None]
     if odd:
-        near = [f for f in odd if min(abs(math.remainder(f.const, math.pi)), 1.0) < ALMOST_PLANAR]
-        if near and len(near) == len(odd):
-            off = max(abs(math.remainder(f.const, math.pi)) for f in near)
-            raise UnsupportedMechanism(
-                f"loop '{loop.name}' (line {loop.line}) is almost but not quite planar: a twist "
-                f"is {off:.2g} rad from 0 or 180°; write twists of exactly 0 or 180° for a planar "
-                "loop (a spatial loop needs twists well away from them)")
+        _refuse_almost_planar(loop)
         raise UnsupportedMechanism(
             f"loop '{loop.name}' (line {loop.line}) is spatial: it has translations (offsets, "
-            "lengths or prismatic joints) and twists other than 0 or 180°; this version solves "
-            "spherical loops (no translations) and planar loops (every twist 0 or 180°)")
+            "lengths or prismatic joints) and twists other than 0 or 180°: it is not one "
+            "polygon equation (see mechanism_equations, which triangulates it)")
     for f in loop.factors:
         if f.kind == "Tx" and f.joint:
             raise UnsupportedMechanism(

@@ -155,7 +155,10 @@ def solution_json(solution: Solution) -> dict:
         "assembles": solution.assembles,
         "mobility": solution.mobility,
         "joints": joints,
-        "auxiliary": [],
+        "auxiliary": [{"name": a, "feasible": _pieces(s) if solution.assembles else [],
+                       "full": bool(solution.assembles and s.is_full()),
+                       "exact": all(r.exact for r in solution.joints)}
+                      for a, s in solution.auxiliary],
         "four_bars": [{"loop": fb.loop, "type": fb.kind, "ground": [fb.joints[3], fb.joints[0]],
                        "lengths": list(fb.lengths),
                        "full_turns": full_turns(solution, fb.joints)}

@@ -12,7 +12,7 @@ from . import graph
 from .arcs import ArcSet, IntervalSet
 from .grashof import FourBar, four_bar
 from .model import Joint, Loop, Mechanism
-from .reduction import loop_equation
+from .reduction import mechanism_equations
 from .rotations import rx4, rz4, tx4, tz4
 
 _MATRIX = {"Rx": rx4, "Rz": rz4, "Tx": tx4, "Tz": tz4}
@@ -41,6 +41,8 @@ class Solution:
     blocked_by: tuple[str, ArcSet | None] | None = None
     #: the planar four-bar loops, with their Grashof type
     four_bars: tuple[FourBar, ...] = ()
+    #: angles the solver introduced (triangulated spatial loops): name -> set
+    auxiliary: tuple[tuple[str, ArcSet], ...] = ()
 
 
 def factor_matrix(f, values: Mapping[str, float]) -> np.ndarray:
@@ -74,8 +76,10 @@ def solve(mechanism: Mechanism, fix: Mapping[str, float] | None = None,
     """
     start = time.perf_counter()
     fix = dict(fix or {})
-    equations = [loop_equation(loop) for loop in mechanism.loops]
+    reduced = mechanism_equations(mechanism)
+    equations = list(reduced.equations)
     domains = {j.name: j.limits for j in mechanism.joints}
+    domains.update({a: ArcSet.full() for a in reduced.auxiliary})
     for name, value in fix.items():
         domains[name] = domains[name] & type(domains[name]).point(value)
     exact = graph.is_acyclic(equations)
@@ -86,21 +90,24 @@ def solve(mechanism: Mechanism, fix: Mapping[str, float] | None = None,
     assembles = values is not None
     blocked_by = None
     if not assembles:
-        blocked_by = _why_fix_fails(mechanism, fix, equations, precision) if fix else None
-        sets = {j.name: type(j.limits).empty() for j in mechanism.joints}
+        blocked_by = _why_fix_fails(mechanism, fix, equations, domains, precision) if fix else None
+        sets = {q: type(lim).empty() for q, lim in domains.items()}
+    else:
+        values = {j.name: values[j.name] for j in mechanism.joints}
     results = tuple(JointResult(j, sets[j.name], exact) for j in mechanism.joints)
     res = residual(mechanism, values) if assembles else None
     mobility = _mobility(mechanism, values, sets, fix) if assembles else None
-    four_bars = tuple(fb for loop, eq in zip(mechanism.loops, equations)
-                      if (fb := four_bar(loop.name, eq)) is not None)
+    four_bars = tuple(fb for loop, (lo, hi) in zip(mechanism.loops, reduced.loops)
+                      if hi - lo == 1 and (fb := four_bar(loop.name, equations[lo])) is not None)
+    auxiliary = tuple((a, sets[a]) for a in reduced.auxiliary)
     return Solution(mechanism, assembles, mobility, results, values, res,
-                    precision, time.perf_counter() - start, fix, blocked_by, four_bars)
+                    precision, time.perf_counter() - start, fix, blocked_by, four_bars, auxiliary)
 
 
-def _why_fix_fails(mechanism: Mechanism, fix: Mapping[str, float], equations,
+def _why_fix_fails(mechanism: Mechanism, fix: Mapping[str, float], equations, unfixed,
                    precision: float) -> tuple[str, ArcSet | None]:
     """The first fixed joint whose value alone is impossible, with its unfixed set."""
-    domains = {j.name: j.limits for j in mechanism.joints}
+    domains = {**unfixed, **{j.name: j.limits for j in mechanism.joints}}
     free = graph.propagate(equations, domains, precision)
     for name, value in fix.items():
         alone = {**domains, name: domains[name] & type(domains[name]).point(value)}

@@ -150,15 +150,25 @@ def test_names_are_printed_as_text_not_markup(tmp_path):
     assert "[bold red]x[/]" in result.output
 
 
-def test_spatial_loops_are_refused_clearly(tmp_path):
+def test_a_loop_outside_the_exact_method_is_refused_by_name(tmp_path):
+    """A Bennett linkage: four link lengths that no pair of joints lets merge."""
+    path = tmp_path / "bennett.yaml"
+    path.write_text("name: bennett\njoints: {t1: {}, t2: {}, t3: {}, t4: {}}\nloops:\n"
+                    "  - name: bennett\n    links: [{joint: t1, length: 1, twist: 30},"
+                    " {joint: t2, length: 2, twist: 90}, {joint: t3, length: 1, twist: 30},"
+                    " {joint: t4, length: 2, twist: 90}]\n")
+    result = run("solve", path)
+    assert result.exit_code == 2
+    assert "loop 'bennett' (line 4) is not triangulable: 4 translations remain" in result.output
+    assert "length 1 of link 1" in result.output and "length 2 of link 4" in result.output
+
+
+def test_a_spatial_loop_with_one_translation_cannot_close(tmp_path):
     path = tmp_path / "spatial.yaml"
     path.write_text("name: s\njoints: {t1: {}, t2: {}, t3: {}}\nloops:\n  - name: arm\n"
                     "    links: [{joint: t1, offset: 1, twist: 60}, {joint: t2, twist: 50},"
                     " {joint: t3, twist: 40}]\n")
-    result = run("solve", path)
-    assert result.exit_code == 2
-    assert "loop 'arm' (line 4) is spatial" in result.output
-    assert "twists other than 0 or 180°" in result.output
+    assert run("solve", path).exit_code == 1
 
 
 @pytest.mark.parametrize("command", [[], ["solve"]])
