@@ -4,7 +4,9 @@ A spherical loop is drawn on a translucent unit sphere: joint axes as labelled
 points (with their values), links as great-circle arcs (the polygon traced by
 the x axis round the loop).  A planar mechanism is drawn in its plane: links
 as bars, revolute joints as labelled pins, a slider's stretch as a dashed
-guide with its block.
+guide with its block.  A spatial loop is drawn in 3-D: the links as bars
+through the frame origins (offsets along the joint axes, lengths along the
+common normals), each joint axis as a short grey line through its joint.
 """
 
 from __future__ import annotations
@@ -20,7 +22,14 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .model import Mechanism  # noqa: E402
-from .motion import joint_axes, loop_frames, planar_placements, planar_points, polygon  # noqa: E402
+from .motion import (  # noqa: E402
+    joint_axes,
+    loop_frames,
+    planar_placements,
+    planar_points,
+    polygon,
+    spatial_points,
+)
 from .reduction import is_planar  # noqa: E402
 
 LINK_COLOURS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"]
@@ -148,6 +157,47 @@ def _draw_planar(ax, mechanism: Mechanism, values: Mapping[str, float], labels: 
         ax.set_yticks([])
 
 
+def spatial(mechanism: Mechanism) -> bool:
+    return not planar(mechanism) and not all(loop.spherical for loop in mechanism.loops)
+
+
+def _draw_spatial(ax, mechanism: Mechanism, values: Mapping[str, float], labels: bool = True,
+                  view: tuple[float, float] | None = None, axes_text: bool = True) -> None:
+    drawn: set[str] = set()
+    everything = []
+    for i, loop in enumerate(mechanism.loops):
+        joints, path = spatial_points(loop, values)
+        everything.append(path)
+        colour = LINK_COLOURS[i % len(LINK_COLOURS)]
+        ax.plot(path[:, 0], path[:, 1], path[:, 2], color=colour, linewidth=3, label=loop.name)
+        size = 0.12 * max(float(np.ptp(path, axis=0).max()), 1e-9)
+        for name, p, axis in joints:
+            if name in drawn:
+                continue
+            drawn.add(name)
+            ends = np.array([p - size * axis, p + size * axis])
+            ax.plot(ends[:, 0], ends[:, 1], ends[:, 2], color="#555555", linewidth=1.2)
+            ax.scatter(*p, color="black", s=22, depthshade=False)
+            if labels:
+                ax.text(*(p + 0.6 * size * axis), _value_text(mechanism, name, values[name]),
+                        fontsize=8, bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "none",
+                                          "pad": 1})
+    pts = np.vstack(everything)
+    centre, half = pts.mean(axis=0), 0.6 * max(float(np.ptp(pts, axis=0).max()), 1e-9)
+    for setter, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre):
+        setter(c - half, c + half)
+    ax.set_box_aspect((1, 1, 1))
+    if view:
+        ax.view_init(*view)
+    if axes_text:
+        ax.set_xlabel("x (length units)")
+        ax.set_ylabel("y")
+        ax.set_zlabel("z")
+    else:
+        for setter in (ax.set_xticklabels, ax.set_yticklabels, ax.set_zticklabels):
+            setter([])
+
+
 def _panel(fig, rows, cols, k, mechanism):
     return fig.add_subplot(rows, cols, k, **({} if planar(mechanism) else {"projection": "3d"}))
 
@@ -155,6 +205,8 @@ def _panel(fig, rows, cols, k, mechanism):
 def _draw(ax, mechanism, values, labels=True, view=None, axes_text=True, extent=None):
     if planar(mechanism):
         _draw_planar(ax, mechanism, values, labels, extent, axes_text)
+    elif spatial(mechanism):
+        _draw_spatial(ax, mechanism, values, labels, view, axes_text)
     else:
         _draw_loops(ax, mechanism, values, labels, view, axes_text)
 
@@ -203,7 +255,8 @@ def draw_sweep(mechanism: Mechanism, joint: str, frames: list[dict[str, float]],
 
     flat = planar(mechanism)
     # one camera (or one planar extent) for every frame
-    view = None if flat else facing(mechanism, frames[len(frames) // 2])
+    view = None if flat else (22.0, 35.0) if spatial(mechanism) else facing(
+        mechanism, frames[len(frames) // 2])
     extent = planar_extent(mechanism, frames) if flat else None
     if path.suffix.lower() == ".gif" and animation.PillowWriter.isAvailable():
         fig = plt.figure(figsize=(6, 5.6))

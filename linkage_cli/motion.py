@@ -76,6 +76,24 @@ def planar_points(loop: Loop, values: Mapping[str, float]
     return joints, links
 
 
+def spatial_points(loop: Loop, values: Mapping[str, float]
+                   ) -> tuple[list[tuple[str, np.ndarray, np.ndarray]], np.ndarray]:
+    """A spatial loop in its base frame, from its 4x4 product: each revolute joint's
+    (name, position, axis direction), and the polyline of the frame origin (N x 3)."""
+    from .solver import factor_matrix
+
+    m = np.eye(4)
+    joints = []
+    path = [m[:3, 3].copy()]
+    for f in loop.factors:
+        if f.kind == "Rx" and f.joint:
+            joints.append((f.joint, m[:3, 3].copy(), m[:3, 0].copy()))
+        m = m @ factor_matrix(f, values)
+        if f.kind in ("Tx", "Tz") and (f.joint or f.const != 0.0):
+            path.append(m[:3, 3].copy())
+    return joints, np.array(path)
+
+
 def planar_placements(mechanism: Mechanism, values: Mapping[str, float]
                       ) -> list[tuple[np.ndarray, np.ndarray]]:
     """A 2-D rigid motion (rotation R, translation t; ``p -> R p + t``) per planar loop,

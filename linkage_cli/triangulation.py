@@ -89,6 +89,17 @@ def _steps(loop: Loop) -> list[Step]:
     return out
 
 
+def merge_pair(d1: float, f1: float, d2: float) -> tuple[float, float, float]:
+    """Eq. 20: ``(f2, d3, f3)`` with ``Tx(d1) Rz(f1) Tx(d2) = Rz(f2) Tx(d3) Rz(f3)``
+    (``d3 = 0``: the translations cancel, and then ``f2 = f1``, ``f3 = 0``)."""
+    d3 = math.sqrt(max(0.0, d1 * d1 + d2 * d2 + 2 * d1 * d2 * math.cos(f1)))
+    if d3 <= LENGTH_RTOL * (abs(d1) + abs(d2)):
+        return f1, 0.0, 0.0
+    f2 = math.atan2(d2 * math.sin(f1), d1 + d2 * math.cos(f1))
+    f3 = math.atan2(d1 * math.sin(f1), d2 + d1 * math.cos(f1))
+    return f2, d3, f3
+
+
 def _rotation(steps: list[Step]) -> np.ndarray:
     m = np.eye(3)
     for s in steps:
@@ -115,14 +126,11 @@ def _merge_after(steps: list[Step], i: int) -> list[Step] | None:
     first, second = steps[i], steps[j]
     u, f1, w = decompose_xzx(_rotation(middle))
     d1, d2 = first.const, second.const
-    d3 = math.sqrt(max(0.0, d1 * d1 + d2 * d2 + 2 * d1 * d2 * math.cos(f1)))
+    f2, d3, f3 = merge_pair(d1, f1, d2)
     origin = first.origin + second.origin
-    scale = abs(d1) + abs(d2)
-    if d3 <= LENGTH_RTOL * scale:  # they cancel: Tx(d) Rz(0) Tx(-d)
-        merged = [Step("x", u), Step("z", f1), Step("x", w)]
+    if d3 == 0.0:  # they cancel
+        merged = [Step("x", u), Step("z", f2), Step("x", w)]
     else:
-        f2 = math.atan2(d2 * math.sin(f1), d1 + d2 * math.cos(f1))
-        f3 = math.atan2(d1 * math.sin(f1), d2 + d1 * math.cos(f1))
         link = min(first.link, second.link)
         merged = [Step("x", u), Step("z", f2), Step("t", d3, origin=origin, link=link), Step("z", f3),
                   Step("x", w)]

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from linkage_cli import graph, spec
-from linkage_cli.reduction import loop_equation
+from linkage_cli.arcs import ArcSet
+from linkage_cli.reduction import mechanism_equations
 from linkage_cli.solver import solve
 
 from .oracles.mechanism import closure_residual, solutions
@@ -42,12 +43,17 @@ def arc_witness(equations, sets, limits, name, lo, hi):
     return None
 
 
-def assert_every_arc_has_a_witness(mechanism, sets):
-    """Every arc of every joint holds a configuration closing every loop."""
-    equations = [loop_equation(loop) for loop in mechanism.loops]
+def assert_every_arc_has_a_witness(mechanism, sets, auxiliary=None):
+    """Every arc of every joint holds a configuration closing every loop (the
+    solver's auxiliary angles, if any, in their computed sets)."""
+    reduced = mechanism_equations(mechanism)
+    equations = list(reduced.equations)
     limits = {j.name: j.limits for j in mechanism.joints}
+    limits.update({a: ArcSet.full() for a in reduced.auxiliary})
+    joint_sets = dict(sets)
+    sets = {**sets, **(auxiliary or {})}
     found = []  # verified witnesses so far: one may serve several arcs
-    for name, s in sets.items():
+    for name, s in joint_sets.items():
         for lo, hi in s:
             arc = type(s).closed(lo, hi)
             w = next((w for w in found if arc.contains(w[name], 2 * graph.PROOF_MARGIN)), None)

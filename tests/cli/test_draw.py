@@ -158,3 +158,17 @@ def test_a_planar_sweep_keeps_the_stroke_unwrapped():
     for f in frames:
         assert residual(mech, f) < 1e-9 and 2.5 - 1e-9 <= f["stroke"] <= 3.9 + 1e-9
     assert motion.largest_step(frames) < 0.5
+
+
+def test_a_spatial_loop_is_drawn_as_bars_and_axes(tmp_path):
+    """Cyclohexane (a triangulated loop): 3-D bars through the atoms, closing."""
+    out = tmp_path / "ring.png"
+    assert run(EXAMPLES / "cyclohexane.yaml", "-o", out).exit_code == 0
+    assert_picture(out)
+    mech = spec.load(EXAMPLES / "cyclohexane.yaml")
+    witness = solve(mech).witness
+    joints, path = motion.spatial_points(mech.loops[0], witness)
+    assert residual(mech, witness) < 1e-9
+    assert np.allclose(path[0], path[-1], atol=1e-9)  # the bars close
+    bonds = np.linalg.norm(np.diff(path, axis=0), axis=1)
+    assert np.allclose(bonds, 1.526)

@@ -1,0 +1,143 @@
+"""Triangulated spatial loops (method notes §8, paper §9.2 and §10) against the
+paper's numbers, closed forms and least squares on the full 4x4 loop equation."""
+
+import math
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from linkage_cli import graph, spec
+from linkage_cli.arcs import ArcSet
+from linkage_cli.reduction import mechanism_equations
+from linkage_cli.rotations import rz4, tx4
+from linkage_cli.solver import solve
+from linkage_cli.triangulation import merge_pair
+
+from .oracles.mechanism import closure_residual, solutions
+from .test_graph import assert_every_arc_has_a_witness
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "mechanisms"
+PAPER = {"t1": 1.823, "t2": 0.593, "t3": 0.363, "t4": 4.859, "t5": 1.649, "t6": 0.902,
+         "t7": 2.288}
+
+
+@lru_cache(maxsize=None)
+def solved(name):
+    mech = spec.load(EXAMPLES / f"{name}.yaml")
+    return mech, solve(mech)
+
+
+def sets_of(solution):
+    return {r.joint.name: r.feasible for r in solution.joints}
+
+
+@settings(max_examples=60, derandomize=True, deadline=None)
+@given(st.floats(-3, 3), st.floats(0, math.pi), st.floats(-3, 3))
+def test_eq20_merges_two_translations(d1, f1, d2):
+    f2, d3, f3 = merge_pair(d1, f1, d2)
+    assert np.allclose(tx4(d1) @ rz4(f1) @ tx4(d2), rz4(f2) @ tx4(d3) @ rz4(f3), atol=1e-12)
+
+
+def test_six_bar_triangle_and_equations_are_the_papers():
+    mech, _ = solved("spatial-six-bar")
+    reduced = mechanism_equations(mech)
+    assert reduced.auxiliary == ("a", "b", "c")
+    text = [str(eq) for eq in reduced.equations]
+    assert "Rx(t2) Rz(1.0472) Rx(t3) Rz(1.02055) Rx(-b) Rz(2.21543) Rx(a) Rz(0.391144)" in text[0]
+    assert "Rx(-c) Rz(1.94575) Rx(b) Rz(0.724783)" in text[1]
+    assert "Rx(t1) Rz(1.70325) Rx(-a) Rz(2.122) Rx(c) Rz(1.72419)" in text[2]
+
+
+def test_six_bar_fixed_points_of_a_are_the_papers_interval():
+    mech, solution = solved("spatial-six-bar")
+    ((lo, hi),) = dict(solution.auxiliary)["a"].arcs
+    assert round(lo, 3) == 1.832 and round(hi, 3) == 4.451
+    assert solution.assembles and closure_residual(mech, solution.witness) < 1e-9
+
+
+def test_six_bar_at_a_equal_2_has_the_papers_configuration():
+    """Pinning a = 2 leaves isolated configurations (the periodic trajectories);
+    one of them is the paper's, to its three decimals, and closes exactly."""
+    mech, solution = solved("spatial-six-bar")
+    reduced = mechanism_equations(mech)
+    equations = list(reduced.equations)
+    domains = {**{j.name: j.limits for j in mech.joints},
+               **{a: ArcSet.full() for a in reduced.auxiliary}, "a": ArcSet.point(2.0)}
+    at2 = graph.propagate(equations, domains)
+    for q, v in PAPER.items():
+        assert at2[q].is_finite_points() and at2[q].contains(v, 2e-3), (q, at2[q])
+    near = {**at2, **{q: at2[q] & ArcSet.closed(v - 0.01, v + 0.01) for q, v in PAPER.items()}}
+    near = graph.propagate(equations, near)
+    config = graph.mechanism_witness(equations, near, limits=domains)
+    assert config is not None and abs(config["a"] - 2.0) < 1e-9
+    assert closure_residual(mech, config) < 1e-9
+    assert max(abs(config[q] - v) for q, v in PAPER.items()) < 2e-3
+    assert abs(config["b"] - 3.882) < 2e-3 and abs(config["c"] - 4.182) < 2e-3
+
+
+def test_six_bar_contains_what_least_squares_finds():
+    mech, solution = solved("spatial-six-bar")
+    sets = sets_of(solution)
+    found = solutions(mech, np.random.default_rng(11), starts=12)
+    assert found
+    for config in found:
+        for q, v in config.items():
+            assert sets[q].contains(v, 1e-6), (q, v)
+
+
+@pytest.mark.slow
+def test_six_bar_membership_agrees_with_least_squares_on_a_grid():
+    """With a joint fixed on a grid the oracle closes exactly where the set says
+    (away from its ends).  About a minute: ``python -m pytest -m slow``."""
+    mech, solution = solved("spatial-six-bar")
+    sets = sets_of(solution)
+    rng = np.random.default_rng(11)
+    for probe in ("t3", "t5"):
+        for x in np.linspace(0, 2 * math.pi, 10, endpoint=False):
+            inside = sets[probe].contains(x, 1e-9)
+            reached = bool(solutions(mech, rng, starts=4, fixed={probe: float(x)}))
+            assert inside or not reached, (probe, x)
+            margin = min(abs(math.remainder(x - e, 2 * math.pi)) for e in sets[probe].endpoints())
+            if inside and margin > 0.05:
+                assert reached or solutions(mech, rng, starts=20, fixed={probe: float(x)}), x
+
+
+def test_six_bar_every_arc_holds_a_verified_witness():
+    mech, solution = solved("spatial-six-bar")
+    assert_every_arc_has_a_witness(mech, sets_of(solution), dict(solution.auxiliary))
+
+
+def ring(angle_deg, bond=1.526):
+    twist = 180 - angle_deg
+    links = ", ".join(f"{{joint: w{k}, offset: {bond}, twist: {twist!r}}}" for k in range(1, 7))
+    joints = ", ".join(f"w{k}: {{}}" for k in range(1, 7))
+    return spec.loads(f"name: ring\nunits: deg\njoints: {{{joints}}}\n"
+                      f"loops:\n  - name: ring\n    links: [{links}]\n")
+
+
+def test_ideal_chair_torsions_are_exactly_60_degrees():
+    """With the tetrahedral bond angle, w1 = 60° and the other torsions alternate
+    -60°, 60°, ... exactly (isolated values of the exact sets), and close."""
+    mech = ring(math.degrees(math.acos(-1 / 3)))
+    fixed = solve(mech, fix={"w1": math.radians(60)})
+    sets = sets_of(fixed)
+    chair = {f"w{k}": math.radians(60 if k % 2 else -60) for k in range(1, 7)}
+    for q, v in chair.items():
+        assert sets[q].contains(v, 1e-9), (q, sets[q])
+    assert closure_residual(mech, chair) < 1e-12
+
+
+def test_cyclohexane_boat_family_against_least_squares():
+    mech, solution = solved("cyclohexane")
+    sets = sets_of(solution)
+    assert solution.mobility == 1  # the witness lies on the flexible family
+    found = solutions(mech, np.random.default_rng(12), starts=12)
+    assert found
+    for config in found:
+        for q, v in config.items():
+            assert sets[q].contains(v, 1e-6), (q, v)
+    assert_every_arc_has_a_witness(mech, sets, dict(solution.auxiliary))
