@@ -2,7 +2,7 @@
 paper's numbers, closed forms and least squares on the full 4x4 loop equation."""
 
 import math
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 import numpy as np
@@ -25,7 +25,7 @@ PAPER = {"t1": 1.823, "t2": 0.593, "t3": 0.363, "t4": 4.859, "t5": 1.649, "t6": 
          "t7": 2.288}
 
 
-@lru_cache(maxsize=None)
+@cache
 def solved(name):
     mech = spec.load(EXAMPLES / f"{name}.yaml")
     return mech, solve(mech)
@@ -141,3 +141,39 @@ def test_cyclohexane_boat_family_against_least_squares():
         for q, v in config.items():
             assert sets[q].contains(v, 1e-6), (q, v)
     assert_every_arc_has_a_witness(mech, sets, dict(solution.auxiliary))
+
+
+@st.composite
+def seven_r_loops(draw):
+    """7R loops with offsets on six joints (the six-bar's shape), random geometry."""
+    links = []
+    for k in range(7):
+        offset = draw(st.floats(0.3, 1.5)) if k < 6 else 0.0
+        links.append(f"{{joint: q{k}, offset: {offset:.5g}, twist: {draw(st.floats(40, 140)):.5g}}}")
+    joints = ", ".join(f"q{k}: {{}}" for k in range(7))
+    return (f"name: random 7R\nunits: deg\njoints: {{{joints}}}\nloops:\n"
+            f"  - links: [{', '.join(links)}]\n")
+
+
+@settings(max_examples=6, derandomize=True, deadline=None)
+@given(seven_r_loops())
+def test_triangulation_of_random_loops_keeps_and_adds_no_configuration(text):
+    """Every configuration least squares finds on the 4x4 loop extends to the three
+    rotation equations (auxiliary angles exist), and configurations built from the
+    equations close the 4x4 loop."""
+    mech = spec.loads(text)
+    reduced = mechanism_equations(mech)
+    equations = list(reduced.equations)
+    free = {**{j.name: j.limits for j in mech.joints},
+            **{a: ArcSet.full() for a in reduced.auxiliary}}
+    for config in solutions(mech, np.random.default_rng(13), starts=6):
+        pinned = {**free, **{q: ArcSet.point(v) for q, v in config.items()}}
+        narrowed = graph.propagate(equations, pinned)
+        assert narrowed is not None, config
+        aux = {a: narrowed[a].midpoint_of_largest() for a in reduced.auxiliary}
+        assert max(eq.residual({**config, **aux}) for eq in equations) < 1e-7
+    domains = graph.propagate(equations, free)
+    if domains is not None:
+        built = graph.mechanism_witness(equations, domains, limits=free)
+        if built is not None:
+            assert closure_residual(mech, built) < 1e-9
