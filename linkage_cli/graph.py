@@ -19,6 +19,7 @@ are an outer enclosure.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from dataclasses import replace
 
 from .arcs import TAU, ArcSet
 from .equation import Equation, Vertex
@@ -266,7 +267,7 @@ def split_at(equations: Sequence[Equation], x: str) -> tuple[list[Equation], str
     out = list(equations)
     vertices = tuple(Vertex(tuple((copy if q == x else q, s) for q, s in v.terms), v.const)
                      for v in out[last].vertices)
-    out[last] = Equation(vertices, out[last].sides, out[last].rigid_closes)
+    out[last] = replace(out[last], vertices=vertices)
     return out, copy
 
 

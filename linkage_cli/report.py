@@ -94,6 +94,12 @@ def solution_table(solution: Solution, units: str) -> Group:
         if solution.blocked_by is not None:
             lines.append(Text(blocked_message(solution, units)))
     lines += [Text(four_bar_line(fb, solution)) for fb in solution.four_bars]
+    if solution.isolated:
+        lines.append(Text(f"{len(solution.isolated)} isolated configuration(s) (rigid: mobility 0) "
+                          "besides the family the sets describe:"))
+        for config in solution.isolated:
+            lines.append(Text("  " + ", ".join(
+                f"{q} = {format_value(v, mech.joint(q), units)}" for q, v in config.items())))
     if solution.assembles and not all(r.exact for r in solution.joints):
         lines.append(Text("sets are enclosures (the loops share joints in a cycle): end points to "
                           f"{max(solution.precision, PROOF_MARGIN):g} rad; isolated values shown as {{v}}"))
@@ -159,6 +165,7 @@ def solution_json(solution: Solution) -> dict:
                        "full": bool(solution.assembles and s.is_full()),
                        "exact": all(r.exact for r in solution.joints)}
                       for a, s in solution.auxiliary],
+        "isolated_configurations": [dict(c) for c in solution.isolated],
         "four_bars": [{"loop": fb.loop, "type": fb.kind, "ground": [fb.joints[3], fb.joints[0]],
                        "lengths": list(fb.lengths),
                        "full_turns": full_turns(solution, fb.joints)}

@@ -10,6 +10,7 @@ import numpy as np
 
 from . import graph
 from .arcs import ArcSet, IntervalSet
+from .conformations import isolated_configurations
 from .grashof import FourBar, four_bar
 from .model import Joint, Loop, Mechanism
 from .reduction import mechanism_equations
@@ -43,6 +44,8 @@ class Solution:
     four_bars: tuple[FourBar, ...] = ()
     #: angles the solver introduced (triangulated spatial loops): name -> set
     auxiliary: tuple[tuple[str, ArcSet], ...] = ()
+    #: verified rigid configurations (mobility 0) found inside a family (``conformations``)
+    isolated: tuple[dict[str, float], ...] = ()
 
 
 def factor_matrix(f, values: Mapping[str, float]) -> np.ndarray:
@@ -100,8 +103,12 @@ def solve(mechanism: Mechanism, fix: Mapping[str, float] | None = None,
     four_bars = tuple(fb for loop, (lo, hi) in zip(mechanism.loops, reduced.loops)
                       if hi - lo == 1 and (fb := four_bar(loop.name, equations[lo])) is not None)
     auxiliary = tuple((a, sets[a]) for a in reduced.auxiliary)
+    cuts = graph.cut_variables(equations) if assembles and not exact else []
+    isolated = tuple(isolated_configurations(mechanism, equations, sets, cuts[0], precision)
+                     if len(cuts) == 1 else ())
     return Solution(mechanism, assembles, mobility, results, values, res,
-                    precision, time.perf_counter() - start, fix, blocked_by, four_bars, auxiliary)
+                    precision, time.perf_counter() - start, fix, blocked_by, four_bars, auxiliary,
+                    isolated)
 
 
 def _why_fix_fails(mechanism: Mechanism, fix: Mapping[str, float], equations, unfixed,
@@ -124,6 +131,14 @@ def _mobility(mechanism: Mechanism, values: Mapping[str, float], sets, fix) -> i
     free = [q for q in values if q not in fix]
     if not free or all(sets[q].is_finite_points() for q in free):
         return 0
+    return max(len(free) - closure_rank(mechanism, values, free), 0)
+
+
+def closure_rank(mechanism: Mechanism, values: Mapping[str, float],
+                 free: list[str] | None = None) -> int:
+    """Rank of the loop-closure Jacobian (central differences of every loop's 4x4
+    product) with respect to the ``free`` joints (default: all)."""
+    free = free if free is not None else [j.name for j in mechanism.joints]
     h = 1e-6
     columns = []
     for q in free:
@@ -134,6 +149,5 @@ def _mobility(mechanism: Mechanism, values: Mapping[str, float], sets, fix) -> i
             (loop_matrix(loop, plus) - loop_matrix(loop, minus))[:3, :].ravel() / (2 * h)
             for loop in mechanism.loops
         ]))
-    rank = int(np.linalg.matrix_rank(np.array(columns).T, tol=1e-6))
-    return max(len(free) - rank, 0)
+    return int(np.linalg.matrix_rank(np.array(columns).T, tol=1e-6))
 

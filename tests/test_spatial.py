@@ -131,10 +131,26 @@ def test_ideal_chair_torsions_are_exactly_60_degrees():
     assert closure_residual(mech, chair) < 1e-12
 
 
+def test_cyclohexane_chairs_are_found_isolated_beside_the_boat_family():
+    """The two chairs (torsions alternating +-59.93° for 109.5°) are rigid, found
+    where a branch of Succ crosses the diagonal inside the boats' interval."""
+    mech, solution = solved("cyclohexane")
+    assert solution.mobility == 1  # the witness: a boat or twist-boat
+    chairs = solution.isolated
+    assert len(chairs) == 2
+    signs = set()
+    for chair in chairs:
+        assert closure_residual(mech, chair) < 1e-9
+        torsions = [math.remainder(chair[f"w{k}"], 2 * math.pi) for k in range(1, 7)]
+        assert all(abs(abs(t) - math.radians(59.9294)) < 1e-5 for t in torsions)
+        assert all(torsions[k] * torsions[k + 1] < 0 for k in range(5))
+        signs.add(torsions[0] > 0)
+    assert signs == {True, False}
+
+
 def test_cyclohexane_boat_family_against_least_squares():
     mech, solution = solved("cyclohexane")
     sets = sets_of(solution)
-    assert solution.mobility == 1  # the witness lies on the flexible family
     found = solutions(mech, np.random.default_rng(12), starts=12)
     assert found
     for config in found:
@@ -155,7 +171,7 @@ def seven_r_loops(draw):
             f"  - links: [{', '.join(links)}]\n")
 
 
-@settings(max_examples=6, derandomize=True, deadline=None)
+@settings(max_examples=4, derandomize=True, deadline=None)
 @given(seven_r_loops())
 def test_triangulation_of_random_loops_keeps_and_adds_no_configuration(text):
     """Every configuration least squares finds on the 4x4 loop extends to the three

@@ -162,13 +162,15 @@ def test_a_planar_sweep_keeps_the_stroke_unwrapped():
 
 def test_a_spatial_loop_is_drawn_as_bars_and_axes(tmp_path):
     """Cyclohexane (a triangulated loop): 3-D bars through the atoms, closing."""
-    out = tmp_path / "ring.png"
-    assert run(EXAMPLES / "cyclohexane.yaml", "-o", out).exit_code == 0
+    from linkage_cli import draw
+
+    from ..test_spatial import solved
+
+    mech, solution = solved("cyclohexane")
+    out = draw.draw_configuration(mech, solution.witness, tmp_path / "ring.png", "witness")
     assert_picture(out)
-    mech = spec.load(EXAMPLES / "cyclohexane.yaml")
-    witness = solve(mech).witness
-    joints, path = motion.spatial_points(mech.loops[0], witness)
-    assert residual(mech, witness) < 1e-9
+    joints, path = motion.spatial_points(mech.loops[0], solution.witness)
+    assert residual(mech, solution.witness) < 1e-9
     assert np.allclose(path[0], path[-1], atol=1e-9)  # the bars close
     bonds = np.linalg.norm(np.diff(path, axis=0), axis=1)
     assert np.allclose(bonds, 1.526)

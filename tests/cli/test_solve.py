@@ -38,7 +38,8 @@ def test_json_follows_the_contract():
     result, doc = json_of(EXAMPLES / "fig4-equation.yaml")
     assert result.exit_code == 0
     assert set(doc) == {"name", "file", "assembles", "mobility", "joints", "auxiliary", "witness",
-                        "residual", "precision", "seconds", "four_bars"}  # four_bars: an addition
+                        "residual", "precision", "seconds", "four_bars",  # additions:
+                        "isolated_configurations"}
     assert doc["four_bars"] == []
     assert doc["assembles"] is True and doc["mobility"] == 2 and doc["auxiliary"] == []
     assert doc["residual"] < 1e-9 and doc["precision"] == 1e-9

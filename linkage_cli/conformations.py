@@ -1,0 +1,136 @@
+"""Isolated configurations inside a family (a rigid conformation beside a flexible one).
+
+For a loop of rotation equations cut at x, Succ(p) is the set of values x
+reaches round the cycle from x = p (``mappings``).  When fixing x leaves no
+freedom, Succ(p) is a few values: branches of a multi-valued curve.  A family
+of configurations (cyclohexane's boats) is a branch lying on the diagonal,
+Succ(p) = p over an interval; an isolated configuration (a chair) is another
+branch crossing the diagonal at one point p*, hidden inside the family's
+interval of x and inside every joint's set.  This module finds the crossings:
+each branch's offset ``Succ(p) - p`` is followed between scan points, a
+change of sign is bisected down to p*, and the configuration at p* is built
+and kept when the loop-closure Jacobian has full rank there (mobility 0).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from itertools import product
+
+import numpy as np
+
+from . import graph
+from .arcs import TAU, ArcSet
+from .equation import Equation
+from .model import Mechanism
+
+#: offsets of Succ closer than this to 0 are the diagonal itself (the family)
+ON_DIAGONAL = 1e-11
+#: a branch is followed from one scan point to the next when its offset moves less
+FOLLOW = 0.5
+#: bisection ends when the bracket of p* is this narrow
+BRACKET = 1e-10
+#: at p*, a shared variable whose arcs are all narrower than this takes each in turn
+NARROW = 1e-5
+
+
+def _offsets(split: list[Equation], copy: str, domains: Mapping[str, ArcSet], x: str, p: float,
+             precision: float) -> list[float] | None:
+    """``Succ(p) - p`` (wrapped to (-pi, pi]) as isolated values; None when Succ(p) is
+    not a finite set (fixing x leaves freedom: no crossing analysis)."""
+    doms = {**domains, x: ArcSet.point(p), copy: domains[x]}
+    narrowed = graph.propagate(split, doms, precision,
+                               only=graph.shared_variables(split) | {copy})
+    if narrowed is None:
+        return []
+    succ = narrowed[copy]
+    if not succ.is_finite_points():
+        return None
+    return [math.remainder(lo - p, TAU) for lo, _ in succ]
+
+
+def _nearest(values: Sequence[float], target: float) -> float | None:
+    off = [v for v in values if abs(v) > ON_DIAGONAL]
+    return min(off, key=lambda v: abs(v - target)) if off else None
+
+
+def crossings(equations: Sequence[Equation], domains: Mapping[str, ArcSet], x: str,
+              samples: int = 90, precision: float = 1e-9) -> list[float]:
+    """Values p* where a branch of Succ off the diagonal crosses it, inside the arcs
+    of x's domain wider than a scan step (isolated fixed points elsewhere are
+    already the domain's isolated values)."""
+    split, copy = graph.split_at(equations, x)
+    step = TAU / samples
+    found: list[float] = []
+    for lo, hi in domains[x].arcs:
+        if hi - lo < step:
+            continue
+        grid = np.linspace(lo, hi, max(2, int((hi - lo) / step) + 1))
+        previous = None
+        for p in grid:
+            current = _offsets(split, copy, domains, x, float(p), precision)
+            if current is None:
+                return []
+            if previous is not None:
+                p0, before = previous
+                for d0 in before:
+                    if abs(d0) <= ON_DIAGONAL or abs(d0) > FOLLOW:
+                        continue
+                    d1 = _nearest(current, d0)
+                    if d1 is not None and abs(d1 - d0) < FOLLOW and d1 * d0 < 0:
+                        found.append(_bisect(split, copy, domains, x, p0, float(p), d0, d1,
+                                             precision))
+            previous = (float(p), current)
+    return sorted(set(round(p, 9) for p in found))
+
+
+def _bisect(split, copy, domains, x, lo: float, hi: float, d_lo: float, d_hi: float,
+            precision) -> float:
+    """Bisect the bracket [lo, hi] of a crossing, following the branch whose offsets
+    are d_lo < 0 < d_hi (or the reverse) at its ends; ends when the bracket is
+    BRACKET wide or the branch can no longer be told from the family's offsets."""
+    while hi - lo > BRACKET:
+        mid = 0.5 * (lo + hi)
+        d = _nearest(_offsets(split, copy, domains, x, mid, precision) or [], 0.5 * (d_lo + d_hi))
+        if d is None or abs(d - d_lo) > abs(d_hi - d_lo) + 1e-12:
+            return mid % TAU
+        if d * d_lo > 0:
+            lo, d_lo = mid, d
+        else:
+            hi, d_hi = mid, d
+    return 0.5 * (lo + hi) % TAU
+
+
+def isolated_configurations(mechanism: Mechanism, equations: Sequence[Equation],
+                            domains: Mapping[str, ArcSet], x: str,
+                            precision: float = 1e-9) -> list[dict[str, float]]:
+    """Verified configurations at the crossings whose loop-closure Jacobian has full
+    rank (isolated: nothing moves them), one per distinct configuration."""
+    from .solver import closure_rank, residual
+
+    joints = [j.name for j in mechanism.joints]
+    shared = sorted(graph.shared_variables(equations) - {x})
+    out: list[dict[str, float]] = []
+    for p in crossings(equations, domains, x, precision=precision):
+        near = {**domains, x: ArcSet.closed(p - 1e-7, p + 1e-7)}
+        narrowed = graph.propagate(equations, near, precision)
+        if narrowed is None:
+            continue
+        choices = [[0.5 * (lo + hi) for lo, hi in narrowed[q]]
+                   if all(hi - lo < NARROW for lo, hi in narrowed[q]) else [None]
+                   for q in shared]
+        for combo in product(*choices):
+            pins = {q: ArcSet.closed(v - 1e-7, v + 1e-7) for q, v in zip(shared, combo)
+                    if v is not None}
+            doms = graph.propagate(equations, {**narrowed, **pins}, precision)
+            config = graph.mechanism_witness(equations, doms, precision) if doms else None
+            if config is None:
+                continue
+            values = {q: config[q] for q in joints}
+            if residual(mechanism, values) >= 1e-9 or closure_rank(mechanism, values) < len(joints):
+                continue
+            if not any(max(abs(math.remainder(values[q] - o[q], TAU)) for q in joints) < 1e-6
+                       for o in out):
+                out.append(values)
+    return out
