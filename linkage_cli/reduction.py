@@ -112,7 +112,8 @@ def _planar_equation(loop: Loop) -> Equation:
         raise UnsupportedMechanism(
             f"loop '{loop.name}' (line {loop.line}) is spatial: it has translations (offsets, "
             "lengths or prismatic joints) and twists other than 0 or 180°: it is not one "
-            "polygon equation (see mechanism_equations, which triangulates it)")
+            "polygon equation (the solver triangulates it into three), so this needs a "
+            "spherical or planar loop")
     for f in loop.factors:
         if f.kind == "Tx" and f.joint:
             raise UnsupportedMechanism(

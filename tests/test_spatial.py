@@ -79,14 +79,19 @@ def test_six_bar_at_a_equal_2_has_the_papers_configuration():
     assert abs(config["b"] - 3.882) < 2e-3 and abs(config["c"] - 4.182) < 2e-3
 
 
-def test_six_bar_contains_what_least_squares_finds():
-    mech, solution = solved("spatial-six-bar")
-    sets = sets_of(solution)
-    found = solutions(mech, np.random.default_rng(11), starts=12)
+def assert_contains_what_least_squares_finds(mech, sets, seed):
+    """Configurations least squares finds on the 4x4 loop (12 random starts) all
+    lie in the sets; it must find some."""
+    found = solutions(mech, np.random.default_rng(seed), starts=12)
     assert found
     for config in found:
         for q, v in config.items():
             assert sets[q].contains(v, 1e-6), (q, v)
+
+
+def test_six_bar_contains_what_least_squares_finds():
+    mech, solution = solved("spatial-six-bar")
+    assert_contains_what_least_squares_finds(mech, sets_of(solution), 11)
 
 
 @pytest.mark.slow
@@ -151,11 +156,7 @@ def test_cyclohexane_chairs_are_found_isolated_beside_the_boat_family():
 def test_cyclohexane_boat_family_against_least_squares():
     mech, solution = solved("cyclohexane")
     sets = sets_of(solution)
-    found = solutions(mech, np.random.default_rng(12), starts=12)
-    assert found
-    for config in found:
-        for q, v in config.items():
-            assert sets[q].contains(v, 1e-6), (q, v)
+    assert_contains_what_least_squares_finds(mech, sets, 12)
     assert_every_arc_has_a_witness(mech, sets, dict(solution.auxiliary))
 
 
