@@ -9,7 +9,9 @@
   axes cancel.
 - Any other loop of revolute joints is triangulated when it can be
   (``triangulation``: a loop of three rotation equations over its joints and
-  auxiliary angles, paper §9.2).
+  auxiliary angles, paper §9.2); a spatial loop with three or more
+  unlimited prismatic joints becomes its spherical indicatrix (``prismatic``,
+  paper §9.1).
 - Anything else is outside what this version solves: ``UnsupportedMechanism``
   says which loop and why.
 """
@@ -22,6 +24,7 @@ from dataclasses import dataclass
 from .equation import Equation, Factor, normalize
 from .errors import UnsupportedMechanism
 from .model import Loop, LoopFactor, Mechanism
+from .prismatic import fixed_spanning_triple, indicatrix, prismatic_joints
 from .triangulation import triangulate
 
 #: a twist this close to 0 or pi (radians) is exactly that
@@ -38,6 +41,9 @@ class Reduced:
     equations: tuple[Equation, ...]
     auxiliary: tuple[str, ...]
     loops: tuple[tuple[int, int], ...]
+    #: loops solved through their indicatrix (§9.1): their prismatic values come from
+    #: a linear system; ``exact`` when three of them span R^3 in every configuration
+    indicatrix_loops: tuple[tuple[Loop, bool], ...] = ()
 
 
 def mechanism_equations(mechanism: Mechanism) -> Reduced:
@@ -50,9 +56,14 @@ def mechanism_equations(mechanism: Mechanism) -> Reduced:
     equations: list[Equation] = []
     auxiliary: list[str] = []
     ranges = []
+    indicatrix_loops = []
     for loop in mechanism.loops:
         start = len(equations)
-        if loop in spatial:
+        if loop in spatial and prismatic_joints(loop):
+            _check_indicatrix_loop(mechanism, loop)
+            equations.append(indicatrix(loop))
+            indicatrix_loops.append((loop, fixed_spanning_triple(loop)))
+        elif loop in spatial:
             _refuse_almost_planar(loop)
             names = ("a", "b", "c")
             if len(spatial) > 1 or taken & set(names):
@@ -63,7 +74,31 @@ def mechanism_equations(mechanism: Mechanism) -> Reduced:
         else:
             equations.append(loop_equation(loop))
         ranges.append((start, len(equations)))
-    return Reduced(tuple(equations), tuple(auxiliary), tuple(ranges))
+    return Reduced(tuple(equations), tuple(auxiliary), tuple(ranges), tuple(indicatrix_loops))
+
+
+def _check_indicatrix_loop(mechanism: Mechanism, loop: Loop) -> None:
+    """A spatial loop with prismatic joints is solved by §9.1 only with at least three
+    of them, unlimited (a limit could cut the rotations in a way the indicatrix
+    does not see), each in no other loop."""
+    names = prismatic_joints(loop)
+    where = f"loop '{loop.name}' (line {loop.line})"
+    if len(names) < 3:
+        raise UnsupportedMechanism(
+            f"{where} is spatial with {len(names)} prismatic joint(s) ({', '.join(names)}): the "
+            "exact method needs revolute joints only (triangulation) or at least three prismatic "
+            "joints with non-coplanar directions (the paper's §9.1)")
+    limited = [q for q in names if mechanism.joint(q).limited]
+    if limited:
+        raise UnsupportedMechanism(
+            f"{where}: prismatic limits in a spatial loop ({', '.join(limited)}) can cut its "
+            "rotations in a way the spherical indicatrix does not see; this version solves such "
+            "loops (§9.1) with unlimited prismatic joints only")
+    shared = [q for q in names if sum(q in lp.joints for lp in mechanism.loops) > 1]
+    if shared:
+        raise UnsupportedMechanism(
+            f"{where}: prismatic joints of a §9.1 loop must not be shared with other loops "
+            f"({', '.join(shared)})")
 
 
 def loop_equation(loop: Loop) -> Equation:

@@ -100,9 +100,15 @@ def solution_table(solution: Solution, units: str) -> Group:
         for config in solution.isolated:
             lines.append(Text("  " + ", ".join(
                 f"{q} = {format_value(v, mech.joint(q), units)}" for q, v in config.items())))
-    if solution.assembles and not all(r.exact for r in solution.joints):
+    if solution.assembles and solution.cyclic:
         lines.append(Text("sets are enclosures (the loops share joints in a cycle): end points to "
                           f"{max(solution.precision, PROOF_MARGIN):g} rad; isolated values shown as {{v}}"))
+    elif solution.assembles and not all(r.exact for r in solution.joints):
+        vague = ", ".join(r.joint.name for r in solution.joints if not r.exact)
+        lines.append(Text(f"not exact: {vague} (a spatial loop solved through its spherical "
+                          "indicatrix: a prismatic joint's range is not computed when the rotations "
+                          "move; revolute sets are exact only when three prismatic directions are "
+                          "fixed relative to each other and span space)"))
     lines.append(Text(f"solved in {solution.seconds * 1000:.1f} ms", style="dim"))
     return Group(*lines)
 

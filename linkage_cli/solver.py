@@ -5,14 +5,19 @@ from __future__ import annotations
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass
+from itertools import product
 
 import numpy as np
 
 from . import graph
 from .arcs import ArcSet, IntervalSet
 from .conformations import isolated_configurations
+from .errors import UnsupportedMechanism
 from .grashof import FourBar, four_bar
 from .model import Joint, Loop, Mechanism
+from .prismatic import complete as prismatic_complete
+from .prismatic import indicatrix as prismatic_indicatrix
+from .prismatic import prismatic_joints
 from .reduction import mechanism_equations
 from .rotations import rx4, rz4, tx4, tz4
 
@@ -46,6 +51,8 @@ class Solution:
     auxiliary: tuple[tuple[str, ArcSet], ...] = ()
     #: verified rigid configurations (mobility 0) found inside a family (``conformations``)
     isolated: tuple[dict[str, float], ...] = ()
+    #: the equations share variables in a cycle: the sets are enclosures found by splitting
+    cyclic: bool = False
 
 
 def factor_matrix(f, values: Mapping[str, float]) -> np.ndarray:
@@ -90,6 +97,13 @@ def solve(mechanism: Mechanism, fix: Mapping[str, float] | None = None,
     if sets is not None and not exact:
         sets = graph.refine(equations, sets, precision)
     values = graph.mechanism_witness(equations, sets, precision, limits=domains) if sets is not None else None
+    for loop, spans in reduced.indicatrix_loops:  # §9.1: prismatic values by a linear system
+        slid = prismatic_complete(loop, values) if values is not None else None
+        if values is not None and slid is None and not spans:
+            raise UnsupportedMechanism(
+                f"loop '{loop.name}' (line {loop.line}): its prismatic directions do not span "
+                "space at the indicatrix's configuration, so the paper's §9.1 does not apply")
+        values = {**values, **slid} if slid is not None else None
     assembles = values is not None
     blocked_by = None
     if not assembles:
@@ -97,7 +111,17 @@ def solve(mechanism: Mechanism, fix: Mapping[str, float] | None = None,
         sets = {q: type(lim).empty() for q, lim in domains.items()}
     else:
         values = {j.name: values[j.name] for j in mechanism.joints}
-    results = tuple(JointResult(j, sets[j.name], exact) for j in mechanism.joints)
+    inexact: set[str] = set()
+    for loop, spans in reduced.indicatrix_loops:
+        slid = prismatic_values(loop, sets) if assembles else None
+        if slid is not None:
+            sets.update(slid)
+        else:
+            inexact.update(prismatic_joints(loop))
+        if not spans:
+            inexact.update(loop.joints)
+    results = tuple(JointResult(j, sets[j.name], exact and j.name not in inexact)
+                    for j in mechanism.joints)
     res = residual(mechanism, values) if assembles else None
     mobility = _mobility(mechanism, values, sets, fix) if assembles else None
     four_bars = tuple(fb for loop, (lo, hi) in zip(mechanism.loops, reduced.loops)
@@ -108,7 +132,29 @@ def solve(mechanism: Mechanism, fix: Mapping[str, float] | None = None,
                      if len(cuts) == 1 else ())
     return Solution(mechanism, assembles, mobility, results, values, res,
                     precision, time.perf_counter() - start, fix, blocked_by, four_bars, auxiliary,
-                    isolated)
+                    isolated, not exact)
+
+
+def prismatic_values(loop: Loop, sets) -> dict[str, IntervalSet] | None:
+    """The exact prismatic sets of a §9.1 loop whose revolute joints all have a few
+    isolated values: every combination closing the indicatrix, completed by the
+    linear system.  None when some revolute joint moves (then the prismatic values
+    range over intervals this version does not compute)."""
+    revolute = [q for q in dict.fromkeys(loop.joints) if q not in prismatic_joints(loop)]
+    if not all(sets[q].is_finite_points() and len(sets[q]) <= 8 for q in revolute):
+        return None
+    found: dict[str, list[tuple[float, float]]] = {q: [] for q in prismatic_joints(loop)}
+    rotation = prismatic_indicatrix(loop)
+    for combo in product(*[[lo for lo, _ in sets[q]] for q in revolute]):
+        values = dict(zip(revolute, combo))
+        if rotation.residual(values) > 1e-9:
+            continue
+        slid = prismatic_complete(loop, values)
+        if slid is None:  # directions not spanning there: no exact answer
+            return None
+        for q, v in slid.items():
+            found[q].append((v, v))
+    return {q: IntervalSet(pieces) for q, pieces in found.items()}
 
 
 def _why_fix_fails(mechanism: Mechanism, fix: Mapping[str, float], equations, unfixed,

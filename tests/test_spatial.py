@@ -194,3 +194,56 @@ def test_triangulation_of_random_loops_keeps_and_adds_no_configuration(text):
         built = graph.mechanism_witness(equations, domains, limits=free)
         if built is not None:
             assert closure_residual(mech, built) < 1e-9
+
+
+def test_three_sliders_extend_every_indicatrix_solution():
+    """§9.1: the revolute joints' isolated values are the spherical indicatrix's,
+    the slider values follow exactly (one per configuration), and least squares
+    on the 4x4 loop finds nothing else."""
+    mech = spec.load(EXAMPLES / "spatial-three-sliders.yaml")
+    solution = solve(mech)
+    sets = sets_of(solution)
+    assert all(r.exact for r in solution.joints)
+    assert all(s.is_finite_points() and len(s) == 2 for s in sets.values())
+    assert closure_residual(mech, solution.witness) < 1e-12
+    found = solutions(mech, np.random.default_rng(14), starts=12)
+    assert found
+    for config in found:
+        for q, v in config.items():
+            assert sets[q].contains(v, 1e-6), (q, v)
+
+
+def test_a_moving_indicatrix_gives_revolute_sets_and_a_witness():
+    """With a fourth revolute joint the rotations move: revolute sets stay exact,
+    the slider ranges are not computed (reported as the whole line, inexact)."""
+    text = (EXAMPLES / "spatial-three-sliders.yaml").read_text().split("expect:")[0]
+    text = text.replace("  r3: {}\n", "  r3: {}\n  r4: {}\n").replace(
+        "      - {joint: r3, offset: 0.5, twist: 70}",
+        "      - {joint: r3, offset: 0.5, twist: 70}\n      - {joint: r4, twist: 35}")
+    mech = spec.loads(text)
+    solution = solve(mech)
+    exact = {r.joint.name: r.exact for r in solution.joints}
+    assert exact == {"x": False, "y": False, "z": False, "r1": True, "r2": True, "r3": True,
+                     "r4": True}
+    assert closure_residual(mech, solution.witness) < 1e-9
+    sets = sets_of(solution)
+    assert sets["x"].is_full()
+    for config in solutions(mech, np.random.default_rng(15), starts=8):
+        for q in ("r1", "r2", "r3", "r4"):
+            assert sets[q].contains(config[q], 1e-6)
+
+
+@pytest.mark.parametrize("change, message", [
+    ("  x: {type: prismatic}", "  x: {type: prismatic, limits: [0, 1]}"),
+    ("      - {joint: z, twist: 40}", "      - {twist: 40}"),
+])
+def test_prismatic_loops_outside_the_method_are_refused(change, message):
+    from linkage_cli.errors import UnsupportedMechanism
+
+    text = (EXAMPLES / "spatial-three-sliders.yaml").read_text().split("expect:")[0]
+    text = text.replace(change, message)
+    if "twist: 40}" in message:
+        text = text.replace("  z: {type: prismatic}\n", "")
+    with pytest.raises(UnsupportedMechanism) as info:
+        solve(spec.loads(text))
+    assert "loop 'gantry'" in str(info.value)

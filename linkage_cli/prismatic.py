@@ -1,0 +1,80 @@
+"""Spatial loops with three or more prismatic joints (paper §9.1, method notes §8).
+
+A loop's rotation part does not hold the prismatic values, and its
+translation part is affine in them:
+
+    t(q) = t0 + sum_k q_k u_k
+
+with ``u_k`` the direction of prismatic joint k in the base frame (its x
+axis, or its z axis for ``slide: length``).  Where the directions span R^3,
+every solution of the *spherical indicatrix* (the loop with its
+translations deleted) extends to the loop: the prismatic values solve
+``sum_k q_k u_k = -t0`` (the least-norm solution when there are more than
+three).  So the revolute joints' sets are the indicatrix's, and a witness
+is the indicatrix's completed by that linear system.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from itertools import combinations
+
+import numpy as np
+
+from .equation import Equation, Factor, normalize
+from .model import Loop
+from .rotations import rx, rz
+
+#: |det| of three unit directions below this counts as coplanar
+COPLANAR = 1e-9
+
+
+def prismatic_joints(loop: Loop) -> list[str]:
+    return [f.joint for f in loop.factors if f.joint and f.kind in ("Tx", "Tz")]
+
+
+def indicatrix(loop: Loop) -> Equation:
+    """The loop with every translation deleted: a rotation equation of its revolute joints."""
+    return normalize([Factor(f.kind[1], ((f.joint, f.sign),) if f.joint else (), f.const)
+                      for f in loop.factors if f.kind in ("Rx", "Rz")])
+
+
+def fixed_spanning_triple(loop: Loop) -> bool:
+    """Whether three prismatic joints with no revolute joint between them (so their
+    relative directions are constant) have non-coplanar directions: then the
+    directions span R^3 in every configuration and the indicatrix's sets are exact."""
+    factors = list(loop.factors)
+    first_joint = next((i for i, f in enumerate(factors) if f.kind == "Rx" and f.joint), None)
+    if first_joint is not None:  # start the walk at a revolute joint: stretches do not wrap
+        factors = factors[first_joint:] + factors[:first_joint]
+    stretches: list[list[np.ndarray]] = [[]]
+    m = np.eye(3)
+    for f in factors:
+        if f.kind == "Rx" and f.joint:
+            stretches.append([])
+            m = np.eye(3)
+        elif f.kind == "Rx":
+            m = m @ rx(f.const)
+        elif f.kind == "Rz":
+            m = m @ rz(f.const)
+        elif f.joint:
+            stretches[-1].append(m[:, 0 if f.kind == "Tx" else 2].copy())
+    return any(abs(np.linalg.det(np.array(triple))) > COPLANAR
+               for directions in stretches for triple in combinations(directions, 3))
+
+
+def complete(loop: Loop, values: Mapping[str, float]) -> dict[str, float] | None:
+    """The prismatic values closing the loop's translation for the given revolute
+    values (which close its rotation): the least-norm solution of the linear
+    system, or None when it leaves a translation (directions not spanning R^3
+    and the gap outside their span)."""
+    from .solver import loop_matrix
+
+    names = prismatic_joints(loop)
+    base = {**values, **{q: 0.0 for q in names}}
+    t0 = loop_matrix(loop, base)[:3, 3]
+    directions = np.array([loop_matrix(loop, {**base, q: 1.0})[:3, 3] - t0 for q in names]).T
+    solution, *_ = np.linalg.lstsq(directions, -t0, rcond=None)
+    if np.max(np.abs(directions @ solution + t0)) > 1e-9 * (1.0 + np.max(np.abs(t0))):
+        return None
+    return {q: float(v) for q, v in zip(names, solution)}
