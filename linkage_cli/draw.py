@@ -161,13 +161,19 @@ def spatial(mechanism: Mechanism) -> bool:
     return not planar(mechanism) and not all(loop.spherical for loop in mechanism.loops)
 
 
+def spatial_extent(mechanism: Mechanism, configurations) -> tuple[np.ndarray, float]:
+    """(centre, half width) of a cube holding every bar of the configurations."""
+    pts = np.vstack([spatial_points(loop, values)[1] for values in configurations
+                     for loop in mechanism.loops])
+    return pts.mean(axis=0), 0.6 * max(float(np.ptp(pts, axis=0).max()), 1e-9)
+
+
 def _draw_spatial(ax, mechanism: Mechanism, values: Mapping[str, float], labels: bool = True,
-                  view: tuple[float, float] | None = None, axes_text: bool = True) -> None:
+                  view: tuple[float, float] | None = None, axes_text: bool = True,
+                  extent: tuple[np.ndarray, float] | None = None) -> None:
     drawn: set[str] = set()
-    everything = []
     for i, loop in enumerate(mechanism.loops):
         joints, path = spatial_points(loop, values)
-        everything.append(path)
         colour = LINK_COLOURS[i % len(LINK_COLOURS)]
         ax.plot(path[:, 0], path[:, 1], path[:, 2], color=colour, linewidth=3, label=loop.name)
         size = 0.12 * max(float(np.ptp(path, axis=0).max()), 1e-9)
@@ -182,8 +188,7 @@ def _draw_spatial(ax, mechanism: Mechanism, values: Mapping[str, float], labels:
                 ax.text(*(p + 0.6 * size * axis), _value_text(mechanism, name, values[name]),
                         fontsize=8, bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "none",
                                           "pad": 1})
-    pts = np.vstack(everything)
-    centre, half = pts.mean(axis=0), 0.6 * max(float(np.ptp(pts, axis=0).max()), 1e-9)
+    centre, half = extent or spatial_extent(mechanism, [values])
     for setter, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre):
         setter(c - half, c + half)
     ax.set_box_aspect((1, 1, 1))
@@ -206,7 +211,7 @@ def _draw(ax, mechanism, values, labels=True, view=None, axes_text=True, extent=
     if planar(mechanism):
         _draw_planar(ax, mechanism, values, labels, extent, axes_text)
     elif spatial(mechanism):
-        _draw_spatial(ax, mechanism, values, labels, view, axes_text)
+        _draw_spatial(ax, mechanism, values, labels, view, axes_text, extent)
     else:
         _draw_loops(ax, mechanism, values, labels, view, axes_text)
 
@@ -237,7 +242,10 @@ def draw_at_limits(mechanism: Mechanism, items, path: Path) -> Path:
     cols = min(4, count)
     rows = math.ceil(count / cols)
     fig = plt.figure(figsize=(3.6 * cols, 3.6 * rows + 0.6))
-    extent = planar_extent(mechanism, [v for _, _, v in items]) if planar(mechanism) and items else None
+    configurations = [v for _, _, v in items]
+    extent = (planar_extent(mechanism, configurations) if planar(mechanism) and items
+              else spatial_extent(mechanism, configurations) if spatial(mechanism) and items
+              else None)
     for k, (name, end, values) in enumerate(items):
         ax = _panel(fig, rows, cols, k + 1, mechanism)
         _draw(ax, mechanism, values, labels=False, axes_text=False, extent=extent)
@@ -257,7 +265,8 @@ def draw_sweep(mechanism: Mechanism, joint: str, frames: list[dict[str, float]],
     # one camera (or one planar extent) for every frame
     view = None if flat else (22.0, 35.0) if spatial(mechanism) else facing(
         mechanism, frames[len(frames) // 2])
-    extent = planar_extent(mechanism, frames) if flat else None
+    extent = (planar_extent(mechanism, frames) if flat
+              else spatial_extent(mechanism, frames) if spatial(mechanism) else None)
     if path.suffix.lower() == ".gif" and animation.PillowWriter.isAvailable():
         fig = plt.figure(figsize=(6, 5.6))
         ax = _panel(fig, 1, 1, 1, mechanism)

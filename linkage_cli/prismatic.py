@@ -17,7 +17,7 @@ is the indicatrix's completed by that linear system.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from itertools import combinations
+from itertools import combinations, product
 
 import numpy as np
 
@@ -78,3 +78,28 @@ def complete(loop: Loop, values: Mapping[str, float]) -> dict[str, float] | None
     if np.max(np.abs(directions @ solution + t0)) > 1e-9 * (1.0 + np.max(np.abs(t0))):
         return None
     return {q: float(v) for q, v in zip(names, solution)}
+
+
+#: at most this many isolated values per revolute joint are combined into configurations
+MAX_VALUES = 8
+
+
+def configurations(loop: Loop, sets: Mapping) -> list[dict[str, float]] | None:
+    """Every configuration of the loop when its rotations are rigid (each revolute
+    joint a few isolated values): the combinations closing the indicatrix,
+    completed by the linear system.  None when some revolute joint moves, or the
+    directions fail to span space at a combination."""
+    revolute = [q for q in dict.fromkeys(loop.joints) if q not in prismatic_joints(loop)]
+    if not all(sets[q].is_finite_points() and len(sets[q]) <= MAX_VALUES for q in revolute):
+        return None
+    rotation = indicatrix(loop)
+    out = []
+    for combo in product(*[[lo for lo, _ in sets[q]] for q in revolute]):
+        values = dict(zip(revolute, combo))
+        if rotation.residual(values) > 1e-9:
+            continue
+        slid = complete(loop, values)
+        if slid is None:
+            return None
+        out.append({**values, **slid})
+    return out

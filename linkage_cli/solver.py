@@ -5,7 +5,6 @@ from __future__ import annotations
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass
-from itertools import product
 
 import numpy as np
 
@@ -16,7 +15,7 @@ from .errors import UnsupportedMechanism
 from .grashof import FourBar, four_bar
 from .model import Joint, Loop, Mechanism
 from .prismatic import complete as prismatic_complete
-from .prismatic import indicatrix as prismatic_indicatrix
+from .prismatic import configurations as prismatic_configurations
 from .prismatic import prismatic_joints
 from .reduction import mechanism_equations
 from .rotations import rx4, rz4, tx4, tz4
@@ -96,6 +95,10 @@ def solve(mechanism: Mechanism, fix: Mapping[str, float] | None = None,
     sets = graph.propagate(equations, domains, precision)
     if sets is not None and not exact:
         sets = graph.refine(equations, sets, precision)
+    sets = _fix_sliders(mechanism, reduced, sets, fix)
+    if sets is not None:
+        domains.update({q: sets[q] for loop, _ in reduced.indicatrix_loops for q in loop.joints
+                        if fix and any(p in fix for p in prismatic_joints(loop))})
     values = graph.mechanism_witness(equations, sets, precision, limits=domains) if sets is not None else None
     for loop, spans in reduced.indicatrix_loops:  # §9.1: prismatic values by a linear system
         slid = prismatic_complete(loop, values) if values is not None else None
@@ -136,25 +139,37 @@ def solve(mechanism: Mechanism, fix: Mapping[str, float] | None = None,
 
 
 def prismatic_values(loop: Loop, sets) -> dict[str, IntervalSet] | None:
-    """The exact prismatic sets of a §9.1 loop whose revolute joints all have a few
-    isolated values: every combination closing the indicatrix, completed by the
-    linear system.  None when some revolute joint moves (then the prismatic values
-    range over intervals this version does not compute)."""
-    revolute = [q for q in dict.fromkeys(loop.joints) if q not in prismatic_joints(loop)]
-    if not all(sets[q].is_finite_points() and len(sets[q]) <= 8 for q in revolute):
+    """The exact prismatic sets of a §9.1 loop whose rotations are rigid (one value
+    per configuration, ``prismatic.configurations``), or None."""
+    configs = prismatic_configurations(loop, sets)
+    if configs is None:
         return None
-    found: dict[str, list[tuple[float, float]]] = {q: [] for q in prismatic_joints(loop)}
-    rotation = prismatic_indicatrix(loop)
-    for combo in product(*[[lo for lo, _ in sets[q]] for q in revolute]):
-        values = dict(zip(revolute, combo))
-        if rotation.residual(values) > 1e-9:
+    return {q: IntervalSet((c[q], c[q]) for c in configs) for q in prismatic_joints(loop)}
+
+
+def _fix_sliders(mechanism: Mechanism, reduced, sets, fix: Mapping[str, float]):
+    """Sets narrowed to the configurations of §9.1 loops whose fixed sliders take
+    their fixed values (exact when the rotations are rigid; fixing a slider of a
+    loop whose rotations move is outside this version).  The narrowed revolute
+    joints' sets also bound the witness (they act as limits)."""
+    for loop, _ in reduced.indicatrix_loops:
+        fixed = {q: fix[q] for q in prismatic_joints(loop) if q in fix}
+        if not fixed or sets is None:
             continue
-        slid = prismatic_complete(loop, values)
-        if slid is None:  # directions not spanning there: no exact answer
+        configs = prismatic_configurations(loop, sets)
+        if configs is None:
+            raise UnsupportedMechanism(
+                f"--fix {', '.join(fixed)}: the rotations of loop '{loop.name}' move, and this "
+                "version does not compute which of them give a slider value")
+        configs = [c for c in configs
+                   if all(abs(c[q] - v) <= 1e-9 * (1 + abs(v)) for q, v in fixed.items())]
+        if not configs:
             return None
-        for q, v in slid.items():
-            found[q].append((v, v))
-    return {q: IntervalSet(pieces) for q, pieces in found.items()}
+        revolute = [q for q in dict.fromkeys(loop.joints) if q not in fixed and q not in
+                    prismatic_joints(loop)]
+        sets = {**sets, **{q: ArcSet.points(c[q] for c in configs) for q in revolute}}
+        sets = graph.propagate(list(reduced.equations), sets)
+    return sets
 
 
 def _why_fix_fails(mechanism: Mechanism, fix: Mapping[str, float], equations, unfixed,

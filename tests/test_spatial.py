@@ -247,3 +247,17 @@ def test_prismatic_loops_outside_the_method_are_refused(change, message):
     with pytest.raises(UnsupportedMechanism) as info:
         solve(spec.loads(text))
     assert "loop 'gantry'" in str(info.value)
+
+
+def test_fixing_a_slider_selects_its_configuration():
+    mech = spec.load(EXAMPLES / "spatial-three-sliders.yaml")
+    values = [lo for lo, _ in sets_of(solve(mech))["x"]]
+    seen = set()
+    for v in values:
+        fixed = solve(mech, fix={"x": v})
+        assert fixed.assembles and abs(fixed.witness["x"] - v) < 1e-9
+        assert closure_residual(mech, fixed.witness) < 1e-9
+        seen.add(round(fixed.witness["r1"], 6))
+        assert sets_of(fixed)["r1"].contains(fixed.witness["r1"], 1e-9)
+    assert len(seen) == 2  # the two configurations
+    assert not solve(mech, fix={"x": 0.3}).assembles
