@@ -22,6 +22,7 @@ from linkage_cli.planar import split_rigid
 from linkage_cli.reduction import loop_equation
 from linkage_cli.solver import residual, solve
 
+from .examples import solved
 from .oracles.mechanism import closure_residual, solutions
 from .test_graph import assert_every_arc_has_a_witness
 
@@ -200,8 +201,7 @@ def assert_every_end_point_is_reached(mech, sets):
 def test_six_bars_agree_with_least_squares(name):
     """Watt (loops sharing one joint: a chain, exact) and Stephenson (sharing two:
     a cycle, an enclosure) six-bars against the oracle over both loops."""
-    mech = spec.load(EXAMPLES / f"{name}.yaml")
-    solution = solve(mech)
+    mech, solution = solved(name)
     sets = sets_of(solution)
     assert solution.assembles and closure_residual(mech, solution.witness) < 1e-9
     assert all(r.exact for r in solution.joints) == (name == "planar-watt-six-bar")

@@ -2,7 +2,6 @@
 paper's numbers, closed forms and least squares on the full 4x4 loop equation."""
 
 import math
-from functools import cache
 from pathlib import Path
 
 import numpy as np
@@ -17,18 +16,13 @@ from linkage_cli.rotations import rz4, tx4
 from linkage_cli.solver import solve
 from linkage_cli.triangulation import merge_pair
 
+from .examples import solved
 from .oracles.mechanism import closure_residual, solutions
 from .test_graph import assert_every_arc_has_a_witness
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "mechanisms"
 PAPER = {"t1": 1.823, "t2": 0.593, "t3": 0.363, "t4": 4.859, "t5": 1.649, "t6": 0.902,
          "t7": 2.288}
-
-
-@cache
-def solved(name):
-    mech = spec.load(EXAMPLES / f"{name}.yaml")
-    return mech, solve(mech)
 
 
 def sets_of(solution):

@@ -133,11 +133,13 @@ def test_a_joint_shared_by_two_loops_is_drawn_at_one_place(tmp_path):
                                   "planar-stephenson-six-bar"])
 def test_planar_mechanisms_are_drawn_in_their_plane(tmp_path, name):
     """A 2-D picture; joints shared by two loops are placed at one point."""
-    out = tmp_path / f"{name}.png"
-    assert run(EXAMPLES / f"{name}.yaml", "-o", out).exit_code == 0
-    assert_picture(out)
-    mech = spec.load(EXAMPLES / f"{name}.yaml")
-    witness = solve(mech).witness
+    from linkage_cli import draw
+
+    from ..examples import solved
+
+    mech, solution = solved(name)
+    witness = solution.witness
+    assert_picture(draw.draw_configuration(mech, witness, tmp_path / f"{name}.png", "witness"))
     assert residual(mech, witness) < 1e-9
     placed = {}
     for loop, (r, t) in zip(mech.loops, motion.planar_placements(mech, witness)):
@@ -164,7 +166,7 @@ def test_a_spatial_loop_is_drawn_as_bars_and_axes(tmp_path):
     """Cyclohexane (a triangulated loop): 3-D bars through the atoms, closing."""
     from linkage_cli import draw
 
-    from ..test_spatial import solved
+    from ..examples import solved
 
     mech, solution = solved("cyclohexane")
     out = draw.draw_configuration(mech, solution.witness, tmp_path / "ring.png", "witness")
@@ -174,3 +176,10 @@ def test_a_spatial_loop_is_drawn_as_bars_and_axes(tmp_path):
     assert np.allclose(path[0], path[-1], atol=1e-9)  # the bars close
     bonds = np.linalg.norm(np.diff(path, axis=0), axis=1)
     assert np.allclose(bonds, 1.526)
+
+
+def test_draw_of_a_planar_file_from_the_command_line(tmp_path):
+    out = tmp_path / "slider.svg"
+    result = run(EXAMPLES / "planar-slider-crank.yaml", "-o", out, "--fix", "crank=60")
+    assert result.exit_code == 0 and result.output.strip() == str(out)
+    assert_picture(out)
