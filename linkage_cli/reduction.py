@@ -102,11 +102,10 @@ def _check_indicatrix_loop(mechanism: Mechanism, loop: Loop) -> None:
 
 
 def loop_equation(loop: Loop) -> Equation:
-    """The normal-form polygon equation of a spherical or planar loop."""
+    """The normal-form polygon equation of a spherical or planar loop (a spherical
+    loop is its own spherical indicatrix)."""
     if loop.spherical:
-        factors = [Factor(f.kind[1], ((f.joint, f.sign),) if f.joint else (), f.const)
-                   for f in loop.factors if f.kind in ("Rx", "Rz")]
-        return normalize(factors)
+        return indicatrix(loop)
     return _planar_equation(loop)
 
 
