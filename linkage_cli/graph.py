@@ -21,7 +21,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
 
-from .arcs import TAU, ArcSet
+from .arcs import ATOL, TAU, ArcSet
 from .equation import Equation, Vertex
 from .errors import UnsupportedMechanism
 from .polish import polish
@@ -101,11 +101,16 @@ def propagate(equations: Sequence[Equation], domains: Mapping[str, ArcSet],
 
 
 def _narrow(eq: Equation, domains: Mapping[str, ArcSet], targets) -> Domains | None:
-    """``_narrow_exact``, made robust to rounding: when it finds no solution (or
-    an empty projection) while some domain is a value or an arc narrower than
-    TINY, it is asked again with those domains widened by TINY.  Near isolated
-    solutions the closed forms are only accurate to about sqrt(eps), and a
-    domain contracted onto such a solution must not be lost to that."""
+    """``_narrow_exact``, made robust to rounding.
+
+    Near isolated solutions and flat configurations the closed forms are only
+    accurate to about sqrt(eps), and a domain contracted onto a solution must
+    not be lost to that.  So arcs narrower than TINY (not isolated values) are
+    first widened by TINY: within limits that thin, the exact projection would
+    decide by rounding which branches survive.  And when no solution (or an
+    empty projection) is found while some domain is a value or narrower than
+    TINY, it is asked again with those domains widened by TINY."""
+    domains = {q: _thickened(domains[q]) for q in eq.variables}
     sets = _narrow_exact(eq, domains, targets)
     if sets is not None and not any(v.is_empty() for v in sets.values()):
         return sets
@@ -121,6 +126,16 @@ def _narrow(eq: Equation, domains: Mapping[str, ArcSet], targets) -> Domains | N
 
 #: see ``_narrow``
 TINY = 1e-7
+
+
+def _thickened(domain):
+    """The domain with every piece narrower than TINY, but not a single value, widened by
+    TINY (an arc set, or an interval set of slider lengths)."""
+    if not any(ATOL < hi - lo < TINY for lo, hi in domain):
+        return domain
+    return type(domain)((lo - TINY, hi + TINY) if ATOL < hi - lo < TINY else (lo, hi)
+                        for lo, hi in domain)
+
 
 
 def _narrow_exact(eq: Equation, domains: Mapping[str, ArcSet], targets) -> Domains | None:
@@ -153,8 +168,8 @@ def _narrow_exact(eq: Equation, domains: Mapping[str, ArcSet], targets) -> Domai
             sets = {} if rigid_feasible(pinned, domains) else None
         else:
             sets = _narrow_exact(pinned, domains, [q for q in rest if q in pinned.variables])
-        if sets is None:
-            continue
+        if sets is None or any(v.is_empty() for v in sets.values()):
+            continue  # no solution with this value (an empty projection says so too)
         values.append(value)
         for q in rest:
             # a variable that pinning made rigid keeps its (one-value) domain

@@ -77,7 +77,9 @@ def test_fig8_fixed_points_are_the_oracles_and_isolated(fig8):
     mechanism, sol = fig8
     assert sol.assembles and sol.mobility == 0
     t31 = sets_of(sol)["t31"]
-    assert len(t31) == 4 and t31.measure() < 1e-7
+    # isolated values are enclosed in arcs about 2 * graph.TINY wide: domains that thin
+    # are widened by TINY before each projection (rounding decides branches below it)
+    assert len(t31) == 4 and t31.measure() < 4 * 2 * graph.TINY + 1e-7
     found = solutions(mechanism, np.random.default_rng(8), starts=40)
     assert found, "the oracle should find configurations"
     seen = set()

@@ -73,6 +73,39 @@ def test_six_bar_at_a_equal_2_has_the_papers_configuration():
     assert abs(config["b"] - 3.882) < 2e-3 and abs(config["c"] - 4.182) < 2e-3
 
 
+def six_bar_graph(a):
+    """The six-bar's equations and their domains propagated with a in ``a``."""
+    mech, _ = solved("spatial-six-bar")
+    reduced = mechanism_equations(mech)
+    equations = list(reduced.equations)
+    domains = {**{j.name: j.limits for j in mech.joints},
+               **{q: ArcSet.full() for q in reduced.auxiliary}, "a": a}
+    return mech, equations, domains, graph.propagate(equations, domains)
+
+
+def test_six_bar_at_a_fixed_every_value_of_every_domain_closes():
+    """With a fixed the graph is a chain, so every propagated value extends to a
+    configuration closing the 4x4 loop.  (A regression: a value of c whose pinned
+    equation had empty projections used to be kept, and with it t5 = 4.6416.)"""
+    mech, equations, domains, at3 = six_bar_graph(ArcSet.point(3.0))
+    for q in ("t1", "t5", "c"):
+        for value, _ in at3[q].arcs:
+            narrowed = graph.propagate(equations, {**at3, q: ArcSet.point(value)})
+            config = graph.mechanism_witness(equations, narrowed, limits=domains)
+            assert config is not None and closure_residual(mech, config) < 1e-9, (q, value)
+    assert len(at3["t1"]) == 6 and len(at3["t5"]) == 3
+
+
+def test_six_bar_thin_block_of_a_keeps_every_value_of_its_points():
+    """Propagation with a in [3, 3 + 1e-8] must keep what a = 3 reaches (a
+    regression: limits that thin decided by rounding which branches survived)."""
+    _, _, _, at3 = six_bar_graph(ArcSet.point(3.0))
+    _, _, _, thin = six_bar_graph(ArcSet.closed(3.0, 3.0 + 1e-8))
+    for q, values in at3.items():
+        for value, _ in values.arcs:
+            assert thin[q].contains(value, 1e-7), (q, value, thin[q])
+
+
 def assert_contains_what_least_squares_finds(mech, sets, seed):
     """Configurations least squares finds on the 4x4 loop (12 random starts) all
     lie in the sets; it must find some."""
