@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -109,6 +110,11 @@ class Equation:
     planar: bool = False
     slides: tuple[Slide | None, ...] = ()
 
+    @cached_property
+    def vertex_sets(self) -> tuple[ArcSet, ...]:
+        """``vertex_set`` of every vertex, computed once per equation."""
+        return tuple(_vertex_set(self, k) for k in range(self.n))
+
     def slide(self, k: int) -> Slide | None:
         return self.slides[k] if self.slides else None
 
@@ -160,6 +166,10 @@ class Equation:
 
     def pin_vertex(self, k: int, angle: float) -> Equation:
         """The equation with vertex ``k`` rigid at ``angle`` (renormalised)."""
+        if not self.planar and not self.slides and self.n >= 3:
+            fast = _pin_between_sides(self, k, angle)
+            if fast is not None:
+                return fast
         factors = self.factors()
         at = [i for i, f in enumerate(factors) if f.axis == "x"][k]
         factors[at] = Factor("x", (), angle)
@@ -261,6 +271,33 @@ def normalize(factors: Sequence[Factor], rigid_closes: bool = True,
         sides.append(side)
         slides.append(slide)
     return _merge_zero_sides(vertices, sides, slides, rigid_closes, planar)
+
+
+def _pin_between_sides(eq: Equation, k: int, angle: float) -> Equation | None:
+    """``pin_vertex`` of a spherical equation in closed form: the stretch
+    ``Rz(a) Rx(t) Rz(b)`` around the pinned vertex becomes ``Rx(u) Rz(p) Rx(w)``
+    (u and w join the neighbouring vertices), read from the first column and row
+    of the product: ``cos p = ca cb - sa sb ct``,
+    ``u = atan2(sb st, sa cb + ca sb ct)``, ``w = atan2(sa st, ca sb + sa cb ct)``.
+    None when p is 0 or pi (the split of u and w is free: ``normalize`` decides)."""
+    n = eq.n
+    before, after = (k - 1) % n, (k + 1) % n
+    a, b = eq.sides[before], eq.sides[k]
+    ca, sa, cb, sb = math.cos(a), math.sin(a), math.cos(b), math.sin(b)
+    ct, st = math.cos(angle), math.sin(angle)
+    m10 = sa * cb + ca * sb * ct
+    m20 = sb * st
+    sin_p = math.hypot(m10, m20)
+    if sin_p <= 1e-12:
+        return None
+    p = math.atan2(sin_p, ca * cb - sa * sb * ct)
+    if p <= SIDE_ATOL:
+        return None
+    shift = {before: math.atan2(m20, m10), after: math.atan2(sa * st, ca * sb + sa * cb * ct)}
+    vertices = tuple(Vertex(v.terms, wrap_angle(v.const + shift.get(i, 0.0)))
+                     for i, v in enumerate(eq.vertices) if i != k)
+    sides = tuple(p if i == before else side for i, side in enumerate(eq.sides) if i != k)
+    return Equation(vertices, sides, eq.rigid_closes)
 
 
 def _rigid_with_slide(factors: list[Factor], rigid_closes: bool) -> Equation:
@@ -475,6 +512,10 @@ def _vertex_set_beside_half_turn(a: float, b: float, j1: float, j2: float) -> Ar
 
 def vertex_set(eq: Equation, k: int) -> ArcSet:
     """``S`` of the angle of vertex k: every value for which the equation closes."""
+    return eq.vertex_sets[k]
+
+
+def _vertex_set(eq: Equation, k: int) -> ArcSet:
     n = eq.n
     if eq.has_slides:
         return _vertex_set_with_slides(eq, k)

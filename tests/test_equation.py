@@ -161,3 +161,30 @@ def test_normal_form_preserves_the_product(raw, seed):
     raw_m = product(raw, values)
     # a cyclic product is I iff every rotation of it is; compare conjugacy class via the trace
     assert np.trace(raw_m) == pytest.approx(np.trace(eq.matrix(values)), abs=1e-9)
+
+
+@settings(max_examples=60, derandomize=True, deadline=None)
+@given(raw_equations(min_vars=3), st.integers(0, 100),
+       st.sampled_from([None, 0.0, math.pi, math.pi / 2]))
+def test_pinning_a_vertex_preserves_the_product(raw, seed, special):
+    """``pin_vertex`` (closed form where it can) against the raw product with that
+    vertex's angle fixed: the traces of the cyclic products agree."""
+    from .oracles.spherical import product
+
+    eq = to_equation(raw)
+    if eq.n == 0:
+        return
+    rng = np.random.default_rng(seed)
+    values = {f.var: rng.uniform(0, TAU) for f in raw if f.var}
+    k = int(rng.integers(eq.n))
+    vertex = eq.vertices[k]
+    angle = rng.uniform(0, TAU) if special is None else special
+    # fix the vertex's first variable so that the vertex takes the chosen angle
+    first, sign = vertex.terms[0]
+    values[first] = sign * (angle - vertex.const - sum(s * values[q] for q, s in vertex.terms[1:]))
+    pinned = eq.pin_vertex(k, angle)
+    expected = np.trace(product(raw, values))
+    if pinned.n == 0:
+        assert pinned.rigid_closes == (abs(expected - 3.0) < 1e-9)
+        return
+    assert np.trace(pinned.matrix(values)) == pytest.approx(expected, abs=1e-9)
