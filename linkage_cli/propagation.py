@@ -22,6 +22,7 @@ set of angles), a limit, and pinning; strata pin binding slides too.
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
@@ -30,6 +31,7 @@ from functools import lru_cache
 from .arcs import ATOL, TAU, ArcSet, IntervalSet, wrap_angle
 from .equation import Equation, closes, slide_set, vertex_set
 from .polish import polish
+from .sampling import sample_solutions
 
 Limits = Mapping[str, ArcSet | IntervalSet]
 Slot = tuple[str, int]  # ("v", k): the angle of vertex k; ("s", k): the length of slide k
@@ -152,7 +154,9 @@ def feasible(eq: Equation, limits: Limits) -> bool:
     if boxes is None:
         return False
     binding = _binding(boxes)
-    if not binding or _greedy_proof(eq, limits, boxes):
+    if not binding or len(_samples(eq, boxes, FEASIBLE_SAMPLES)):
+        return True
+    if _greedy_proof(eq, limits, boxes):
         return True
     places = slots(eq)
     for k, (_, _, both) in enumerate(boxes):
@@ -175,6 +179,21 @@ def feasible(eq: Equation, limits: Limits) -> bool:
             ):
                 return True
     return False
+
+
+#: random configurations tried as a proof of feasibility before the exact decision
+FEASIBLE_SAMPLES = 32
+#: random configurations whose values mark gaps of the candidates as in
+PROJECTION_SAMPLES = 256
+
+
+def _samples(eq: Equation, boxes: list[Box], count: int):
+    """Verified solutions within the limits (rows of vertex angles), drawn at random
+    (``sampling``); none for planar equations, slides and fewer than four vertices."""
+    if eq.planar or eq.has_slides or eq.n < 4:
+        return ()
+    return sample_solutions(eq.sides, [both for _, _, both in boxes],
+                            [lim for _, lim, _ in boxes], count)
 
 
 def _greedy_proof(eq: Equation, limits: Limits, boxes) -> bool:
@@ -256,7 +275,24 @@ def _candidates(eq: Equation, limits: Limits) -> list[list[Candidate]]:
             st = slot_named(stratum, _key(eq, slot))
             if st is not None:
                 out[k].extend(_stratum_ends(eq, slot, stratum, st, limits, boxes[k][2]))
-    return [_dedupe(c, circular=slot[0] == "v") for c, slot in zip(out, places)]
+    found = [_dedupe(c, circular=slot[0] == "v") for c, slot in zip(out, places)]
+    for row in _samples(eq, boxes, PROJECTION_SAMPLES):
+        for k, value in enumerate(row):
+            _mark_gap(found[k], wrap_angle(float(value)))
+    return found
+
+
+def _mark_gap(cands: list[Candidate], value: float) -> None:
+    """The gap of sorted circular candidates strictly holding ``value`` (a value of
+    a solution within the limits) is in the projection: open it."""
+    if not cands:
+        return
+    angles = [c.angle for c in cands]
+    idx = bisect.bisect_right(angles, value) - 1  # -1: the gap across 0 from the last
+    lo = angles[idx] - (TAU if idx < 0 else 0.0)
+    nxt = angles[idx + 1] if idx + 1 < len(angles) else angles[0] + TAU
+    if lo + 4 * ATOL < value < nxt - 4 * ATOL:
+        cands[idx].opens_after = True
 
 
 def _stratum_ends(eq: Equation, slot: Slot, stratum: Equation, st: Slot, limits: Limits,

@@ -1,0 +1,128 @@
+"""Random solutions of one spherical equation within its limits: proofs by example.
+
+A verified solution within every limit proves that the equation is feasible
+and that each of its values lies in the projection onto its vertex.  The
+exact decision procedure (``propagation.feasible``) is needed only where
+such evidence is missing: where no solution exists, or in thin regions.
+
+Sampling (vectorised): the angles of all vertices but three are drawn
+uniformly within their boxes ``S_k & L_k``; the product ``M`` of their
+factors leaves the last three to close
+
+    Rx(x) Rz(p) Rx(y) Rz(q) Rx(z) = T,   T = M^T Rz(-r)
+
+(p, q, r the last three sides).  The x-x entry gives
+``cos y = (cos p cos q - T00) / (sin p sin q)`` (two mirror values ``+-y``);
+the first column and row then give ``x = arg(T10 + i T20) - arg(w1 + i w2)`` and
+``z = arg(m01 + i m02) - arg(T01 + i T02)``, where ``w`` and ``m`` are the first
+column and row of ``Rz(p) Rx(y) Rz(q)``.  Every sample is kept only if the
+whole product is the identity to 1e-9 and every vertex angle lies within its
+limit.  The draw is seeded: the same equation gives the same samples.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from .arcs import ATOL, TAU, ArcSet
+
+#: residual of the loop product above which a sample is discarded
+SAMPLE_RESIDUAL = 1e-9
+
+
+def draw(arcs: ArcSet, u: np.ndarray) -> np.ndarray:
+    """Angles of ``arcs`` at the uniform fractions ``u`` in [0, 1) of its measure."""
+    pieces = arcs.arcs
+    lengths = np.array([hi - lo for lo, hi in pieces])
+    total = float(lengths.sum())
+    if total <= 0.0:
+        starts = np.array([lo for lo, _ in pieces])
+        return starts[(u * len(pieces)).astype(int) % len(pieces)]
+    cumulative = np.concatenate([[0.0], np.cumsum(lengths)])
+    at = u * total
+    k = np.clip(np.searchsorted(cumulative, at, side="right") - 1, 0, len(pieces) - 1)
+    return np.array([lo for lo, _ in pieces])[k] + (at - cumulative[k])
+
+
+def contains_many(arcs: ArcSet, values: np.ndarray, tol: float = ATOL) -> np.ndarray:
+    """``arcs.contains`` for an array of angles."""
+    if arcs.is_full():
+        return np.ones(values.shape, dtype=bool)
+    t = np.mod(values, TAU)
+    inside = np.zeros(values.shape, dtype=bool)
+    for lo, hi in arcs.arcs:
+        inside |= (np.mod(t - lo + tol, TAU) <= hi - lo + 2 * tol)
+    return inside
+
+
+def _rx(t: np.ndarray) -> np.ndarray:
+    c, s = np.cos(t), np.sin(t)
+    m = np.zeros(t.shape + (3, 3))
+    m[..., 0, 0] = 1.0
+    m[..., 1, 1], m[..., 1, 2], m[..., 2, 1], m[..., 2, 2] = c, -s, s, c
+    return m
+
+
+def _rz(a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _close_last_three(prefix: np.ndarray, p: float, q: float, r: float):
+    """Both mirror solutions (x, y, z) of ``prefix Rx(x)Rz(p)Rx(y)Rz(q)Rx(z)Rz(r) = I``,
+    stacked (2N each); rows with no solution are NaN."""
+    t = np.swapaxes(prefix, -1, -2) @ _rz(-r)
+    sp, cp, sq, cq = math.sin(p), math.cos(p), math.sin(q), math.cos(q)
+    cos_y = (cp * cq - t[:, 0, 0]) / (sp * sq)
+    cos_y = np.where(np.abs(cos_y) <= 1.0 + 1e-12, np.clip(cos_y, -1.0, 1.0), np.nan)
+    y = np.arccos(cos_y)
+    y = np.concatenate([y, -y])
+    t = np.concatenate([t, t])
+    cy, sy = np.cos(y), np.sin(y)
+    w1, w2 = sp * cq + cp * sq * cy, sq * sy
+    m01, m02 = -cp * sq - sp * cy * cq, sp * sy
+    x = np.arctan2(t[:, 2, 0], t[:, 1, 0]) - np.arctan2(w2, w1)
+    z = np.arctan2(m02, m01) - np.arctan2(t[:, 0, 2], t[:, 0, 1])
+    return x, y, z
+
+
+def sample_solutions(sides: Sequence[float], boxes: Sequence[ArcSet],
+                     limits: Sequence[ArcSet], count: int = 192, seed: int = 0) -> np.ndarray:
+    """Verified solutions ``(m, n)`` of ``Rx(v1) Rz(a1) ... Rx(vn) Rz(an) = I`` with every
+    ``v_k`` in ``limits[k]``: the free angles drawn in ``boxes``, for each choice of
+    the three closing vertices among the last rotations of the loop."""
+    n = len(sides)
+    found = []
+    rng = np.random.default_rng(seed)
+    for shift in range(min(n, 3)):
+        order = [(k + shift) % n for k in range(n)]
+        p, q, r = (sides[k] for k in order[-3:])
+        if math.sin(p) * math.sin(q) < 1e-6:
+            continue
+        free = [draw(boxes[k], rng.random(count)) for k in order[:-3]]
+        prefix = np.broadcast_to(np.eye(3), (count, 3, 3))
+        for k, v in zip(order[:-3], free):
+            prefix = prefix @ _rx(v) @ _rz(sides[k])
+        x, y, z = _close_last_three(prefix, p, q, r)
+        angles = np.empty((2 * count, n))
+        for k, v in zip(order[:-3], free):
+            angles[:, k] = np.concatenate([v, v])
+        angles[:, order[-3]], angles[:, order[-2]], angles[:, order[-1]] = x, y, z
+        found.append(angles[_verified(angles, sides, limits)])
+    return np.concatenate(found) if found else np.empty((0, n))
+
+
+def _verified(angles: np.ndarray, sides: Sequence[float], limits: Sequence[ArcSet]) -> np.ndarray:
+    ok = ~np.isnan(angles).any(axis=1)
+    angles = np.where(np.isnan(angles), 0.0, angles)
+    product = np.broadcast_to(np.eye(3), (len(angles), 3, 3))
+    for k, a in enumerate(sides):
+        product = product @ _rx(angles[:, k]) @ _rz(a)
+    ok &= np.abs(product - np.eye(3)).max(axis=(1, 2)) < SAMPLE_RESIDUAL
+    for k, lim in enumerate(limits):
+        ok &= contains_many(lim, angles[:, k])
+    return ok
+
