@@ -21,6 +21,7 @@ from itertools import combinations, product
 
 import numpy as np
 
+from .arcs import IntervalSet
 from .equation import Equation, Factor, normalize
 from .model import Loop
 from .rotations import rx, rz
@@ -39,15 +40,15 @@ def indicatrix(loop: Loop) -> Equation:
                       for f in loop.factors if f.kind in ("Rx", "Rz")])
 
 
-def fixed_spanning_triple(loop: Loop) -> bool:
-    """Whether three prismatic joints with no revolute joint between them (so their
-    relative directions are constant) have non-coplanar directions: then the
-    directions span R^3 in every configuration and the indicatrix's sets are exact."""
+def _stretches(loop: Loop) -> list[list[tuple[str, np.ndarray]]]:
+    """The prismatic joints between consecutive revolute joints, with their
+    directions in the frame where the stretch starts (constant: no revolute
+    joint moves them relative to each other)."""
     factors = list(loop.factors)
     first_joint = next((i for i, f in enumerate(factors) if f.kind == "Rx" and f.joint), None)
     if first_joint is not None:  # start the walk at a revolute joint: stretches do not wrap
         factors = factors[first_joint:] + factors[:first_joint]
-    stretches: list[list[np.ndarray]] = [[]]
+    stretches: list[list[tuple[str, np.ndarray]]] = [[]]
     m = np.eye(3)
     for f in factors:
         if f.kind == "Rx" and f.joint:
@@ -58,9 +59,37 @@ def fixed_spanning_triple(loop: Loop) -> bool:
         elif f.kind == "Rz":
             m = m @ rz(f.const)
         elif f.joint:
-            stretches[-1].append(m[:, 0 if f.kind == "Tx" else 2].copy())
-    return any(abs(np.linalg.det(np.array(triple))) > COPLANAR
-               for directions in stretches for triple in combinations(directions, 3))
+            stretches[-1].append((f.joint, f.sign * m[:, 0 if f.kind == "Tx" else 2].copy()))
+    return stretches
+
+
+def fixed_spanning_triple(loop: Loop) -> bool:
+    """Whether three prismatic joints with no revolute joint between them (so their
+    relative directions are constant) have non-coplanar directions: then the
+    directions span R^3 in every configuration and the indicatrix's sets are exact."""
+    return any(abs(np.linalg.det(np.array([u for _, u in triple]))) > COPLANAR
+               for stretch in _stretches(loop) for triple in combinations(stretch, 3))
+
+
+def stroke_bounds(loop: Loop) -> dict[str, IntervalSet] | None:
+    """Bounds on the prismatic values over every configuration, for a loop with
+    exactly three prismatic joints, in one stretch with spanning directions U
+    (None otherwise).
+
+    The values solve ``R U q = -t0`` (R: the rotation where the stretch starts),
+    and ``t0``, a sum of the loop's constant translations each rotated, has length
+    at most ``r = sum |d|``.  So ``|q_k| <= |row k of U^-1| r``.
+    """
+    names = prismatic_joints(loop)
+    stretch = next((st for st in _stretches(loop) if len(st) == 3), None)
+    if len(names) != 3 or stretch is None:
+        return None
+    directions = np.array([u for _, u in stretch]).T
+    if abs(np.linalg.det(directions)) <= COPLANAR:
+        return None
+    reach = sum(abs(f.const) for f in loop.factors if f.kind in ("Tx", "Tz"))
+    rows = np.linalg.norm(np.linalg.inv(directions), axis=1)
+    return {q: IntervalSet.closed(-r * reach, r * reach) for (q, _), r in zip(stretch, rows)}
 
 
 def complete(loop: Loop, values: Mapping[str, float]) -> dict[str, float] | None:

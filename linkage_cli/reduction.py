@@ -24,7 +24,7 @@ from dataclasses import dataclass
 from .equation import Equation, Factor, normalize
 from .errors import UnsupportedMechanism
 from .model import Loop, LoopFactor, Mechanism
-from .prismatic import fixed_spanning_triple, indicatrix, prismatic_joints
+from .prismatic import fixed_spanning_triple, indicatrix, prismatic_joints, stroke_bounds
 from .triangulation import triangulate
 
 #: a twist this close to 0 or pi (radians) is exactly that
@@ -79,8 +79,9 @@ def mechanism_equations(mechanism: Mechanism) -> Reduced:
 
 def _check_indicatrix_loop(mechanism: Mechanism, loop: Loop) -> None:
     """A spatial loop with prismatic joints is solved by §9.1 only with at least three
-    of them, unlimited (a limit could cut the rotations in a way the indicatrix
-    does not see), each in no other loop."""
+    of them, each in no other loop; limited ones only when ``stroke_bounds``
+    applies (three in one stretch with spanning directions), which the solver
+    needs to tell whether a limit can cut the rotations."""
     names = prismatic_joints(loop)
     where = f"loop '{loop.name}' (line {loop.line})"
     if len(names) < 3:
@@ -89,11 +90,12 @@ def _check_indicatrix_loop(mechanism: Mechanism, loop: Loop) -> None:
             "exact method needs revolute joints only (triangulation) or at least three prismatic "
             "joints with non-coplanar directions (the paper's §9.1)")
     limited = [q for q in names if mechanism.joint(q).limited]
-    if limited:
+    if limited and stroke_bounds(loop) is None:
         raise UnsupportedMechanism(
             f"{where}: prismatic limits in a spatial loop ({', '.join(limited)}) can cut its "
-            "rotations in a way the spherical indicatrix does not see; this version solves such "
-            "loops (§9.1) with unlimited prismatic joints only")
+            "rotations in a way the spherical indicatrix does not see; this version solves "
+            "limited ones (§9.1) only with exactly three prismatic joints, no revolute joint "
+            "between them, and directions that span space")
     shared = [q for q in names if sum(q in lp.joints for lp in mechanism.loops) > 1]
     if shared:
         raise UnsupportedMechanism(

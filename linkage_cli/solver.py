@@ -11,14 +11,17 @@ import numpy as np
 from . import graph
 from .arcs import ArcSet, IntervalSet
 from .conformations import isolated_configurations
+from .equation import Equation, vertex_set
 from .errors import UnsupportedMechanism
 from .grashof import FourBar, four_bar
 from .model import Joint, Loop, Mechanism
 from .prismatic import complete as prismatic_complete
 from .prismatic import configurations as prismatic_configurations
-from .prismatic import prismatic_joints
+from .prismatic import prismatic_joints, stroke_bounds
+from .propagation import split_compound, vertex_limit
 from .reduction import mechanism_equations
 from .rotations import rx4, rz4, tx4, tz4
+from .sampling import sample_solutions
 
 _MATRIX = {"Rx": rx4, "Rz": rz4, "Tx": tx4, "Tz": tz4}
 
@@ -95,10 +98,10 @@ def solve(mechanism: Mechanism, fix: Mapping[str, float] | None = None,
     sets = graph.propagate(equations, domains, precision)
     if sets is not None and not exact:
         sets = graph.refine(equations, sets, precision)
-    sets = _fix_sliders(mechanism, reduced, sets, fix)
+    sets, cut_loops = _within_strokes(mechanism, reduced, sets, domains)
     if sets is not None:
         domains.update({q: sets[q] for loop, _ in reduced.indicatrix_loops for q in loop.joints
-                        if fix and any(p in fix for p in prismatic_joints(loop))})
+                        if _binding_strokes(loop, domains)})
     values = graph.mechanism_witness(equations, sets, precision, limits=domains) if sets is not None else None
     for loop, spans in reduced.indicatrix_loops:  # §9.1: prismatic values by a linear system
         slid = prismatic_complete(loop, values) if values is not None else None
@@ -107,6 +110,9 @@ def solve(mechanism: Mechanism, fix: Mapping[str, float] | None = None,
                 f"loop '{loop.name}' (line {loop.line}): its prismatic directions do not span "
                 "space at the indicatrix's configuration, so the paper's §9.1 does not apply")
         values = {**values, **slid} if slid is not None else None
+        if values is not None and loop in cut_loops and not _within(values, domains):
+            rotation = equations[reduced.loops[mechanism.loops.index(loop)][0]]
+            values = {**values, **_stroke_witness(loop, rotation, sets, domains)}
     assembles = values is not None
     blocked_by = None
     if not assembles:
@@ -115,13 +121,15 @@ def solve(mechanism: Mechanism, fix: Mapping[str, float] | None = None,
     else:
         values = {j.name: values[j.name] for j in mechanism.joints}
     inexact: set[str] = set()
-    for loop, spans in reduced.indicatrix_loops:
-        slid = prismatic_values(loop, sets) if assembles else None
+    for loop, spans in reduced.indicatrix_loops if assembles else ():  # else all proved empty
+        slid = prismatic_values(loop, sets, domains)
         if slid is not None:
             sets.update(slid)
         else:
             inexact.update(prismatic_joints(loop))
-        if not spans:
+            bounds = stroke_bounds(loop) or {}
+            sets.update({q: sets[q] & bounds[q] for q in bounds})
+        if not spans or loop in cut_loops:
             inexact.update(loop.joints)
     results = tuple(JointResult(j, sets[j.name], exact and j.name not in inexact)
                     for j in mechanism.joints)
@@ -138,38 +146,93 @@ def solve(mechanism: Mechanism, fix: Mapping[str, float] | None = None,
                     isolated, not exact)
 
 
-def prismatic_values(loop: Loop, sets) -> dict[str, IntervalSet] | None:
+def prismatic_values(loop: Loop, sets, limits) -> dict[str, IntervalSet] | None:
     """The exact prismatic sets of a §9.1 loop whose rotations are rigid (one value
-    per configuration, ``prismatic.configurations``), or None."""
+    per configuration within the limits, ``prismatic.configurations``), or None."""
     configs = prismatic_configurations(loop, sets)
     if configs is None:
         return None
+    configs = [c for c in configs if _within(c, limits)]
     return {q: IntervalSet((c[q], c[q]) for c in configs) for q in prismatic_joints(loop)}
 
 
-def _fix_sliders(mechanism: Mechanism, reduced, sets, fix: Mapping[str, float]):
-    """Sets narrowed to the configurations of §9.1 loops whose fixed sliders take
-    their fixed values (exact when the rotations are rigid; fixing a slider of a
-    loop whose rotations move is outside this version).  The narrowed revolute
-    joints' sets also bound the witness (they act as limits)."""
+def _within(values: Mapping[str, float], limits) -> bool:
+    """Whether every prismatic value given lies within its limit (to 1e-9 relative)."""
+    return all(limits[q].contains(v, 1e-9 * (1 + abs(v))) for q, v in values.items()
+               if isinstance(limits[q], IntervalSet))
+
+
+def _binding_strokes(loop: Loop, limits) -> list[str]:
+    """The loop's prismatic joints whose limits (or fixed values) ``stroke_bounds``
+    cannot prove slack: those may cut the rotations."""
+    bounds = stroke_bounds(loop) or {}
+    return [q for q in prismatic_joints(loop) if not limits[q].is_full()
+            and not (q in bounds and (bounds[q] & limits[q]) == bounds[q])]
+
+
+def _within_strokes(mechanism: Mechanism, reduced, sets, limits):
+    """Sets narrowed by the prismatic limits (fixed sliders too) of §9.1 loops, and
+    the loops whose limits may cut moving rotations.
+
+    A limit proved slack by ``stroke_bounds`` changes nothing.  With rigid
+    rotations each configuration is kept only if its prismatic values are within
+    the limits (exact).  With moving rotations the indicatrix's sets stay (an
+    enclosure) and the witness must satisfy the limits (``_stroke_witness``); a
+    fixed slider there, or a loop sharing joints, is outside this version.
+    """
+    cut_loops = []
     for loop, _ in reduced.indicatrix_loops:
-        fixed = {q: fix[q] for q in prismatic_joints(loop) if q in fix}
-        if not fixed or sets is None:
+        binding = _binding_strokes(loop, limits)
+        if not binding or sets is None:
             continue
+        bounds = stroke_bounds(loop) or {}
+        if any((bounds[q] & limits[q]).is_empty() for q in binding if q in bounds):
+            return None, cut_loops  # a limit beyond every value the slider can take
         configs = prismatic_configurations(loop, sets)
         if configs is None:
-            raise UnsupportedMechanism(
-                f"--fix {', '.join(fixed)}: the rotations of loop '{loop.name}' move, and this "
-                "version does not compute which of them give a slider value")
-        configs = [c for c in configs
-                   if all(abs(c[q] - v) <= 1e-9 * (1 + abs(v)) for q, v in fixed.items())]
+            point = [q for q in binding if limits[q].is_finite_points()]
+            shared = [q for q in loop.joints if sum(q in lp.joints for lp in mechanism.loops) > 1]
+            if point or shared:
+                raise UnsupportedMechanism(
+                    f"loop '{loop.name}' (line {loop.line}): its rotations move, and this version "
+                    "does not compute which of them give " + (
+                        f"the fixed slider value ({', '.join(point)})" if point else
+                        f"slider values within limits when the loop shares joints ({', '.join(shared)})"))
+            cut_loops.append(loop)
+            continue
+        configs = [c for c in configs if _within(c, limits)]
         if not configs:
-            return None
-        revolute = [q for q in dict.fromkeys(loop.joints) if q not in fixed and q not in
-                    prismatic_joints(loop)]
+            return None, cut_loops
+        revolute = [q for q in dict.fromkeys(loop.joints) if q not in prismatic_joints(loop)]
         sets = {**sets, **{q: ArcSet.points(c[q] for c in configs) for q in revolute}}
         sets = graph.propagate(list(reduced.equations), sets)
-    return sets
+    return sets, cut_loops
+
+
+#: indicatrix configurations drawn per try when prismatic limits may cut moving rotations
+STROKE_SAMPLES = 512
+
+
+def _stroke_witness(loop: Loop, rotation: Equation, sets, limits) -> dict[str, float] | None:
+    """A configuration of a §9.1 loop (moving rotations, sharing no joint) whose
+    prismatic values are within their limits: indicatrix solutions drawn at random
+    (``sampling``), completed by the linear system, the first within the limits.
+    Raises UnsupportedMechanism when none is found: none may exist, but this
+    version cannot prove it."""
+    boxes = [vertex_set(rotation, k) & vertex_limit(rotation, k, sets) for k in range(rotation.n)]
+    found = sample_solutions(rotation.sides, boxes, boxes, STROKE_SAMPLES) if rotation.n >= 4 else ()
+    for row in found:
+        values: dict[str, float] = {}
+        for vertex, angle in zip(rotation.vertices, row):
+            values.update(split_compound(vertex.terms, float(angle) - vertex.const, sets))
+        slid = prismatic_complete(loop, values)
+        if slid is not None and _within(slid, limits):
+            return {**values, **slid}
+    raise UnsupportedMechanism(
+        f"loop '{loop.name}' (line {loop.line}): the limits of "
+        f"{', '.join(_binding_strokes(loop, limits))} may cut its moving rotations, and no "
+        f"configuration within them was found among {len(found)} indicatrix solutions drawn "
+        "at random; this version cannot prove that none exists")
 
 
 def _why_fix_fails(mechanism: Mechanism, fix: Mapping[str, float], equations, unfixed,

@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from linkage_cli import graph, spec
-from linkage_cli.arcs import ArcSet
+from linkage_cli.arcs import ArcSet, IntervalSet
 from linkage_cli.reduction import mechanism_equations
 from linkage_cli.rotations import rz4, tx4
 from linkage_cli.solver import solve
@@ -240,36 +240,99 @@ def test_three_sliders_extend_every_indicatrix_solution():
             assert sets[q].contains(v, 1e-6), (q, v)
 
 
-def test_a_moving_indicatrix_gives_revolute_sets_and_a_witness():
-    """With a fourth revolute joint the rotations move: revolute sets stay exact,
-    the slider ranges are not computed (reported as the whole line, inexact)."""
+def three_sliders(x_limits=None, moving=False):
+    """The shipped gantry, with limits on slider x, and with a fourth revolute joint
+    (its rotations then move) when ``moving``."""
     text = (EXAMPLES / "spatial-three-sliders.yaml").read_text().split("expect:")[0]
-    text = text.replace("  r3: {}\n", "  r3: {}\n  r4: {}\n").replace(
-        "      - {joint: r3, offset: 0.5, twist: 70}",
-        "      - {joint: r3, offset: 0.5, twist: 70}\n      - {joint: r4, twist: 35}")
-    mech = spec.loads(text)
+    if moving:
+        text = text.replace("  r3: {}\n", "  r3: {}\n  r4: {}\n").replace(
+            "      - {joint: r3, offset: 0.5, twist: 70}",
+            "      - {joint: r3, offset: 0.5, twist: 70}\n      - {joint: r4, twist: 35}")
+    if x_limits:
+        text = text.replace("  x: {type: prismatic}", f"  x: {{type: prismatic, limits: {x_limits}}}")
+    return spec.loads(text)
+
+
+def assert_holds_what_least_squares_finds(mech, sets, seed, starts=12):
+    """Every configuration least squares finds within the limits lies in the sets."""
+    found = solutions(mech, np.random.default_rng(seed), starts=starts)
+    for config in found:
+        for q, v in config.items():
+            assert sets[q].contains(v, 1e-6), (q, v)
+    return found
+
+
+# the gantry's constant translations: 0.3 + 1 + 0.8 + 0.5, its sliders orthonormal
+GANTRY_REACH = 2.6
+
+
+def test_a_moving_indicatrix_gives_revolute_sets_and_a_witness():
+    """With a fourth revolute joint the rotations move: revolute sets stay exact;
+    the sliders' sets are the bound |q| <= |row of U^-1| * (sum of the constant
+    translations), an enclosure holding every least-squares configuration."""
+    mech = three_sliders(moving=True)
     solution = solve(mech)
     exact = {r.joint.name: r.exact for r in solution.joints}
     assert exact == {"x": False, "y": False, "z": False, "r1": True, "r2": True, "r3": True,
                      "r4": True}
     assert closure_residual(mech, solution.witness) < 1e-9
     sets = sets_of(solution)
-    assert sets["x"].is_full()
-    for config in solutions(mech, np.random.default_rng(15), starts=8):
-        for q in ("r1", "r2", "r3", "r4"):
-            assert sets[q].contains(config[q], 1e-6)
+    assert sets["x"] == IntervalSet.closed(-GANTRY_REACH, GANTRY_REACH)
+    assert assert_holds_what_least_squares_finds(mech, sets, 15, starts=8)
+
+
+def test_slider_limits_proved_slack_change_nothing():
+    free, limited = solve(three_sliders()), solve(three_sliders("[-3, 3]"))
+    assert all(r.exact for r in limited.joints)
+    assert sets_of(free) == sets_of(limited)
+
+
+def test_a_slider_limit_selects_configurations_of_rigid_rotations():
+    """The gantry's two configurations have x = -0.9186 and x = -0.5799; a stroke
+    of [-0.7, 0] keeps the second, exactly, and least squares within the limit
+    finds only it."""
+    mech = three_sliders("[-0.7, 0]")
+    solution = solve(mech)
+    sets = sets_of(solution)
+    assert solution.assembles and all(r.exact for r in solution.joints)
+    assert all(s.is_finite_points() and len(s) == 1 for s in sets.values())
+    assert abs(solution.witness["x"] - sets["x"].intervals[0][0]) < 1e-9
+    assert -0.7 <= solution.witness["x"] <= 0 and closure_residual(mech, solution.witness) < 1e-9
+    assert assert_holds_what_least_squares_finds(mech, sets, 16)
+
+
+def test_a_slider_limit_cutting_moving_rotations_gives_an_enclosure_and_a_witness_within():
+    mech = three_sliders("[-0.6, -0.3]", moving=True)
+    solution = solve(mech)
+    sets = sets_of(solution)
+    assert solution.assembles and not any(r.exact for r in solution.joints)
+    assert -0.6 <= solution.witness["x"] <= -0.3
+    assert closure_residual(mech, solution.witness) < 1e-9
+    assert sets["x"] == IntervalSet.closed(-0.6, -0.3)
+    assert assert_holds_what_least_squares_finds(mech, sets, 17, starts=16)
+
+
+@pytest.mark.parametrize("moving", [False, True])
+def test_a_slider_limit_beyond_its_bound_does_not_assemble(moving):
+    solution = solve(three_sliders("[3, 4]", moving=moving))
+    assert not solution.assembles and all(r.feasible.is_empty() for r in solution.joints)
 
 
 @pytest.mark.parametrize("change, message", [
-    ("  x: {type: prismatic}", "  x: {type: prismatic, limits: [0, 1]}"),
+    # a revolute joint between the sliders: no bound on them, so limits are refused
+    ("      - {joint: z, twist: 40}\n      - {joint: r1, offset: 0.3, length: 1, twist: 60}",
+     "      - {joint: r1, offset: 0.3, length: 1, twist: 60}\n      - {joint: z, twist: 40}"),
     ("      - {joint: z, twist: 40}", "      - {twist: 40}"),
 ])
 def test_prismatic_loops_outside_the_method_are_refused(change, message):
     from linkage_cli.errors import UnsupportedMechanism
 
     text = (EXAMPLES / "spatial-three-sliders.yaml").read_text().split("expect:")[0]
+    assert change in text
     text = text.replace(change, message)
-    if "twist: 40}" in message:
+    if "joint: r1" in message:
+        text = text.replace("  x: {type: prismatic}", "  x: {type: prismatic, limits: [0, 1]}")
+    if "twist: 40}" in message and "joint: z" not in message:
         text = text.replace("  z: {type: prismatic}\n", "")
     with pytest.raises(UnsupportedMechanism) as info:
         solve(spec.loads(text))
@@ -288,3 +351,10 @@ def test_fixing_a_slider_selects_its_configuration():
         assert sets_of(fixed)["r1"].contains(fixed.witness["r1"], 1e-9)
     assert len(seen) == 2  # the two configurations
     assert not solve(mech, fix={"x": 0.3}).assembles
+
+
+def test_fixing_a_slider_of_moving_rotations_is_refused_with_a_reason():
+    from linkage_cli.errors import UnsupportedMechanism
+
+    with pytest.raises(UnsupportedMechanism, match="fixed slider value"):
+        solve(three_sliders(moving=True), fix={"x": -0.5})
