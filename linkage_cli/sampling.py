@@ -28,6 +28,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from .arcs import ATOL, TAU, ArcSet
+from .rotations import rz
 
 #: residual of the loop product above which a sample is discarded
 SAMPLE_RESIDUAL = 1e-9
@@ -59,6 +60,7 @@ def contains_many(arcs: ArcSet, values: np.ndarray, tol: float = ATOL) -> np.nda
 
 
 def _rx(t: np.ndarray) -> np.ndarray:
+    """``rotations.rx`` for an array of angles: shape ``t.shape + (3, 3)``."""
     c, s = np.cos(t), np.sin(t)
     m = np.zeros(t.shape + (3, 3))
     m[..., 0, 0] = 1.0
@@ -66,15 +68,10 @@ def _rx(t: np.ndarray) -> np.ndarray:
     return m
 
 
-def _rz(a: float) -> np.ndarray:
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
 def _close_last_three(prefix: np.ndarray, p: float, q: float, r: float):
     """Both mirror solutions (x, y, z) of ``prefix Rx(x)Rz(p)Rx(y)Rz(q)Rx(z)Rz(r) = I``,
     stacked (2N each); rows with no solution are NaN."""
-    t = np.swapaxes(prefix, -1, -2) @ _rz(-r)
+    t = np.swapaxes(prefix, -1, -2) @ rz(-r)
     sp, cp, sq, cq = math.sin(p), math.cos(p), math.sin(q), math.cos(q)
     cos_y = (cp * cq - t[:, 0, 0]) / (sp * sq)
     cos_y = np.where(np.abs(cos_y) <= 1.0 + 1e-12, np.clip(cos_y, -1.0, 1.0), np.nan)
@@ -105,7 +102,7 @@ def sample_solutions(sides: Sequence[float], boxes: Sequence[ArcSet],
         free = [draw(boxes[k], rng.random(count)) for k in order[:-3]]
         prefix = np.broadcast_to(np.eye(3), (count, 3, 3))
         for k, v in zip(order[:-3], free):
-            prefix = prefix @ _rx(v) @ _rz(sides[k])
+            prefix = prefix @ _rx(v) @ rz(sides[k])
         x, y, z = _close_last_three(prefix, p, q, r)
         angles = np.empty((2 * count, n))
         for k, v in zip(order[:-3], free):
@@ -120,7 +117,7 @@ def _verified(angles: np.ndarray, sides: Sequence[float], limits: Sequence[ArcSe
     angles = np.where(np.isnan(angles), 0.0, angles)
     product = np.broadcast_to(np.eye(3), (len(angles), 3, 3))
     for k, a in enumerate(sides):
-        product = product @ _rx(angles[:, k]) @ _rz(a)
+        product = product @ _rx(angles[:, k]) @ rz(a)
     ok &= np.abs(product - np.eye(3)).max(axis=(1, 2)) < SAMPLE_RESIDUAL
     for k, lim in enumerate(limits):
         ok &= contains_many(lim, angles[:, k])
