@@ -39,6 +39,10 @@ def shared_variables(equations: Sequence[Equation]) -> set[str]:
     return shared
 
 
+def _private_variables(equations: Sequence[Equation]) -> set[str]:
+    return {q for eq in equations for q in eq.variables} - shared_variables(equations)
+
+
 def is_acyclic(equations: Sequence[Equation]) -> bool:
     """Whether the graph of equations and shared variables has no cycle (a forest)."""
     shared = shared_variables(equations)
@@ -71,13 +75,22 @@ def _changed(old: ArcSet, new: ArcSet, precision: float) -> bool:
 
 def propagate(equations: Sequence[Equation], domains: Mapping[str, ArcSet],
               precision: float = 1e-9, max_rounds: int = 200,
-              only: set[str] | None = None) -> Domains | None:
+              only: set[str] | None = None,
+              own_limits: Mapping[str, ArcSet] | None = None) -> Domains | None:
     """Narrow every domain (or those in ``only``) to a fixed point of the
     per-equation exact projections.
+
+    ``own_limits`` (the joints' own limits) may be given when the domains of
+    variables in one equation only are implied by the others' (they are the
+    result of propagating the same equations with wider domains): such a
+    domain is a projection of its equation, so as a limit it cuts nothing that
+    the other limits do not, and the projection uses the joint's own limit
+    instead (the same sets, far fewer binding limits).
 
     Returns None when some domain becomes empty (no solution within the domains).
     """
     current = dict(domains)
+    private = set() if own_limits is None else _private_variables(equations)
     queue = list(range(len(equations)))
     rounds = 0
     while queue and rounds < max_rounds * len(equations):
@@ -85,7 +98,8 @@ def propagate(equations: Sequence[Equation], domains: Mapping[str, ArcSet],
         e = queue.pop(0)
         eq = equations[e]
         targets = eq.variables if only is None else [q for q in eq.variables if q in only]
-        sets = _narrow(eq, current, targets)
+        given = {q: own_limits[q] if q in private else current[q] for q in eq.variables}
+        sets = _narrow(eq, given, targets)
         if sets is None:
             return None
         for q, new in sets.items():
@@ -325,7 +339,8 @@ def closes_at(equations: Sequence[Equation], domains: Mapping[str, ArcSet], q: s
     return mechanism_witness(equations, narrowed, precision, budget=16)
 
 
-def _decides(equations, domains, x: str, value: float, precision: float, exact: bool) -> bool:
+def _decides(equations, domains, x: str, value: float, precision: float, exact: bool,
+             own=None) -> bool:
     """Whether the mechanism closes with x at ``value``.  With x the only cut
     (``exact``), the rest is acyclic and propagation decides exactly; else a
     witness is asked for (a sound yes; a no may be wrong, and only guides
@@ -333,11 +348,13 @@ def _decides(equations, domains, x: str, value: float, precision: float, exact: 
     if not exact:
         return closes_at(equations, domains, x, value, precision) is not None
     pinned = {**domains, x: ArcSet.point(value)}
-    return propagate(equations, pinned, precision, only=shared_variables(equations)) is not None
+    return propagate(equations, pinned, precision, only=shared_variables(equations),
+                     own_limits=own) is not None
 
 
 def refine(equations: Sequence[Equation], domains: Domains, precision: float = 1e-9,
-           samples: int = 180, block: float = TAU / 90) -> Domains | None:
+           samples: int = 180, block: float = TAU / 90,
+           own_limits: Mapping[str, ArcSet] | None = None) -> Domains | None:
     """Tighten the domains of a graph with cycles (method notes §6-§7).
 
     For each cut variable x (fixing it breaks the cycles), its domain is
@@ -348,6 +365,8 @@ def refine(equations: Sequence[Equation], domains: Domains, precision: float = 1
     empty; otherwise it is bisected, boundaries down to ``precision``.  The
     other variables' domains are then the union of the propagations over
     blocks of x's domain no wider than ``block``.  None when x has no value.
+    ``own_limits``: the joints' own limits (see ``propagate``), when ``domains``
+    is a propagation of these equations.
     """
     result = dict(domains)
     cuts = cut_variables(equations)
@@ -355,30 +374,32 @@ def refine(equations: Sequence[Equation], domains: Domains, precision: float = 1
         kept: list[tuple[float, float]] = []
         for lo, hi in result[x].arcs:
             kept += _refine_arc(equations, result, x, lo, hi, precision, TAU / samples,
-                                len(cuts) == 1)
+                                len(cuts) == 1, own_limits)
         if not kept:
             return None
         result[x] = ArcSet(kept, tol=PROOF_MARGIN)
-        result = _union_over_blocks(equations, result, x, precision, block)
+        result = _union_over_blocks(equations, result, x, precision, block, own_limits)
         if result is None:
             return None
     return result
 
 
 def _refine_arc(equations, domains: Domains, x: str, lo: float, hi: float, precision: float,
-                step: float, exact: bool) -> list[tuple[float, float]]:
+                step: float, exact: bool, own=None) -> list[tuple[float, float]]:
     if hi - lo <= precision:
         return [(lo, hi)]
     count = max(1, int(-(-(hi - lo) // step)))
     grid = [lo + (hi - lo) * i / count for i in range(count + 1)]
-    ok = [_decides(equations, domains, x, g, precision, exact) for g in grid]
+    ok = [_decides(equations, domains, x, g, precision, exact, own) for g in grid]
     kept: list[tuple[float, float]] = []
     for i in range(count):
-        kept += _settle(equations, domains, x, grid[i], grid[i + 1], ok[i], ok[i + 1], precision, exact)
+        kept += _settle(equations, domains, x, grid[i], grid[i + 1], ok[i], ok[i + 1], precision,
+                        exact, own)
     return kept
 
 
-def _settle(equations, domains, x, a, b, ok_a, ok_b, precision, exact) -> list[tuple[float, float]]:
+def _settle(equations, domains, x, a, b, ok_a, ok_b, precision, exact,
+            own=None) -> list[tuple[float, float]]:
     """What to keep of [a, b]: whole when both ends close; else what propagation
     cannot exclude, bisected until its pieces are narrower than the precision.
 
@@ -391,7 +412,7 @@ def _settle(equations, domains, x, a, b, ok_a, ok_b, precision, exact) -> list[t
         return [(a, b)]
     piece = {**domains, x: domains[x] & ArcSet.closed(a - PROOF_MARGIN, b + PROOF_MARGIN)}
     narrowed = propagate(equations, piece, precision, max_rounds=PROOF_ROUNDS,
-                         only=shared_variables(equations))
+                         only=shared_variables(equations), own_limits=own)
     if narrowed is None:
         return []
     kept: list[tuple[float, float]] = []
@@ -400,10 +421,10 @@ def _settle(equations, domains, x, a, b, ok_a, ok_b, precision, exact) -> list[t
             kept.append((lo, hi))
             continue
         mid = 0.5 * (lo + hi)
-        ok_lo, ok_mid, ok_hi = (_decides(equations, domains, x, v, precision, exact)
+        ok_lo, ok_mid, ok_hi = (_decides(equations, domains, x, v, precision, exact, own)
                                 for v in (lo, mid, hi))
-        kept += _settle(equations, domains, x, lo, mid, ok_lo, ok_mid, precision, exact)
-        kept += _settle(equations, domains, x, mid, hi, ok_mid, ok_hi, precision, exact)
+        kept += _settle(equations, domains, x, lo, mid, ok_lo, ok_mid, precision, exact, own)
+        kept += _settle(equations, domains, x, mid, hi, ok_mid, ok_hi, precision, exact, own)
     return kept
 
 
@@ -414,7 +435,7 @@ PROOF_MARGIN = 1e-8
 
 
 def _union_over_blocks(equations, domains: Domains, x: str, precision: float,
-                       block: float) -> Domains | None:
+                       block: float, own=None) -> Domains | None:
     """Each variable's domain: the union, over blocks of x's arcs no wider than
     ``block`` (widened by PROOF_MARGIN, as in ``_settle``), of the propagation
     with x in the block."""
@@ -425,7 +446,7 @@ def _union_over_blocks(equations, domains: Domains, x: str, precision: float,
         for k in range(count):
             piece = ArcSet.closed(lo + (hi - lo) * k / count - PROOF_MARGIN,
                                   lo + (hi - lo) * (k + 1) / count + PROOF_MARGIN)
-            narrowed = propagate(equations, {**domains, x: piece}, precision)
+            narrowed = propagate(equations, {**domains, x: piece}, precision, own_limits=own)
             if narrowed is None:
                 continue
             any_block = True

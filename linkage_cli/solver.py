@@ -97,7 +97,7 @@ def solve(mechanism: Mechanism, fix: Mapping[str, float] | None = None,
     exact = graph.is_acyclic(equations)
     sets = graph.propagate(equations, domains, precision)
     if sets is not None and not exact:
-        sets = graph.refine(equations, sets, precision)
+        sets = graph.refine(equations, sets, precision, own_limits=domains)
     sets, cut_loops = _within_strokes(mechanism, reduced, sets, domains)
     if sets is not None:
         domains.update({q: sets[q] for loop, _ in reduced.indicatrix_loops for q in loop.joints
