@@ -140,6 +140,13 @@ def _narrow(eq: Equation, domains: Mapping[str, ArcSet], targets) -> Domains | N
 
 #: see ``_narrow``
 TINY = 1e-7
+#: arcs of a domain all narrower than this are isolated values known to rounding
+#: (``_narrow`` widens thinner ones by TINY on both sides)
+ISOLATED = 4 * TINY
+
+
+def _isolated(domain) -> bool:
+    return all(hi - lo < ISOLATED for lo, hi in domain)
 
 
 def _thickened(domain):
@@ -239,7 +246,7 @@ def mechanism_witness(equations: Sequence[Equation], domains: Mapping[str, ArcSe
                     return found
         return None
 
-    if cuts and all(domains[x].measure() < TINY for x in cuts):
+    if cuts and all(_isolated(domains[x]) for x in cuts):
         # isolated values of the cut variables: exact fixing would fight rounding
         return _witness_across_cuts(equations, domains, cuts, precision)
     found = extend(dict(domains), shared)
@@ -276,9 +283,9 @@ def _witness_across_cuts(equations, domains, cuts, precision) -> dict[str, float
         return None
     rough = mechanism_witness(split, narrowed, precision, budget=16)
     if rough is None:
-        if any(narrowed[q].measure() >= TINY for q in domains):
+        if not all(_isolated(narrowed[q]) for q in domains):
             return None
-        # an isolated solution: every domain is within TINY of it
+        # an isolated solution: every domain is within ISOLATED of it
         rough = {q: narrowed[q].midpoint_of_largest() for q in domains}
     start = {q: v for q, v in rough.items() if not q.endswith("'")}
     room = {q: d.widened(PROOF_MARGIN) for q, d in domains.items()}
@@ -401,7 +408,8 @@ def _refine_arc(equations, domains: Domains, x: str, lo: float, hi: float, preci
 def _settle(equations, domains, x, a, b, ok_a, ok_b, precision, exact,
             own=None) -> list[tuple[float, float]]:
     """What to keep of [a, b]: whole when both ends close; else what propagation
-    cannot exclude, bisected until its pieces are narrower than the precision.
+    cannot exclude, bisected until its pieces are narrower than the precision
+    (but not TINY: propagation widens domains thinner than that).
 
     A piece is excluded only when it is empty even widened by PROOF_MARGIN on
     both sides: the end points of propagated sets are only known to rounding,
@@ -417,7 +425,7 @@ def _settle(equations, domains, x, a, b, ok_a, ok_b, precision, exact,
         return []
     kept: list[tuple[float, float]] = []
     for lo, hi in (narrowed[x] & ArcSet.closed(a, b)).arcs:
-        if hi - lo <= max(precision, PROOF_MARGIN):
+        if hi - lo <= max(precision, TINY):
             kept.append((lo, hi))
             continue
         mid = 0.5 * (lo + hi)

@@ -89,12 +89,16 @@ def _close_last_three(prefix: np.ndarray, p: float, q: float, r: float):
 def sample_solutions(sides: Sequence[float], boxes: Sequence[ArcSet],
                      limits: Sequence[ArcSet], count: int = 192, seed: int = 0) -> np.ndarray:
     """Verified solutions ``(m, n)`` of ``Rx(v1) Rz(a1) ... Rx(vn) Rz(an) = I`` with every
-    ``v_k`` in ``limits[k]``: the free angles drawn in ``boxes``, for each choice of
-    the three closing vertices among the last rotations of the loop."""
+    ``v_k`` in ``limits[k]``: the free angles drawn in ``boxes``, for the three
+    choices of three consecutive closing vertices with the widest boxes."""
     n = len(sides)
     found = []
     rng = np.random.default_rng(seed)
-    for shift in range(min(n, 3)):
+    # close the loop at the three consecutive vertices with the widest boxes: the
+    # narrow ones are drawn within their boxes, the wide ones rarely miss theirs
+    width = [boxes[k].measure() for k in range(n)]
+    shifts = sorted(range(n), key=lambda sh: -sum(width[(sh + n - j) % n] for j in (1, 2, 3)))
+    for shift in shifts[:3]:
         order = [(k + shift) % n for k in range(n)]
         p, q, r = (sides[k] for k in order[-3:])
         if math.sin(p) * math.sin(q) < 1e-6:
