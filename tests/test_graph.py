@@ -154,3 +154,31 @@ def test_fig8_table_shows_isolated_values_and_says_enclosure(fig8):
     text = console.export_text()
     assert "{2.3991} ∪ {2.8747} ∪ {3.4085} ∪ {3.8841}" in text
     assert "isolated values" in text and "enclosures" in text
+
+
+@pytest.mark.parametrize("name", ["two-loops-sharing-two-joints", "planar-stephenson-six-bar",
+                                  "spatial-six-bar"])
+def test_a_thin_block_of_the_cut_keeps_what_its_points_reach(name):
+    """Monotonicity of propagation: with the cut joint in [p, p + 1e-8] every value
+    reached with it at p must stay (to 1e-7).  Limits that thin once let rounding
+    decide which branches survive."""
+    mechanism = load(name)
+    reduced = mechanism_equations(mechanism)
+    equations = list(reduced.equations)
+    domains = {**{j.name: j.limits for j in mechanism.joints},
+               **{q: ArcSet.full() for q in reduced.auxiliary}}
+    start = graph.propagate(equations, domains)
+    (x,) = graph.cut_variables(equations)
+    lo, hi = max(start[x].arcs, key=lambda arc: arc[1] - arc[0])
+    checked = 0
+    for p in np.linspace(lo, hi, 7)[1:-1]:
+        at = graph.propagate(equations, {**start, x: ArcSet.point(p)})
+        if at is None:
+            continue
+        thin = graph.propagate(equations, {**start, x: ArcSet.closed(p, p + 1e-8)})
+        assert thin is not None, p
+        for q, values in at.items():
+            for value, _ in values:
+                assert thin[q].contains(value, 1e-7), (q, p, value, thin[q])
+                checked += 1
+    assert checked
