@@ -81,7 +81,7 @@ def main() -> None:
     free = [(0.0, 2 * math.pi)] * 5
 
     t_fig4 = best_of(lambda: solve_all(fig4, {}), 20)
-    t_seven = best_of(lambda: solve_all(seven, seven_limits), 1)
+    t_seven = best_of(lambda: solve_all(seven, seven_limits), 3)
     t_scan_fig4 = best_of(lambda: scan(FIG4, free, 0, grid=60, restarts=3), 1) * 5
     t_scan_seven = best_of(lambda: scan(SEVEN, SEVEN_LIMITS, 0, grid=60, restarts=3), 1) * 7
 
