@@ -22,11 +22,12 @@ set of angles), a limit, and pinning; strata pin binding slides too.
 
 from __future__ import annotations
 
-import bisect
 import math
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from functools import lru_cache
+
+import numpy as np
 
 from .arcs import ATOL, TAU, ArcSet, IntervalSet, wrap_angle
 from .equation import Equation, closes, slide_set, vertex_set
@@ -276,23 +277,28 @@ def _candidates(eq: Equation, limits: Limits) -> list[list[Candidate]]:
             if st is not None:
                 out[k].extend(_stratum_ends(eq, slot, stratum, st, limits, boxes[k][2]))
     found = [_dedupe(c, circular=slot[0] == "v") for c, slot in zip(out, places)]
-    for row in _samples(eq, boxes, PROJECTION_SAMPLES):
-        for k, value in enumerate(row):
-            _mark_gap(found[k], wrap_angle(float(value)))
+    samples = _samples(eq, boxes, PROJECTION_SAMPLES)
+    if len(samples):
+        for k, cands in enumerate(found):
+            _open_sampled_gaps(cands, samples[:, k])
     return found
 
 
-def _mark_gap(cands: list[Candidate], value: float) -> None:
-    """The gap of sorted circular candidates strictly holding ``value`` (a value of
-    a solution within the limits) is in the projection: open it."""
+def _open_sampled_gaps(cands: list[Candidate], values: np.ndarray) -> None:
+    """Open every gap of sorted circular candidates that strictly holds one of
+    ``values`` (a vertex's angles in solutions within the limits): it is in the
+    projection."""
     if not cands:
         return
-    angles = [c.angle for c in cands]
-    idx = bisect.bisect_right(angles, value) - 1  # -1: the gap across 0 from the last
-    lo = angles[idx] - (TAU if idx < 0 else 0.0)
-    nxt = angles[idx + 1] if idx + 1 < len(angles) else angles[0] + TAU
-    if lo + 4 * ATOL < value < nxt - 4 * ATOL:
-        cands[idx].opens_after = True
+    angles = np.array([c.angle for c in cands])
+    t = np.mod(values, TAU)
+    idx = np.searchsorted(angles, t, side="right") - 1  # -1: the gap across 0 from the last
+    lo = np.where(idx < 0, angles[-1] - TAU, angles[np.maximum(idx, 0)])
+    nxt = np.where(idx + 1 < len(angles), angles[np.minimum(idx + 1, len(angles) - 1)],
+                   angles[0] + TAU)
+    inside = (lo + 4 * ATOL < t) & (t < nxt - 4 * ATOL)
+    for i in np.unique(idx[inside]):
+        cands[int(i)].opens_after = True
 
 
 def _stratum_ends(eq: Equation, slot: Slot, stratum: Equation, st: Slot, limits: Limits,
