@@ -76,7 +76,8 @@ def _changed(old: ArcSet, new: ArcSet, precision: float) -> bool:
 def propagate(equations: Sequence[Equation], domains: Mapping[str, ArcSet],
               precision: float = 1e-9, max_rounds: int = 200,
               only: set[str] | None = None,
-              own_limits: Mapping[str, ArcSet] | None = None) -> Domains | None:
+              own_limits: Mapping[str, ArcSet] | None = None,
+              known: Mapping[str, ArcSet] | None = None) -> Domains | None:
     """Narrow every domain (or those in ``only``) to a fixed point of the
     per-equation exact projections.
 
@@ -86,6 +87,11 @@ def propagate(equations: Sequence[Equation], domains: Mapping[str, ArcSet],
     domain is a projection of its equation, so as a limit it cuts nothing that
     the other limits do not, and the projection uses the joint's own limit
     instead (the same sets, far fewer binding limits).
+
+    ``known``: per private variable, a set the caller unites its domain with
+    anyway (``_union_over_blocks``); gaps of its projection inside it are not
+    decided (``propagation.project_slot``), so such a domain is exact only
+    outside ``known``.  Private domains feed nothing back, so the others are exact.
 
     Returns None when some domain becomes empty (no solution within the domains).
     """
@@ -99,7 +105,7 @@ def propagate(equations: Sequence[Equation], domains: Mapping[str, ArcSet],
         eq = equations[e]
         targets = eq.variables if only is None else [q for q in eq.variables if q in only]
         given = {q: own_limits[q] if q in private else current[q] for q in eq.variables}
-        sets = _narrow(eq, given, targets)
+        sets = _narrow(eq, given, targets, known)
         if sets is None:
             return None
         for q, new in sets.items():
@@ -114,7 +120,8 @@ def propagate(equations: Sequence[Equation], domains: Mapping[str, ArcSet],
     return current
 
 
-def _narrow(eq: Equation, domains: Mapping[str, ArcSet], targets) -> Domains | None:
+def _narrow(eq: Equation, domains: Mapping[str, ArcSet], targets,
+            known: Mapping[str, ArcSet] | None = None) -> Domains | None:
     """``_narrow_exact``, made robust to rounding.
 
     Near isolated solutions and flat configurations the closed forms are only
@@ -125,14 +132,14 @@ def _narrow(eq: Equation, domains: Mapping[str, ArcSet], targets) -> Domains | N
     empty projection) is found while some domain is a value or narrower than
     TINY, it is asked again with those domains widened by TINY."""
     domains = {q: _thickened(domains[q]) for q in eq.variables}
-    sets = _narrow_exact(eq, domains, targets)
+    sets = _narrow_exact(eq, domains, targets, known)
     if sets is not None and not any(v.is_empty() for v in sets.values()):
         return sets
     tiny = [q for q in eq.variables if domains[q].measure() < TINY]
     if not tiny:
         return sets
     widened = {**domains, **{q: domains[q].widened(TINY) for q in tiny}}
-    sets = _narrow_exact(eq, widened, targets)
+    sets = _narrow_exact(eq, widened, targets, known)
     if sets is None or any(v.is_empty() for v in sets.values()):
         return None
     return sets
@@ -159,7 +166,8 @@ def _thickened(domain):
 
 
 
-def _narrow_exact(eq: Equation, domains: Mapping[str, ArcSet], targets) -> Domains | None:
+def _narrow_exact(eq: Equation, domains: Mapping[str, ArcSet], targets,
+                  known: Mapping[str, ArcSet] | None = None) -> Domains | None:
     """The projections of ``eq`` onto ``targets`` given the domains, or None when
     it has no solution in them.
 
@@ -179,7 +187,7 @@ def _narrow_exact(eq: Equation, domains: Mapping[str, ArcSet], targets) -> Domai
             (q,) = targets
             sets = {q: project(eq, {}, q) & limits[q]}
             return None if sets[q].is_empty() else sets
-        return solve_some(eq, limits, targets)
+        return solve_some(eq, limits, targets, known)
     rest = [q for q in targets if q != discrete]
     found: dict[str, list[tuple[float, float]]] = {q: [] for q in rest}
     values = []
@@ -188,7 +196,8 @@ def _narrow_exact(eq: Equation, domains: Mapping[str, ArcSet], targets) -> Domai
         if pinned.n == 0:
             sets = {} if rigid_feasible(pinned, domains) else None
         else:
-            sets = _narrow_exact(pinned, domains, [q for q in rest if q in pinned.variables])
+            sets = _narrow_exact(pinned, domains, [q for q in rest if q in pinned.variables],
+                                 known)
         if sets is None or any(v.is_empty() for v in sets.values()):
             continue  # no solution with this value (an empty projection says so too)
         values.append(value)
@@ -448,13 +457,17 @@ def _union_over_blocks(equations, domains: Domains, x: str, precision: float,
     ``block`` (widened by PROOF_MARGIN, as in ``_settle``), of the propagation
     with x in the block."""
     union: dict[str, list[tuple[float, float]]] = {q: [] for q in domains}
+    private = _private_variables(equations) if own is not None else set()
     any_block = False
     for lo, hi in domains[x].arcs:
         count = max(1, int(-(-(hi - lo) // block)))
         for k in range(count):
             piece = ArcSet.closed(lo + (hi - lo) * k / count - PROOF_MARGIN,
                                   lo + (hi - lo) * (k + 1) / count + PROOF_MARGIN)
-            narrowed = propagate(equations, {**domains, x: piece}, precision, own_limits=own)
+            # what earlier blocks reached of a private joint need not be decided again
+            known = {q: ArcSet(union[q]) for q in private if union[q]}
+            narrowed = propagate(equations, {**domains, x: piece}, precision, own_limits=own,
+                                 known=known)
             if narrowed is None:
                 continue
             any_block = True

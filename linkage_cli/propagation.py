@@ -391,11 +391,15 @@ def project_vertex(eq: Equation, limits: Limits, k: int,
 
 
 def project_slot(eq: Equation, limits: Limits, slot: Slot,
-                 candidates: list[list[Candidate]] | None = None) -> PointSet:
+                 candidates: list[list[Candidate]] | None = None,
+                 known: ArcSet | None = None) -> PointSet:
     """Exact set of values of a slot (a vertex's angle, a slide's length) over all
     solutions within the limits.
 
     ``candidates`` (from ``_candidates``) may be passed to share them between slots.
+    ``known`` (angles of a vertex) is a set the caller unites the result with
+    anyway: a gap inside it is taken as in without a test, so the result S' is
+    only guaranteed to satisfy ``S <= S' <= S | known``.
     """
     boxes = _boxes(eq, limits)
     circular = slot[0] == "v"
@@ -424,8 +428,9 @@ def project_slot(eq: Equation, limits: Limits, slot: Slot,
         after = cands[(idx + 1) % m]
         nxt = after.angle + (TAU if idx + 1 == m else 0.0)
         mid = 0.5 * (c.angle + nxt)
-        known = (c.opens_after or after.opens_before) and box.contains(mid)
-        gaps.append(nxt - c.angle > 4 * ATOL and (known or ok(mid)))
+        opened = (c.opens_after or after.opens_before) and box.contains(mid)
+        spared = known is not None and _holds(known, c.angle, nxt)
+        gaps.append(nxt - c.angle > 4 * ATOL and (opened or spared or ok(mid)))
     pieces: list[tuple[float, float]] = []
     for idx, c in enumerate(cands):
         nxt = cands[(idx + 1) % m].angle + (TAU if idx + 1 == m else 0.0)
@@ -461,9 +466,16 @@ def _project_line(cands: list[Candidate], ok) -> IntervalSet:
     return IntervalSet(pieces)
 
 
+def _holds(arcs: ArcSet, lo: float, hi: float) -> bool:
+    """Whether one arc of ``arcs`` contains the whole arc [lo, hi]."""
+    return any((lo - a) % TAU + (hi - lo) <= b - a for a, b in arcs.arcs)
+
+
 def project(eq: Equation, limits: Limits, variable: str,
-            candidates: list[list[Candidate]] | None = None) -> PointSet:
-    """Exact set of values of ``variable`` over all solutions within the limits."""
+            candidates: list[list[Candidate]] | None = None,
+            known: ArcSet | None = None) -> PointSet:
+    """Exact set of values of ``variable`` over all solutions within the limits
+    (with ``known``, see ``project_slot``: exact where it is not)."""
     k = eq.slide_of(variable)
     if k is not None:  # length = c + sign*q
         slide = eq.slides[k]
@@ -473,9 +485,10 @@ def project(eq: Equation, limits: Limits, variable: str,
         return lengths.shift(-slide.const).scale(sign) & own
     k = eq.vertex_of(variable)
     vertex = eq.vertices[k]
-    angles = project_vertex(eq, limits, k, candidates)
-    own = limits.get(variable, ArcSet.full())
     (sign,) = [s for q, s in vertex.terms if q == variable]
+    spare = known.affine(sign, vertex.const) if known is not None and len(vertex.terms) == 1 else None
+    angles = project_slot(eq, limits, ("v", k), candidates, spare)
+    own = limits.get(variable, ArcSet.full())
     rest = ArcSet.point(0.0)
     for q, s in vertex.terms:
         if q != variable:
@@ -595,13 +608,16 @@ def solve_all(eq: Equation, limits: Limits) -> dict[str, ArcSet]:
     return solve_some(eq, limits, eq.variables)
 
 
-def solve_some(eq: Equation, limits: Limits, variables) -> dict[str, ArcSet]:
-    """Projection onto each of ``variables`` (of the equation)."""
+def solve_some(eq: Equation, limits: Limits, variables,
+               known: Mapping[str, ArcSet] | None = None) -> dict[str, ArcSet]:
+    """Projection onto each of ``variables`` (of the equation); ``known``: per
+    variable, a set the caller unites the projection with (``project_slot``)."""
     if not variables:
         return {}
     boxes = _boxes(eq, limits)
     if boxes is None:
         return {q: ArcSet.empty() for q in variables}
     candidates = _candidates(eq, limits) if _binding(boxes) else None
-    return {q: project(eq, limits, q, candidates) for q in variables}
+    known = known or {}
+    return {q: project(eq, limits, q, candidates, known.get(q)) for q in variables}
 

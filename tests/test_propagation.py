@@ -134,3 +134,23 @@ def test_random_equations_with_random_limits(data):
     names = [f.var for f in raw if f.var]
     limits = data.draw(limits_for(names))
     assert_sound_and_tight(raw, limits, samples=30)
+
+
+@settings(max_examples=30, derandomize=True, deadline=None)
+@given(st.data())
+def test_a_known_set_only_spares_decisions_inside_it(data):
+    """``project`` with ``known`` (a set the caller unites the result with) lies
+    between the exact projection and its union with ``known``."""
+    raw = data.draw(raw_equations(min_vars=4, max_vars=6))
+    names = [f.var for f in raw if f.var]
+    eq = to_equation(raw)
+    limits = to_arcsets(data.draw(limits_for(names, min_size=2)))
+    q = data.draw(st.sampled_from(eq.variables)) if eq.n else None
+    if q is None:
+        return
+    lo, width = data.draw(st.floats(0, TAU)), data.draw(st.floats(0.1, 3.0))
+    known = ArcSet.closed(lo, lo + width)
+    exact = project(eq, limits, q)
+    spared = project(eq, limits, q, known=known)
+    assert (exact & spared) == exact
+    assert (spared - (exact | known)).measure() < 1e-9
