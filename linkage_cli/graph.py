@@ -165,7 +165,6 @@ def _thickened(domain):
                         for lo, hi in domain)
 
 
-
 def _narrow_exact(eq: Equation, domains: Mapping[str, ArcSet], targets,
                   known: Mapping[str, ArcSet] | None = None) -> Domains | None:
     """The projections of ``eq`` onto ``targets`` given the domains, or None when
