@@ -526,16 +526,18 @@ def witness(eq: Equation, limits: Limits) -> dict[str, float] | None:
     known to rounding.  Then a rough solution is built
     with those values widened by a growing room (POLISH_ROOMS, starting at ATOL,
     the membership tolerance of arc sets) and polished by Gauss-Newton onto the
-    exact values; it is accepted only when it closes within every limit.
+    exact values; it is accepted only when it closes within every limit.  With
+    no narrow limit, all limits are widened so (wider limits can still touch
+    at an isolated configuration, where the construction meets rounding too).
     """
     found = _construct(eq, limits)
     if found is not None:
         return found
     narrow = {q: lim for q, lim in limits.items() if lim.measure() < NARROW}
-    if not narrow:
-        return None
+    # without narrow limits, limits that touch at an isolated configuration: widen them all
+    widen = narrow or {q: lim for q, lim in limits.items() if not lim.is_full()}
     for room in POLISH_ROOMS:
-        rough = _construct(eq, {**limits, **{q: lim.widened(room) for q, lim in narrow.items()}})
+        rough = _construct(eq, {**limits, **{q: lim.widened(room) for q, lim in widen.items()}})
         if rough is None:
             continue
         targets = {q: min((lo for lo, _ in lim), key=lambda v: lim.distance(v, rough[q]))

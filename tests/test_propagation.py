@@ -154,3 +154,24 @@ def test_a_known_set_only_spares_decisions_inside_it(data):
     spared = project(eq, limits, q, known=known)
     assert (exact & spared) == exact
     assert (spared - (exact | known)).measure() < 1e-9
+
+
+def test_end_points_where_limits_touch_at_an_isolated_configuration_have_witnesses():
+    """Found by an unseeded run of the random test above: at the end 0.7741 of q4's
+    set the limits of q1, q3 and q5 pin the rest to one configuration, and the
+    exact construction met rounding there (a side of 1e-4 too); the polishing
+    fallback now also widens limits that are not narrow."""
+    def joint(name, sign):
+        return RawFactor("x", 0.0, name, sign)
+
+    raw = [joint("q0", 1), RawFactor("z", 3 * math.pi / 2), joint("q1", -1),
+           RawFactor("z", 3 * math.pi / 2), joint("q2", 1), RawFactor("z", 0.5699514938628599),
+           joint("q3", -1), RawFactor("z", TAU - 1e-4), joint("q4", 1), RawFactor("z", 2.0),
+           joint("q5", -1), RawFactor("z", 1.9), RawFactor("z", 0.7634580120850675)]
+    limits = {"q0": [(3.467744632849572, 9.550929940029159)],
+              "q1": [(5.601278197905854, 8.138158947337459)],
+              "q2": [(2.549829381160094, 4.8372349589768735)],
+              "q3": [(2.560920055295458, 4.788226368589583)],
+              "q4": [(5.429245483145065, 8.469582753315333)],
+              "q5": [(1e-07, 2.0000001)]}
+    assert_sound_and_tight(raw, limits, samples=30)
