@@ -197,6 +197,18 @@ def _samples(eq: Equation, boxes: list[Box], count: int):
                             [lim for _, lim, _ in boxes], count)
 
 
+def sampled_solutions(eq: Equation, limits: Limits, count: int) -> list[dict[str, float]]:
+    """Random solutions within the limits (``_samples``), as the variables' values."""
+    boxes = _boxes(eq, limits)
+    out = []
+    for row in _samples(eq, boxes, count) if boxes is not None else ():
+        values: dict[str, float] = {}
+        for vertex, angle in zip(eq.vertices, row):
+            values.update(split_compound(vertex.terms, float(angle) - vertex.const, limits))
+        out.append(values)
+    return out
+
+
 def _greedy_proof(eq: Equation, limits: Limits, boxes) -> bool:
     """True when pinning binding vertices at the middle of their boxes reaches an
     equation whose limits no longer bind (then every solution of it is within

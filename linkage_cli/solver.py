@@ -11,17 +11,16 @@ import numpy as np
 from . import graph
 from .arcs import ArcSet, IntervalSet
 from .conformations import isolated_configurations
-from .equation import Equation, vertex_set
+from .equation import Equation
 from .errors import UnsupportedMechanism
 from .grashof import FourBar, four_bar
 from .model import Joint, Loop, Mechanism
 from .prismatic import complete as prismatic_complete
 from .prismatic import configurations as prismatic_configurations
 from .prismatic import prismatic_joints, stroke_bounds
-from .propagation import split_compound, vertex_limit
+from .propagation import sampled_solutions
 from .reduction import mechanism_equations
 from .rotations import rx4, rz4, tx4, tz4
-from .sampling import sample_solutions
 
 _MATRIX = {"Rx": rx4, "Rz": rz4, "Tx": tx4, "Tz": tz4}
 
@@ -213,18 +212,14 @@ def _within_strokes(mechanism: Mechanism, reduced, sets, limits):
 STROKE_SAMPLES = 512
 
 
-def _stroke_witness(loop: Loop, rotation: Equation, sets, limits) -> dict[str, float] | None:
+def _stroke_witness(loop: Loop, rotation: Equation, sets, limits) -> dict[str, float]:
     """A configuration of a §9.1 loop (moving rotations, sharing no joint) whose
     prismatic values are within their limits: indicatrix solutions drawn at random
     (``sampling``), completed by the linear system, the first within the limits.
     Raises UnsupportedMechanism when none is found: none may exist, but this
     version cannot prove it."""
-    boxes = [vertex_set(rotation, k) & vertex_limit(rotation, k, sets) for k in range(rotation.n)]
-    found = sample_solutions(rotation.sides, boxes, boxes, STROKE_SAMPLES) if rotation.n >= 4 else ()
-    for row in found:
-        values: dict[str, float] = {}
-        for vertex, angle in zip(rotation.vertices, row):
-            values.update(split_compound(vertex.terms, float(angle) - vertex.const, sets))
+    found = sampled_solutions(rotation, sets, STROKE_SAMPLES)
+    for values in found:
         slid = prismatic_complete(loop, values)
         if slid is not None and _within(slid, limits):
             return {**values, **slid}
