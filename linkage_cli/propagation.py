@@ -32,7 +32,7 @@ import numpy as np
 from .arcs import ATOL, TAU, ArcSet, IntervalSet, wrap_angle
 from .equation import Equation, closes, slide_set, vertex_set
 from .polish import polish
-from .sampling import sample_solutions
+from .sampling import descend, descend_within, sample_solutions, start_pieces
 
 Limits = Mapping[str, ArcSet | IntervalSet]
 Slot = tuple[str, int]  # ("v", k): the angle of vertex k; ("s", k): the length of slide k
@@ -155,7 +155,7 @@ def feasible(eq: Equation, limits: Limits) -> bool:
     if boxes is None:
         return False
     binding = _binding(boxes)
-    if not binding or len(_samples(eq, boxes, FEASIBLE_SAMPLES)):
+    if not binding or len(_evidence(eq, boxes)):
         return True
     if _greedy_proof(eq, limits, boxes):
         return True
@@ -182,10 +182,6 @@ def feasible(eq: Equation, limits: Limits) -> bool:
     return False
 
 
-#: random configurations tried as a proof of feasibility before the exact decision
-FEASIBLE_SAMPLES = 32
-#: random configurations whose values mark gaps of the candidates as in
-PROJECTION_SAMPLES = 256
 
 
 def _samples(eq: Equation, boxes: list[Box], count: int):
@@ -195,6 +191,28 @@ def _samples(eq: Equation, boxes: list[Box], count: int):
         return ()
     return sample_solutions(eq.sides, [both for _, _, both in boxes],
                             [lim for _, lim, _ in boxes], count)
+
+
+#: fewest vertices for which samples and Gauss-Newton descents are tried (with four,
+#: they cost more than the exact searches they spare: measured on the six-bar and
+#: cyclohexane)
+DESCENT_VERTICES = 5
+
+
+def _descends(eq: Equation) -> bool:
+    """Whether Gauss-Newton descents are tried: spherical equations without slides
+    of DESCENT_VERTICES or more vertices (smaller ones rarely profit)."""
+    return not eq.planar and not eq.has_slides and eq.n >= DESCENT_VERTICES
+
+
+def _evidence(eq: Equation, boxes: list[Box]):
+    """Verified solutions within the limits tried before the exact decision: Gauss-Newton
+    descents (``sampling.descend``) where ``_descends``, else none.  (Random samples
+    are rarely within every limit: about 1 in 150 in a 7-joint loop.)"""
+    if not _descends(eq):
+        return ()
+    return descend(eq.sides, [both for _, _, both in boxes], [lim for _, lim, _ in boxes],
+                   enough=1)
 
 
 def sampled_solutions(eq: Equation, limits: Limits, count: int) -> list[dict[str, float]]:
@@ -289,11 +307,41 @@ def _candidates(eq: Equation, limits: Limits) -> list[list[Candidate]]:
             if st is not None:
                 out[k].extend(_stratum_ends(eq, slot, stratum, st, limits, boxes[k][2]))
     found = [_dedupe(c, circular=slot[0] == "v") for c, slot in zip(out, places)]
-    samples = _samples(eq, boxes, PROJECTION_SAMPLES)
-    if len(samples):
+    if _descends(eq):
+        aimed = _aimed_descents(eq, boxes, found)
         for k, cands in enumerate(found):
-            _open_sampled_gaps(cands, samples[:, k])
+            _open_sampled_gaps(cands, aimed[:, k])
     return found
+
+
+#: descents aimed at each gap of the candidates that no sample opened
+AIMED_STARTS = 2
+
+
+def _aimed_descents(eq: Equation, boxes: list[Box], found: list[list[Candidate]]) -> np.ndarray:
+    """Verified solutions within the limits, AIMED_STARTS per gap of the candidates
+    not yet open: Gauss-Newton descents (``sampling.descend_within``) with the
+    gap's vertex pinned at the middle of the gap, all gaps in one batch."""
+    lo, hi = [], []
+    n = eq.n
+    rng = np.random.default_rng(0)
+    for k, cands in enumerate(found):
+        box = boxes[k][2]
+        m = len(cands)
+        for idx, c in enumerate(cands):
+            after = cands[(idx + 1) % m]
+            nxt = after.angle + (TAU if idx + 1 == m else 0.0)
+            mid = 0.5 * (c.angle + nxt)
+            if c.opens_after or after.opens_before or nxt - c.angle <= 4 * ATOL or not box.contains(mid):
+                continue
+            rows_lo, rows_hi = start_pieces([b for _, _, b in boxes], AIMED_STARTS, rng)
+            rows_lo[:, k] = rows_hi[:, k] = mid
+            lo.append(rows_lo)
+            hi.append(rows_hi)
+    if not lo:
+        return np.empty((0, n))
+    return descend_within(eq.sides, np.concatenate(lo), np.concatenate(hi),
+                          [lim for _, lim, _ in boxes], rng)
 
 
 def _open_sampled_gaps(cands: list[Candidate], values: np.ndarray) -> None:

@@ -127,3 +127,101 @@ def _verified(angles: np.ndarray, sides: Sequence[float], limits: Sequence[ArcSe
         ok &= contains_many(lim, angles[:, k])
     return ok
 
+
+
+#: Gauss-Newton steps of a descent, and how many descents run side by side
+DESCENT_STEPS = 10
+DESCENT_STARTS = 12
+#: rotation angle of the loop product below which a descent has converged
+CONVERGED = 1e-12
+
+
+def descend(sides: Sequence[float], boxes: Sequence[ArcSet], limits: Sequence[ArcSet],
+            count: int = DESCENT_STARTS, steps: int = DESCENT_STEPS, seed: int = 0,
+            enough: int | None = None) -> np.ndarray:
+    """Verified solutions found by Gauss-Newton (``descend_within``) from ``count``
+    random starts, each within one arc of every box; stopped early once
+    ``enough`` have converged."""
+    rng = np.random.default_rng(seed)
+    lo, hi = start_pieces(boxes, count, rng)
+    return descend_within(sides, lo, hi, limits, rng, steps, enough)
+
+
+def descend_within(sides: Sequence[float], lo: np.ndarray, hi: np.ndarray,
+                   limits: Sequence[ArcSet], rng, steps: int = DESCENT_STEPS,
+                   enough: int | None = None) -> np.ndarray:
+    """Verified solutions by damped Gauss-Newton, row r keeping angle k in
+    ``[lo[r, k], hi[r, k]]`` (``-inf, inf``: free; ``lo = hi``: pinned).
+
+    The product M of ``Rx(v_k) Rz(a_k)`` has ``dM M^T = sum [u_k]x dv_k``, u_k the
+    first column of the product before ``Rx(v_k)``; with w the rotation vector
+    of M, the step is ``dv = D J^T (J D J^T + mu I)^-1 (-w)``, the columns of J
+    the u_k and D weighting each angle by its room to the ends of its arc (an
+    angle at an end barely moves, a pinned one not at all), then clipped into
+    the arc.  Starts are uniform in the arcs.  The descents stop early once
+    ``enough`` of them have converged.  Rows are kept only if ``_verified``
+    (closure to 1e-9, every limit).
+    """
+    count, n = lo.shape
+    free = np.isinf(lo)
+    base = np.where(free, 0.0, lo)
+    v = base + rng.random((count, n)) * np.where(free, TAU, hi - base)
+    ca, sa = np.cos(sides), np.sin(sides)
+    for _ in range(steps):
+        factors = _rx_rz(v, ca, sa)
+        product = factors[:, 0]
+        axes = np.empty((count, 3, n))
+        axes[:, :, 0] = (1.0, 0.0, 0.0)
+        for k in range(1, n):
+            axes[:, :, k] = product[:, :, 0]
+            product = product @ factors[:, k]
+        w = _rotation_vector(product)
+        if enough is not None and np.count_nonzero(np.abs(w).max(axis=1) < CONVERGED) >= enough:
+            break
+        weight = np.where(free, 1.0, np.clip(np.minimum(v - lo, hi - v), 0.0, 1.0))
+        weight = np.where(hi - lo > 2e-3, np.maximum(weight, 1e-3), weight)
+        jd = axes * weight[:, None, :]
+        normal = jd @ np.swapaxes(axes, 1, 2) + 1e-9 * np.eye(3)
+        step = np.linalg.solve(normal, -w[:, :, None])[:, :, 0]
+        v = np.clip(v + np.einsum("bij,bi->bj", jd, step), lo, hi)
+    return v[_verified(v, sides, limits)]
+
+
+def start_pieces(boxes: Sequence[ArcSet], count: int, rng) -> tuple[np.ndarray, np.ndarray]:
+    """For each of ``count`` starts, one arc ``[lo, hi]`` of every box, drawn by measure
+    (``-inf, inf`` for a full circle)."""
+    lo = np.full((count, len(boxes)), -np.inf)
+    hi = np.full((count, len(boxes)), np.inf)
+    for k, box in enumerate(boxes):
+        if box.is_full():
+            continue
+        pieces = box.arcs
+        if len(pieces) == 1:
+            lo[:, k], hi[:, k] = pieces[0]
+            continue
+        lengths = np.array([b - a for a, b in pieces]) + 1e-12
+        pick = rng.choice(len(pieces), size=count, p=lengths / lengths.sum())
+        lo[:, k] = np.array([a for a, _ in pieces])[pick]
+        hi[:, k] = np.array([b for _, b in pieces])[pick]
+    return lo, hi
+
+
+def _rx_rz(v: np.ndarray, ca: np.ndarray, sa: np.ndarray) -> np.ndarray:
+    """``Rx(v) Rz(a)`` for angles ``v`` (N, n) and sides with cosines ``ca``, sines ``sa``:
+    ``[[ca, -sa, 0], [c sa, c ca, -s], [s sa, s ca, c]]``, shape (N, n, 3, 3)."""
+    c, s = np.cos(v), np.sin(v)
+    m = np.zeros(v.shape + (3, 3))
+    m[..., 0, 0], m[..., 0, 1] = ca, -sa
+    m[..., 1, 0], m[..., 1, 1], m[..., 1, 2] = c * sa, c * ca, -s
+    m[..., 2, 0], m[..., 2, 1], m[..., 2, 2] = s * sa, s * ca, c
+    return m
+
+
+def _rotation_vector(m: np.ndarray) -> np.ndarray:
+    """Axis times angle of rotations ``m`` (N, 3, 3): ``theta / (2 sin theta) * vee(M - M^T)``."""
+    vee = np.stack([m[:, 2, 1] - m[:, 1, 2], m[:, 0, 2] - m[:, 2, 0], m[:, 1, 0] - m[:, 0, 1]], 1)
+    cos = np.clip((np.trace(m, axis1=1, axis2=2) - 1.0) * 0.5, -1.0, 1.0)
+    theta = np.arccos(cos)
+    sin = np.sin(theta)
+    scale = np.where(sin > 1e-8, theta / np.maximum(2.0 * sin, 1e-300), 0.5)
+    return vee * scale[:, None]

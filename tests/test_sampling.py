@@ -1,5 +1,6 @@
-"""Random solutions of one spherical equation (``sampling``), checked by their own
-matrix products (scipy) and against the limits they must respect."""
+"""Random solutions of one spherical equation (``sampling``: closed-form samples and
+Gauss-Newton descents), checked by their own matrix products (scipy) and against
+the limits they must respect."""
 
 import math
 
@@ -9,7 +10,15 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from linkage_cli.arcs import ArcSet
-from linkage_cli.sampling import contains_many, draw, sample_solutions
+from linkage_cli.sampling import (
+    _rotation_vector,
+    contains_many,
+    descend,
+    descend_within,
+    draw,
+    sample_solutions,
+    start_pieces,
+)
 
 
 def product(angles, sides):
@@ -55,3 +64,54 @@ def test_draws_lie_in_the_set_and_membership_agrees(pieces):
     assert all(s.contains(float(v)) for v in values)
     probe = np.linspace(-7, 7, 301)
     assert list(contains_many(s, probe)) == [s.contains(float(x)) for x in probe]
+
+
+def closes_within(row, sides, limits):
+    return (np.abs(product(row, sides) - np.eye(3)).max() < 1e-9
+            and all(lim.contains(float(v)) for v, lim in zip(row, limits)))
+
+
+@settings(max_examples=40, derandomize=True, deadline=None)
+@given(st.lists(st.floats(0.05, 3.1), min_size=4, max_size=8), st.data())
+def test_descents_close_the_loop_within_the_limits(sides, data):
+    n = len(sides)
+    limits = [ArcSet((lo, lo + w) for lo, w in data.draw(arcs)) if data.draw(st.booleans())
+              else ArcSet.full() for _ in range(n)]
+    for row in descend(sides, limits, limits, count=16):
+        assert closes_within(row, sides, limits)
+
+
+SEVEN = [0.9, 1.2, 0.7, 1.4, 0.8, 1.1, 1.0]
+SEVEN_LIMITS = [ArcSet([lim]) for lim in
+                [(0.5, 3.0), (4.0, 7.0), (0.3, 2.5), (2.0, 4.5), (5.0, 7.5), (1.0, 3.5), (3.0, 5.5)]]
+
+
+def test_descents_find_what_samples_rarely_do():
+    """Every joint of a 7-joint loop limited: about 1 sample in 150 lies within every
+    limit, while most descents end on a solution within them."""
+    found = descend(SEVEN, SEVEN_LIMITS, SEVEN_LIMITS, count=24)
+    assert len(found) >= 12
+    assert all(closes_within(row, SEVEN, SEVEN_LIMITS) for row in found)
+
+
+def test_a_pinned_angle_stays_where_it_was_pinned():
+    rng = np.random.default_rng(1)
+    lo, hi = start_pieces(SEVEN_LIMITS, 24, rng)
+    lo[:, 2] = hi[:, 2] = 1.3
+    found = descend_within(SEVEN, lo, hi, SEVEN_LIMITS, rng)
+    assert len(found) > 0
+    assert np.all(found[:, 2] == 1.3)
+    assert all(closes_within(row, SEVEN, SEVEN_LIMITS) for row in found)
+
+
+def test_descents_of_a_loop_that_cannot_close_find_none():
+    sides = [0.1, 0.1, 0.1, 0.1, 2.0]
+    full = [ArcSet.full()] * 5
+    assert len(descend(sides, full, full, count=16)) == 0
+
+
+@settings(max_examples=30, derandomize=True, deadline=None)
+@given(st.lists(st.floats(-3.1, 3.1), min_size=3, max_size=3))
+def test_rotation_vector_is_scipys(vector):
+    m = Rotation.from_rotvec(vector).as_matrix()
+    assert np.allclose(_rotation_vector(m[None])[0], Rotation.from_matrix(m).as_rotvec(), atol=1e-7)
