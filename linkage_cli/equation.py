@@ -164,8 +164,21 @@ class Equation:
         factors[at] = Factor("z", (), length)
         return normalize(factors, self.rigid_closes, self.planar)
 
+    @cached_property
+    def _pinned(self) -> dict[tuple[int, float], Equation]:
+        """``pin_vertex`` results, kept: the strata of one equation recur across the
+        blocks and rounds of a propagation."""
+        return {}
+
     def pin_vertex(self, k: int, angle: float) -> Equation:
         """The equation with vertex ``k`` rigid at ``angle`` (renormalised)."""
+        key = (k, angle)
+        found = self._pinned.get(key)
+        if found is None:
+            found = self._pinned[key] = self._pin_vertex(k, angle)
+        return found
+
+    def _pin_vertex(self, k: int, angle: float) -> Equation:
         if not self.planar and not self.slides and self.n >= 3:
             fast = _pin_between_sides(self, k, angle)
             if fast is not None:
