@@ -75,13 +75,12 @@ def scan(sides, limits, joint, grid=90, restarts=4, seed=0):
 
 
 def main() -> None:
-    fig4 = equation(FIG4)
-    seven = equation(SEVEN)
     seven_limits = {f"t{k + 1}": ArcSet([lim]) for k, lim in enumerate(SEVEN_LIMITS)}
     free = [(0.0, 2 * math.pi)] * 5
 
-    t_fig4 = best_of(lambda: solve_all(fig4, {}), 20)
-    t_seven = best_of(lambda: solve_all(seven, seven_limits), 3)
+    # a fresh equation each run: an equation keeps its pinnings (Equation.pin_vertex)
+    t_fig4 = best_of(lambda: solve_all(equation(FIG4), {}), 20)
+    t_seven = best_of(lambda: solve_all(equation(SEVEN), seven_limits), 3)
     t_scan_fig4 = best_of(lambda: scan(FIG4, free, 0, grid=60, restarts=3), 1) * 5
     t_scan_seven = best_of(lambda: scan(SEVEN, SEVEN_LIMITS, 0, grid=60, restarts=3), 1) * 7
 
