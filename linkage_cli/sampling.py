@@ -1,5 +1,9 @@
 """Random solutions of one spherical equation within its limits: proofs by example.
 
+Two sources: closed-form samples (below) and Gauss-Newton descents
+(``descend_within``), which end within every limit far more often when all
+joints are limited.
+
 A verified solution within every limit proves that the equation is feasible
 and that each of its values lies in the projection onto its vertex.  The
 exact decision procedure (``propagation.feasible``) is needed only where
@@ -116,13 +120,14 @@ def sample_solutions(sides: Sequence[float], boxes: Sequence[ArcSet],
     return np.concatenate(found) if found else np.empty((0, n))
 
 
-def _verified(angles: np.ndarray, sides: Sequence[float], limits: Sequence[ArcSet]) -> np.ndarray:
+def _verified(angles: np.ndarray, sides: Sequence[float], limits: Sequence[ArcSet],
+              residual: float = SAMPLE_RESIDUAL) -> np.ndarray:
     ok = ~np.isnan(angles).any(axis=1)
     angles = np.where(np.isnan(angles), 0.0, angles)
     product = np.broadcast_to(np.eye(3), (len(angles), 3, 3))
     for k, a in enumerate(sides):
         product = product @ _rx(angles[:, k]) @ rz(a)
-    ok &= np.abs(product - np.eye(3)).max(axis=(1, 2)) < SAMPLE_RESIDUAL
+    ok &= np.abs(product - np.eye(3)).max(axis=(1, 2)) < residual
     for k, lim in enumerate(limits):
         ok &= contains_many(lim, angles[:, k])
     return ok
@@ -132,7 +137,11 @@ def _verified(angles: np.ndarray, sides: Sequence[float], limits: Sequence[ArcSe
 #: Gauss-Newton steps of a descent, and how many descents run side by side
 DESCENT_STEPS = 10
 DESCENT_STARTS = 12
-#: rotation angle of the loop product below which a descent has converged
+#: residual of the loop product below which a descent has converged and is kept.
+#: Far below SAMPLE_RESIDUAL: a descent can end at a near miss, not a solution
+#: (beside a gap narrower than about 2 sqrt(residual)), which a sample closed in
+#: closed form cannot; this is the exact closure test's own tolerance
+#: (``equation.CLOSURE_ATOL``).
 CONVERGED = 1e-12
 
 
@@ -160,7 +169,7 @@ def descend_within(sides: Sequence[float], lo: np.ndarray, hi: np.ndarray,
     angle at an end barely moves, a pinned one not at all), then clipped into
     the arc.  Starts are uniform in the arcs.  The descents stop early once
     ``enough`` of them have converged.  Rows are kept only if ``_verified``
-    (closure to 1e-9, every limit).
+    with closure to CONVERGED (not 1e-9) and every limit.
     """
     count, n = lo.shape
     free = np.isinf(lo)
@@ -184,7 +193,7 @@ def descend_within(sides: Sequence[float], lo: np.ndarray, hi: np.ndarray,
         normal = jd @ np.swapaxes(axes, 1, 2) + 1e-9 * np.eye(3)
         step = np.linalg.solve(normal, -w[:, :, None])[:, :, 0]
         v = np.clip(v + np.einsum("bij,bi->bj", jd, step), lo, hi)
-    return v[_verified(v, sides, limits)]
+    return v[_verified(v, sides, limits, CONVERGED)]
 
 
 def start_pieces(boxes: Sequence[ArcSet], count: int, rng) -> tuple[np.ndarray, np.ndarray]:

@@ -115,3 +115,12 @@ def test_descents_of_a_loop_that_cannot_close_find_none():
 def test_rotation_vector_is_scipys(vector):
     m = Rotation.from_rotvec(vector).as_matrix()
     assert np.allclose(_rotation_vector(m[None])[0], Rotation.from_matrix(m).as_rotvec(), atol=1e-7)
+
+
+def test_a_near_miss_is_not_a_solution():
+    """A loop whose long side exceeds the others' sum by 1e-10 does not close; descents
+    end 1e-10 from closure, which a residual bound of 1e-9 would have accepted."""
+    sides = [0.3, 0.4, 0.5, 0.6]
+    sides.append(sum(sides) + 1e-10)
+    full = [ArcSet.full()] * 5
+    assert len(descend(sides, full, full, count=32, steps=30)) == 0
