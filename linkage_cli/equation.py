@@ -21,7 +21,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
 
@@ -536,8 +536,14 @@ def _vertex_set(eq: Equation, k: int) -> ArcSet:
         return ArcSet.point(0.0) if eq.sides[0] == 0.0 else ArcSet.empty()
     a = eq.sides[k - 1]
     b = eq.sides[k]
-    others = [eq.sides[i] for i in range(n) if i != k and i != (k - 1) % n]
-    return vertex_set_from_sides(a, b, others, eq.planar)
+    others = tuple(eq.sides[i] for i in range(n) if i != k and i != (k - 1) % n)
+    return _cached_vertex_set(a, b, others, eq.planar)
+
+
+@lru_cache(maxsize=1 << 16)
+def _cached_vertex_set(a: float, b: float, others: tuple[float, ...], planar: bool) -> ArcSet:
+    """``vertex_set_from_sides``, kept: the same sides recur across strata and blocks."""
+    return vertex_set_from_sides(a, b, others, planar)
 
 
 def _reach_of_others(eq: Equation, skip: set[int]) -> tuple[float, float]:
