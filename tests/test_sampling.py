@@ -31,17 +31,23 @@ def product(angles, sides):
 arcs = st.lists(st.tuples(st.floats(0, 2 * math.pi), st.floats(0, 3)), min_size=1, max_size=3)
 
 
+def random_limits(data, n):
+    """A limit of one to three arcs, or none, on each of n joints."""
+    return [ArcSet((lo, lo + w) for lo, w in data.draw(arcs)) if data.draw(st.booleans())
+            else ArcSet.full() for _ in range(n)]
+
+
+def closes_within(row, sides, limits, residual=1e-9):
+    return (np.abs(product(row, sides) - np.eye(3)).max() < residual
+            and all(lim.contains(float(v)) for v, lim in zip(row, limits)))
+
+
 @settings(max_examples=40, derandomize=True, deadline=None)
 @given(st.lists(st.floats(0.2, 2.9), min_size=4, max_size=7), st.data())
 def test_samples_close_the_loop_within_the_limits(sides, data):
-    n = len(sides)
-    limits = [ArcSet((lo, lo + w) for lo, w in data.draw(arcs)) if data.draw(st.booleans())
-              else ArcSet.full() for _ in range(n)]
-    found = sample_solutions(sides, limits, limits, count=64)
-    for row in found:
-        assert np.abs(product(row, sides) - np.eye(3)).max() < 1e-9
-        for value, lim in zip(row, limits):
-            assert lim.contains(float(value))
+    limits = random_limits(data, len(sides))
+    for row in sample_solutions(sides, limits, limits, count=64):
+        assert closes_within(row, sides, limits)
 
 
 def test_a_generic_unlimited_loop_has_samples():
@@ -66,19 +72,13 @@ def test_draws_lie_in_the_set_and_membership_agrees(pieces):
     assert list(contains_many(s, probe)) == [s.contains(float(x)) for x in probe]
 
 
-def closes_within(row, sides, limits):
-    return (np.abs(product(row, sides) - np.eye(3)).max() < 1e-9
-            and all(lim.contains(float(v)) for v, lim in zip(row, limits)))
-
-
 @settings(max_examples=40, derandomize=True, deadline=None)
 @given(st.lists(st.floats(0.05, 3.1), min_size=4, max_size=8), st.data())
 def test_descents_close_the_loop_within_the_limits(sides, data):
-    n = len(sides)
-    limits = [ArcSet((lo, lo + w) for lo, w in data.draw(arcs)) if data.draw(st.booleans())
-              else ArcSet.full() for _ in range(n)]
+    """To 1e-11 by scipy's product: descents are kept only closing to 1e-12."""
+    limits = random_limits(data, len(sides))
     for row in descend(sides, limits, limits, count=16):
-        assert closes_within(row, sides, limits)
+        assert closes_within(row, sides, limits, residual=1e-11)
 
 
 SEVEN = [0.9, 1.2, 0.7, 1.4, 0.8, 1.1, 1.0]
