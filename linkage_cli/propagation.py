@@ -182,8 +182,6 @@ def feasible(eq: Equation, limits: Limits) -> bool:
     return False
 
 
-
-
 def _samples(eq: Equation, boxes: list[Box], count: int):
     """Verified solutions within the limits (rows of vertex angles), drawn at random
     (``sampling``); none for planar equations, slides and fewer than four vertices."""
@@ -193,9 +191,9 @@ def _samples(eq: Equation, boxes: list[Box], count: int):
                             [lim for _, lim, _ in boxes], count)
 
 
-#: fewest vertices for which samples and Gauss-Newton descents are tried (with four,
-#: they cost more than the exact searches they spare: measured on the six-bar and
-#: cyclohexane)
+#: fewest vertices for which Gauss-Newton descents are tried (with four they, like
+#: samples, cost more than the exact searches they spare: measured on the six-bar
+#: and cyclohexane)
 DESCENT_VERTICES = 5
 
 
@@ -314,7 +312,7 @@ def _candidates(eq: Equation, limits: Limits) -> list[list[Candidate]]:
     return found
 
 
-#: descents aimed at each gap of the candidates that no sample opened
+#: descents aimed at each gap of the candidates that no stratum opened
 AIMED_STARTS = 2
 
 
@@ -322,26 +320,30 @@ def _aimed_descents(eq: Equation, boxes: list[Box], found: list[list[Candidate]]
     """Verified solutions within the limits, AIMED_STARTS per gap of the candidates
     not yet open: Gauss-Newton descents (``sampling.descend_within``) with the
     gap's vertex pinned at the middle of the gap, all gaps in one batch."""
-    lo, hi = [], []
-    n = eq.n
-    rng = np.random.default_rng(0)
+    aims = []  # (vertex, middle of the gap)
     for k, cands in enumerate(found):
         box = boxes[k][2]
-        m = len(cands)
         for idx, c in enumerate(cands):
-            after = cands[(idx + 1) % m]
-            nxt = after.angle + (TAU if idx + 1 == m else 0.0)
+            after, nxt = _next_end(cands, idx)
             mid = 0.5 * (c.angle + nxt)
-            if c.opens_after or after.opens_before or nxt - c.angle <= 4 * ATOL or not box.contains(mid):
-                continue
-            rows_lo, rows_hi = start_pieces([b for _, _, b in boxes], AIMED_STARTS, rng)
-            rows_lo[:, k] = rows_hi[:, k] = mid
-            lo.append(rows_lo)
-            hi.append(rows_hi)
-    if not lo:
-        return np.empty((0, n))
-    return descend_within(eq.sides, np.concatenate(lo), np.concatenate(hi),
-                          [lim for _, lim, _ in boxes], rng)
+            if not (c.opens_after or after.opens_before or nxt - c.angle <= 4 * ATOL
+                    or not box.contains(mid)):
+                aims.append((k, mid))
+    if not aims:
+        return np.empty((0, eq.n))
+    rng = np.random.default_rng(0)
+    lo, hi = start_pieces([both for _, _, both in boxes], AIMED_STARTS * len(aims), rng)
+    rows = np.arange(len(lo))
+    vertex = np.repeat([k for k, _ in aims], AIMED_STARTS)
+    lo[rows, vertex] = hi[rows, vertex] = np.repeat([mid for _, mid in aims], AIMED_STARTS)
+    return descend_within(eq.sides, lo, hi, [lim for _, lim, _ in boxes], rng)
+
+
+def _next_end(cands: list[Candidate], idx: int) -> tuple[Candidate, float]:
+    """The candidate after ``idx`` (circularly) and its angle, past the one at ``idx``."""
+    m = len(cands)
+    after = cands[(idx + 1) % m]
+    return after, after.angle + (TAU if idx + 1 == m else 0.0)
 
 
 def _open_sampled_gaps(cands: list[Candidate], values: np.ndarray) -> None:
@@ -482,18 +484,16 @@ def project_slot(eq: Equation, limits: Limits, slot: Slot,
     # gaps first (known from a stratum that continues into them, else tested):
     # the projection is closed, so the end points of a gap that is in belong to
     # it; only a candidate between two gaps that are out needs a test of its own
-    m = len(cands)
     gaps = []
     for idx, c in enumerate(cands):
-        after = cands[(idx + 1) % m]
-        nxt = after.angle + (TAU if idx + 1 == m else 0.0)
+        after, nxt = _next_end(cands, idx)
         mid = 0.5 * (c.angle + nxt)
         opened = (c.opens_after or after.opens_before) and box.contains(mid)
         spared = known is not None and _holds(known, c.angle, nxt)
         gaps.append(nxt - c.angle > 4 * ATOL and (opened or spared or ok(mid)))
     pieces: list[tuple[float, float]] = []
     for idx, c in enumerate(cands):
-        nxt = cands[(idx + 1) % m].angle + (TAU if idx + 1 == m else 0.0)
+        _, nxt = _next_end(cands, idx)
         if gaps[idx]:
             pieces.append((c.angle, nxt))
         elif not gaps[idx - 1] and ok(c.angle):

@@ -133,7 +133,6 @@ def _verified(angles: np.ndarray, sides: Sequence[float], limits: Sequence[ArcSe
     return ok
 
 
-
 #: Gauss-Newton steps of a descent, and how many descents run side by side
 DESCENT_STEPS = 10
 DESCENT_STARTS = 12
