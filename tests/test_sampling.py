@@ -91,6 +91,8 @@ def test_descents_find_what_samples_rarely_do():
     limit, while most descents end on a solution within them."""
     found = descend(SEVEN, SEVEN_LIMITS, SEVEN_LIMITS, count=24)
     assert len(found) >= 12
+    # 24 draws for each of three closing places, two mirror closures each
+    assert len(sample_solutions(SEVEN, SEVEN_LIMITS, SEVEN_LIMITS, count=24)) < 6
     assert all(closes_within(row, SEVEN, SEVEN_LIMITS) for row in found)
 
 
