@@ -17,6 +17,8 @@ import numpy as np
 from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 
+from linkage_cli import equation as equation_module
+from linkage_cli import propagation
 from linkage_cli.arcs import ArcSet
 from linkage_cli.equation import Factor, normalize
 from linkage_cli.propagation import solve_all
@@ -34,8 +36,12 @@ def equation(sides):
 
 
 def best_of(fn, repeat):
+    """Best time of ``repeat`` cold runs: the solver's caches emptied before each
+    (vertex sets by sides, sums of limits), as in a fresh process."""
     best = math.inf
     for _ in range(repeat):
+        equation_module._cached_vertex_set.cache_clear()
+        propagation._signed_sum.cache_clear()
         start = time.perf_counter()
         fn()
         best = min(best, time.perf_counter() - start)
@@ -78,7 +84,7 @@ def main() -> None:
     seven_limits = {f"t{k + 1}": ArcSet([lim]) for k, lim in enumerate(SEVEN_LIMITS)}
     free = [(0.0, 2 * math.pi)] * 5
 
-    # a fresh equation each run: an equation keeps its pinnings (Equation.pin_vertex)
+    # a fresh equation each run too: an equation keeps its pinnings (Equation.pin_vertex)
     t_fig4 = best_of(lambda: solve_all(equation(FIG4), {}), 20)
     t_seven = best_of(lambda: solve_all(equation(SEVEN), seven_limits), 3)
     t_scan_fig4 = best_of(lambda: scan(FIG4, free, 0, grid=60, restarts=3), 1) * 5
