@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterator, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
 
 import numpy as np
@@ -279,11 +279,16 @@ INTERIOR_MARGIN = 1e-7
 @dataclass
 class Candidate:
     """A candidate end point of a projection, and whether the gap after or before
-    it is known to belong to the projection (a stratum continues into it)."""
+    it is known to belong to the projection (a stratum continues into it).
+
+    ``pending``: stratum ends at this angle not yet tried (``_try_pending``):
+    the candidate is needed only if one of them extends within the limits.
+    Empty for a candidate that is kept as it is."""
 
     angle: float
     opens_after: bool = False
     opens_before: bool = False
+    pending: list[tuple[Equation, Slot, float, int, bool]] = field(default_factory=list)
 
 
 def _candidates(eq: Equation, limits: Limits) -> list[list[Candidate]]:
@@ -293,17 +298,24 @@ def _candidates(eq: Equation, limits: Limits) -> list[list[Candidate]]:
     solution set in a stratum (not pinning k) whose configuration there lies
     within all limits.  Every true end point of the projection is one of these.
     The strata are enumerated once for all vertices.
+
+    Where descents are tried (``_descends``), whether a stratum's end extends
+    within the limits is left ``pending``: a superset of the candidates
+    splits the projection just as well, and most ends turn out to lie between
+    gaps that verified solutions open, where they need no test at all
+    (``_settle_pending``).
     """
     boxes = _boxes(eq, limits)
     assert boxes is not None
     places = slots(eq)
+    lazy = _descends(eq)
     out = [[Candidate(e) for e in lim.endpoints()] for _, lim, _ in boxes]
     keys = [_key(eq, places[i]) for i in _binding(boxes)]
     for stratum in _strata(eq, limits, keys):
         for k, slot in enumerate(places):
             st = slot_named(stratum, _key(eq, slot))
             if st is not None:
-                out[k].extend(_stratum_ends(eq, slot, stratum, st, limits, boxes[k][2]))
+                out[k].extend(_stratum_ends(eq, slot, stratum, st, limits, boxes[k][2], lazy))
     found = [_dedupe(c, circular=slot[0] == "v") for c, slot in zip(out, places)]
     if _descends(eq):
         aimed = _aimed_descents(eq, boxes, found)
@@ -364,7 +376,7 @@ def _open_sampled_gaps(cands: list[Candidate], values: np.ndarray) -> None:
 
 
 def _stratum_ends(eq: Equation, slot: Slot, stratum: Equation, st: Slot, limits: Limits,
-                  box: PointSet) -> list[Candidate]:
+                  box: PointSet, lazy: bool = False) -> list[Candidate]:
     """End points of slot ``st``'s solution set in a stratum, mapped to ``slot`` of ``eq``.
 
     Only those inside the slot's box (S & L of the unpinned equation) can bound
@@ -387,14 +399,15 @@ def _stratum_ends(eq: Equation, slot: Slot, stratum: Equation, st: Slot, limits:
             rest = rest.minkowski_sum(limits.get(q, ArcSet.full()).affine(s, 0.0))
         ends = {e for arc in arcs for e in arc}
         return [Candidate(e - shift - r) for e in ends for r in rest.endpoints()]
-    return _ends_in_box(vertex_set(stratum, kt), stratum, st, shift, limits, box)
+    return _ends_in_box(vertex_set(stratum, kt), stratum, st, shift, limits, box, lazy)
 
 
 def _ends_in_box(pieces: PointSet, stratum: Equation, st: Slot, shift: float,
-                 limits: Limits, box: PointSet) -> list[Candidate]:
+                 limits: Limits, box: PointSet, lazy: bool = False) -> list[Candidate]:
     """The finite end points of a stratum's solution set of slot ``st`` (shifted into
     the unpinned equation) that lie in ``box`` and extend to a solution within the
-    limits; a piece continuing strictly inside the limits opens the gap beside it."""
+    limits; a piece continuing strictly inside the limits opens the gap beside it.
+    ``lazy``: every end in the box, its test left pending."""
     out = []
     for lo, hi in pieces:
         if hi - lo >= TAU and st[0] == "v":
@@ -402,12 +415,82 @@ def _ends_in_box(pieces: PointSet, stratum: Equation, st: Slot, shift: float,
         for end, side in ((lo, 1), (hi, -1)):
             if math.isinf(end) or not box.contains(end - shift):
                 continue
-            pinned = pin_slot(stratum, st, end)
-            if not feasible(pinned, limits):
+            check = (stratum, st, end, side, hi - lo > ATOL)
+            if lazy:
+                out.append(Candidate(end - shift, pending=[check]))
                 continue
-            opens = hi - lo > ATOL and _strictly_inside(pinned, limits)
-            out.append(Candidate(end - shift, opens and side > 0, opens and side < 0))
+            c = Candidate(end - shift)
+            if _extends(c, check, limits):
+                out.append(c)
     return out
+
+
+def _extends(c: Candidate, check, limits: Limits) -> bool:
+    """Whether a stratum's end (``check``) extends to a solution within the limits;
+    if its piece continues strictly inside them, it opens ``c``'s gap on that side."""
+    stratum, st, end, side, wide = check
+    pinned = pin_slot(stratum, st, end)
+    if not feasible(pinned, limits):
+        return False
+    if wide and _strictly_inside(pinned, limits):
+        if side > 0:
+            c.opens_after = True
+        else:
+            c.opens_before = True
+    return True
+
+
+def _try_pending(c: Candidate, limits: Limits) -> bool:
+    """Try ``c``'s pending stratum ends (``_extends``): whether it is needed."""
+    checks, c.pending = c.pending, []
+    results = [_extends(c, check, limits) for check in checks]
+    return any(results)
+
+
+def _settle_pending(cands: list[Candidate], box: PointSet, limits: Limits,
+                    known: ArcSet | None) -> None:
+    """Drop (in place) the pending candidates that are not needed, as far as it matters.
+
+    A pending candidate between two gaps that are open (or spared by ``known``)
+    lies inside the projection whether it is an end point or not: it stays,
+    untried.  One beside a gap still closed is tried; if none of its stratum
+    ends extends within the limits it is no end point of the projection and
+    goes, its two gaps becoming one (open if either was).  Repeated until no
+    candidate beside a closed gap is pending.
+    """
+    while True:
+        if not cands:
+            return
+        opened = []
+        for idx, c in enumerate(cands):
+            after, nxt = _next_end(cands, idx)
+            mid = 0.5 * (c.angle + nxt)
+            opened.append(((c.opens_after or after.opens_before) and box.contains(mid))
+                          or (known is not None and _holds(known, c.angle, nxt)))
+        drop = [idx for idx, c in enumerate(cands)
+                if c.pending and not (opened[idx] and opened[idx - 1])
+                and not _try_pending(c, limits)]
+        if not drop:
+            return
+        cands[:] = _without(cands, set(drop))  # in place: shared by a compound vertex's joints
+
+
+def _without(cands: list[Candidate], gone: set[int]) -> list[Candidate]:
+    """The circular candidates but those at ``gone``; a gap that merges an open one
+    is open (it is marked after the kept candidate before it)."""
+    kept: list[Candidate] = []
+    wraps = False  # an open gap among drops before the first kept candidate
+    for idx, c in enumerate(cands):
+        if idx not in gone:
+            kept.append(c)
+        elif c.opens_after or c.opens_before:
+            if kept:
+                kept[-1].opens_after = True
+            else:
+                wraps = True
+    if wraps and kept:
+        kept[-1].opens_after = True
+    return kept
 
 
 def _strictly_inside(eq: Equation, limits: Limits) -> bool:
@@ -435,15 +518,20 @@ def _dedupe(cands: list[Candidate], circular: bool = True) -> list[Candidate]:
     for c in ordered:
         a = place(c.angle)
         if out and a - out[-1].angle <= 4 * ATOL:
-            out[-1].opens_after |= c.opens_after
-            out[-1].opens_before |= c.opens_before
+            _absorb(out[-1], c)
         else:
-            out.append(Candidate(a, c.opens_after, c.opens_before))
+            out.append(Candidate(a, c.opens_after, c.opens_before, list(c.pending)))
     if circular and len(out) > 1 and out[0].angle + TAU - out[-1].angle <= 4 * ATOL:
-        last = out.pop()
-        out[0].opens_after |= last.opens_after
-        out[0].opens_before |= last.opens_before
+        _absorb(out[0], out.pop())
     return out
+
+
+def _absorb(kept: Candidate, other: Candidate) -> None:
+    """Merge ``other`` (at the same place) into ``kept``: its gap knowledge, and its
+    pending tests (none when either is kept as it is)."""
+    kept.opens_after |= other.opens_after
+    kept.opens_before |= other.opens_before
+    kept.pending = kept.pending + other.pending if kept.pending and other.pending else []
 
 
 def project_vertex(eq: Equation, limits: Limits, k: int,
@@ -479,6 +567,7 @@ def project_slot(eq: Equation, limits: Limits, slot: Slot,
 
     if not circular:
         return _project_line(cands, ok)
+    _settle_pending(cands, box, limits, known)
     if not cands:
         return box if ok(0.0) else ArcSet.empty()
     # gaps first (known from a stratum that continues into them, else tested):

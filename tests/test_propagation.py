@@ -7,7 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from linkage_cli.arcs import TAU, ArcSet
-from linkage_cli.propagation import feasible, project, solve_all, witness
+from linkage_cli.propagation import Candidate, _without, feasible, project, solve_all, witness
 
 from .oracles.spherical import (
     RawFactor,
@@ -175,3 +175,19 @@ def test_end_points_where_limits_touch_at_an_isolated_configuration_have_witness
               "q4": [(5.429245483145065, 8.469582753315333)],
               "q5": [(1e-07, 2.0000001)]}
     assert_sound_and_tight(raw, limits, samples=30)
+
+
+def test_dropping_a_candidate_merges_its_gaps_open_if_either_was():
+    """Candidates at 1, 2, 3 (circular); the gap (2, 3) is open.  Dropping 2 leaves
+    the gap (1, 3), which holds (2, 3) and so is open; dropping 1 and 2 leaves the
+    gap round from 3 to 3 + 2 pi, open too."""
+    def cands():
+        return [Candidate(1.0), Candidate(2.0, opens_after=True), Candidate(3.0)]
+
+    kept = _without(cands(), {1})
+    assert [c.angle for c in kept] == [1.0, 3.0]
+    assert kept[0].opens_after and not kept[1].opens_after
+    kept = _without(cands(), {0, 1})
+    assert [c.angle for c in kept] == [3.0] and kept[0].opens_after
+    kept = _without(cands(), {0})
+    assert [(c.angle, c.opens_after) for c in kept] == [(2.0, True), (3.0, False)]
