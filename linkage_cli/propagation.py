@@ -338,8 +338,8 @@ def _aimed_descents(eq: Equation, boxes: list[Box], found: list[list[Candidate]]
         for idx, c in enumerate(cands):
             after, nxt = _next_end(cands, idx)
             mid = 0.5 * (c.angle + nxt)
-            if not (c.opens_after or after.opens_before or nxt - c.angle <= 4 * ATOL
-                    or not box.contains(mid)):
+            if (nxt - c.angle > 4 * ATOL and box.contains(mid)
+                    and not _known_in(c, after, nxt, box, None)):
                 aims.append((k, mid))
     if not aims:
         return np.empty((0, eq.n))
@@ -349,6 +349,14 @@ def _aimed_descents(eq: Equation, boxes: list[Box], found: list[list[Candidate]]
     vertex = np.repeat([k for k, _ in aims], AIMED_STARTS)
     lo[rows, vertex] = hi[rows, vertex] = np.repeat([mid for _, mid in aims], AIMED_STARTS)
     return descend_within(eq.sides, lo, hi, [lim for _, lim, _ in boxes], rng)
+
+
+def _known_in(c: Candidate, after: Candidate, nxt: float, box: PointSet,
+              known: ArcSet | None) -> bool:
+    """Whether the gap from ``c`` to ``after`` (at angle ``nxt``) is in without a
+    test: opened by a stratum or a verified solution, or spared by ``known``."""
+    opened = (c.opens_after or after.opens_before) and box.contains(0.5 * (c.angle + nxt))
+    return opened or (known is not None and _holds(known, c.angle, nxt))
 
 
 def _next_end(cands: list[Candidate], idx: int) -> tuple[Candidate, float]:
@@ -461,12 +469,7 @@ def _settle_pending(cands: list[Candidate], box: PointSet, limits: Limits,
     while True:
         if not cands:
             return
-        opened = []
-        for idx, c in enumerate(cands):
-            after, nxt = _next_end(cands, idx)
-            mid = 0.5 * (c.angle + nxt)
-            opened.append(((c.opens_after or after.opens_before) and box.contains(mid))
-                          or (known is not None and _holds(known, c.angle, nxt)))
+        opened = [_known_in(c, *_next_end(cands, idx), box, known) for idx, c in enumerate(cands)]
         drop = [idx for idx, c in enumerate(cands)
                 if c.pending and not (opened[idx] and opened[idx - 1])
                 and not _try_pending(c, limits)]
@@ -576,10 +579,8 @@ def project_slot(eq: Equation, limits: Limits, slot: Slot,
     gaps = []
     for idx, c in enumerate(cands):
         after, nxt = _next_end(cands, idx)
-        mid = 0.5 * (c.angle + nxt)
-        opened = (c.opens_after or after.opens_before) and box.contains(mid)
-        spared = known is not None and _holds(known, c.angle, nxt)
-        gaps.append(nxt - c.angle > 4 * ATOL and (opened or spared or ok(mid)))
+        gaps.append(nxt - c.angle > 4 * ATOL
+                    and (_known_in(c, after, nxt, box, known) or ok(0.5 * (c.angle + nxt))))
     pieces: list[tuple[float, float]] = []
     for idx, c in enumerate(cands):
         _, nxt = _next_end(cands, idx)
