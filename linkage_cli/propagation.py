@@ -299,16 +299,16 @@ def _candidates(eq: Equation, limits: Limits) -> list[list[Candidate]]:
     within all limits.  Every true end point of the projection is one of these.
     The strata are enumerated once for all vertices.
 
-    Where descents are tried (``_descends``), whether a stratum's end extends
-    within the limits is left ``pending``: a superset of the candidates
-    splits the projection just as well, and most ends turn out to lie between
-    gaps that verified solutions open, where they need no test at all
-    (``_settle_pending``).
+    Whether a stratum's end extends within the limits is left ``pending`` (in
+    equations without slides; with slides it is tested at once): a superset of the
+    candidates splits the projection just as well, and most ends turn out to
+    lie between gaps that are in (opened by verified solutions, or tested),
+    where they need no test at all (``_settle_pending``).
     """
     boxes = _boxes(eq, limits)
     assert boxes is not None
     places = slots(eq)
-    lazy = _descends(eq)
+    lazy = not eq.has_slides
     out = [[Candidate(e) for e in lim.endpoints()] for _, lim, _ in boxes]
     keys = [_key(eq, places[i]) for i in _binding(boxes)]
     for stratum in _strata(eq, limits, keys):
