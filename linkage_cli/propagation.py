@@ -182,15 +182,6 @@ def feasible(eq: Equation, limits: Limits) -> bool:
     return False
 
 
-def _samples(eq: Equation, boxes: list[Box], count: int):
-    """Verified solutions within the limits (rows of vertex angles), drawn at random
-    (``sampling``); none for planar equations, slides and fewer than four vertices."""
-    if eq.planar or eq.has_slides or eq.n < 4:
-        return ()
-    return sample_solutions(eq.sides, [both for _, _, both in boxes],
-                            [lim for _, lim, _ in boxes], count)
-
-
 #: fewest vertices for which Gauss-Newton descents are tried (with four they, like
 #: samples, cost more than the exact searches they spare: measured on the six-bar
 #: and cyclohexane)
@@ -214,10 +205,15 @@ def _evidence(eq: Equation, boxes: list[Box]):
 
 
 def sampled_solutions(eq: Equation, limits: Limits, count: int) -> list[dict[str, float]]:
-    """Random solutions within the limits (``_samples``), as the variables' values."""
+    """Verified solutions within the limits drawn at random (``sampling``), as the
+    variables' values; none for planar equations, slides and fewer than four vertices."""
     boxes = _boxes(eq, limits)
+    if boxes is None or eq.planar or eq.has_slides or eq.n < 4:
+        return []
+    rows = sample_solutions(eq.sides, [both for _, _, both in boxes],
+                            [lim for _, lim, _ in boxes], count)
     out = []
-    for row in _samples(eq, boxes, count) if boxes is not None else ():
+    for row in rows:
         values: dict[str, float] = {}
         for vertex, angle in zip(eq.vertices, row):
             values.update(split_compound(vertex.terms, float(angle) - vertex.const, limits))

@@ -99,8 +99,8 @@ def solve(mechanism: Mechanism, fix: Mapping[str, float] | None = None,
         sets = graph.refine(equations, sets, precision, own_limits=domains)
     sets, cut_loops = _within_strokes(mechanism, reduced, sets, domains)
     if sets is not None:
-        domains.update({q: sets[q] for loop, _ in reduced.indicatrix_loops for q in loop.joints
-                        if _binding_strokes(loop, domains)})
+        domains.update({q: sets[q] for loop, _ in reduced.indicatrix_loops
+                        if _binding_strokes(loop, domains) for q in loop.joints})
     values = graph.mechanism_witness(equations, sets, precision, limits=domains) if sets is not None else None
     for loop, spans in reduced.indicatrix_loops:  # §9.1: prismatic values by a linear system
         slid = prismatic_complete(loop, values) if values is not None else None
