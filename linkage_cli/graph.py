@@ -355,21 +355,33 @@ def closes_at(equations: Sequence[Equation], domains: Mapping[str, ArcSet], q: s
 
 
 def _decides(equations, domains, x: str, value: float, precision: float, exact: bool,
-             own=None) -> bool:
+             own=None, trace: list[Domains] | None = None) -> bool:
     """Whether the mechanism closes with x at ``value``.  With x the only cut
-    (``exact``), the rest is acyclic and propagation decides exactly; else a
-    witness is asked for (a sound yes; a no may be wrong, and only guides
-    splitting: nothing is removed without a propagation proof)."""
+    (``exact``), the rest is acyclic and propagation decides exactly (the shared
+    variables' exact domains there are appended to ``trace``); else a witness is
+    asked for (a sound yes; a no may be wrong, and only guides splitting:
+    nothing is removed without a propagation proof)."""
     if not exact:
         return closes_at(equations, domains, x, value, precision) is not None
+    narrowed = shared_domains_at(equations, domains, x, value, precision, own)
+    if narrowed is not None and trace is not None:
+        trace.append(narrowed)
+    return narrowed is not None
+
+
+def shared_domains_at(equations, domains, x: str, value: float, precision: float,
+                      own=None) -> Domains | None:
+    """The shared variables' domains with x pinned at ``value`` (exact when x is the
+    only cut: the rest is acyclic), or None when the mechanism does not close there."""
     pinned = {**domains, x: ArcSet.point(value)}
     return propagate(equations, pinned, precision, only=shared_variables(equations),
-                     own_limits=own) is not None
+                     own_limits=own)
 
 
 def refine(equations: Sequence[Equation], domains: Domains, precision: float = 1e-9,
            samples: int = 180, block: float = TAU / 90,
-           own_limits: Mapping[str, ArcSet] | None = None) -> Domains | None:
+           own_limits: Mapping[str, ArcSet] | None = None,
+           trace: list[Domains] | None = None) -> Domains | None:
     """Tighten the domains of a graph with cycles (method notes §6-§7).
 
     For each cut variable x (fixing it breaks the cycles), its domain is
@@ -381,7 +393,9 @@ def refine(equations: Sequence[Equation], domains: Domains, precision: float = 1
     other variables' domains are then the union of the propagations over
     blocks of x's domain no wider than ``block``.  None when x has no value.
     ``own_limits``: the joints' own limits (see ``propagate``), when ``domains``
-    is a propagation of these equations.
+    is a propagation of these equations.  ``trace``: with a single cut, the
+    exact domains at every value of it found to close are appended to it
+    (``reach`` builds configurations from them).
     """
     result = dict(domains)
     cuts = cut_variables(equations)
@@ -389,7 +403,7 @@ def refine(equations: Sequence[Equation], domains: Domains, precision: float = 1
         kept: list[tuple[float, float]] = []
         for lo, hi in result[x].arcs:
             kept += _refine_arc(equations, result, x, lo, hi, precision, TAU / samples,
-                                len(cuts) == 1, own_limits)
+                                len(cuts) == 1, own_limits, trace)
         if not kept:
             return None
         result[x] = ArcSet(kept, tol=PROOF_MARGIN)
@@ -400,21 +414,22 @@ def refine(equations: Sequence[Equation], domains: Domains, precision: float = 1
 
 
 def _refine_arc(equations, domains: Domains, x: str, lo: float, hi: float, precision: float,
-                step: float, exact: bool, own=None) -> list[tuple[float, float]]:
+                step: float, exact: bool, own=None,
+                trace: list[Domains] | None = None) -> list[tuple[float, float]]:
     if hi - lo <= precision:
         return [(lo, hi)]
     count = max(1, int(-(-(hi - lo) // step)))
     grid = [lo + (hi - lo) * i / count for i in range(count + 1)]
-    ok = [_decides(equations, domains, x, g, precision, exact, own) for g in grid]
+    ok = [_decides(equations, domains, x, g, precision, exact, own, trace) for g in grid]
     kept: list[tuple[float, float]] = []
     for i in range(count):
         kept += _settle(equations, domains, x, grid[i], grid[i + 1], ok[i], ok[i + 1], precision,
-                        exact, own)
+                        exact, own, trace)
     return kept
 
 
 def _settle(equations, domains, x, a, b, ok_a, ok_b, precision, exact,
-            own=None) -> list[tuple[float, float]]:
+            own=None, trace: list[Domains] | None = None) -> list[tuple[float, float]]:
     """What to keep of [a, b]: whole when both ends close; else what propagation
     cannot exclude, bisected until its pieces are narrower than the precision
     (but not TINY: propagation widens domains thinner than that).
@@ -437,10 +452,12 @@ def _settle(equations, domains, x, a, b, ok_a, ok_b, precision, exact,
             kept.append((lo, hi))
             continue
         mid = 0.5 * (lo + hi)
-        ok_lo, ok_mid, ok_hi = (_decides(equations, domains, x, v, precision, exact, own)
+        ok_lo, ok_mid, ok_hi = (_decides(equations, domains, x, v, precision, exact, own, trace)
                                 for v in (lo, mid, hi))
-        kept += _settle(equations, domains, x, lo, mid, ok_lo, ok_mid, precision, exact, own)
-        kept += _settle(equations, domains, x, mid, hi, ok_mid, ok_hi, precision, exact, own)
+        kept += _settle(equations, domains, x, lo, mid, ok_lo, ok_mid, precision, exact, own,
+                        trace)
+        kept += _settle(equations, domains, x, mid, hi, ok_mid, ok_hi, precision, exact, own,
+                        trace)
     return kept
 
 

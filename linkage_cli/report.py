@@ -9,8 +9,8 @@ from rich.table import Table
 from rich.text import Text
 
 from .arcs import TAU, ArcSet, IntervalSet
-from .graph import PROOF_MARGIN
 from .model import Joint
+from .reach import tightness
 from .solver import JointResult, Solution
 
 
@@ -101,8 +101,9 @@ def solution_table(solution: Solution, units: str) -> Group:
             lines.append(Text("  " + ", ".join(
                 f"{q} = {format_value(v, mech.joint(q), units)}" for q, v in config.items())))
     if solution.assembles and solution.cyclic:
-        lines.append(Text("sets are enclosures (the loops share joints in a cycle): end points to "
-                          f"{max(solution.precision, PROOF_MARGIN):g} rad; isolated values shown as {{v}}"))
+        lines.append(Text("sets are enclosures (the loops share joints in a cycle): nothing "
+                          "reachable is left out; isolated values shown as {v}"))
+        lines.append(Text(tightness_line(solution, units)))
     elif solution.assembles and not all(r.exact for r in solution.joints):
         vague = ", ".join(r.joint.name for r in solution.joints if not r.exact)
         lines.append(Text(f"not exact: {vague} (a spatial loop solved through its spherical "
@@ -111,6 +112,42 @@ def solution_table(solution: Solution, units: str) -> Group:
                           "fixed relative to each other and span space)"))
     lines.append(Text(f"solved in {solution.seconds * 1000:.1f} ms", style="dim"))
     return Group(*lines)
+
+
+#: an enclosure's end this close to a verified value is reported as tight
+TIGHT = 1e-6
+
+
+def tight_to(solution: Solution, name: str, s: ArcSet | IntervalSet) -> float | None:
+    """How far the ends of an enclosure may be from the truth (``reach.tightness``)."""
+    ends = solution.reached.get(name)
+    return None if ends is None else tightness(s, ends)
+
+
+def tightness_line(solution: Solution, units: str) -> str:
+    """``ends within reach of verified configurations: t6 by 0.088, ...; the others to 1e-06``."""
+    named = [(r.joint.name, r.joint, r.feasible) for r in solution.joints]
+    named += [(a, None, s) for a, s in solution.auxiliary]
+    loose, unknown = [], []
+    for name, joint, s in named:
+        t = tight_to(solution, name, s)
+        if t is None:
+            unknown.append(name)
+        elif t > TIGHT:
+            revolute = joint is None or joint.revolute
+            shown = (f"{math.degrees(t):.3g}°" if units == "deg" else f"{t:.3g} rad") if revolute \
+                else f"{t:.3g}"
+            loose.append((t, f"{name} {shown}"))
+    parts = []
+    if loose:
+        parts.append("may reach past the truth by up to: " + ", ".join(
+            text for _, text in sorted(loose, key=lambda item: -item[0])))
+    if unknown:
+        parts.append("an arc holds no verified value: " + ", ".join(unknown))
+    tight = f"every other end is within {TIGHT:g} of a value verified configurations reach"
+    if not parts:
+        return f"every end is within {TIGHT:g} of a value verified configurations reach"
+    return "ends " + "; ".join(parts) + f" ({tight})"
 
 
 def full_turns(solution: Solution, joints) -> list[str]:
@@ -148,6 +185,16 @@ def _pieces(s: ArcSet | IntervalSet) -> list[list[float | None]]:
     return out
 
 
+def _reached_fields(solution: Solution, name: str, s: ArcSet | IntervalSet) -> dict:
+    """``reached`` (per arc of an enclosure, its lowest and highest verified values, or
+    null) and ``tight_to`` (``reach.tightness``), for the sets of a cyclic solve."""
+    ends = solution.reached.get(name)
+    if ends is None:
+        return {}
+    return {"reached": [list(e) if e is not None else None for e in ends],
+            "tight_to": tightness(s, ends)}
+
+
 def solution_json(solution: Solution) -> dict:
     """The contract's ``solve --json`` document (radians)."""
     joints = []
@@ -160,6 +207,7 @@ def solution_json(solution: Solution) -> dict:
             "feasible": _pieces(r.feasible) if solution.assembles else [],
             "full": bool(solution.assembles and r.feasible.is_full()),
             "exact": r.exact,
+            **_reached_fields(solution, j.name, r.feasible),
         })
     return {
         "name": solution.mechanism.name,
@@ -169,7 +217,8 @@ def solution_json(solution: Solution) -> dict:
         "joints": joints,
         "auxiliary": [{"name": a, "feasible": _pieces(s) if solution.assembles else [],
                        "full": bool(solution.assembles and s.is_full()),
-                       "exact": all(r.exact for r in solution.joints)}
+                       "exact": all(r.exact for r in solution.joints),
+                       **_reached_fields(solution, a, s)}
                       for a, s in solution.auxiliary],
         "isolated_configurations": [dict(c) for c in solution.isolated],
         "four_bars": [{"loop": fb.loop, "type": fb.kind, "ground": [fb.joints[3], fb.joints[0]],

@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import time
-from collections.abc import Mapping
-from dataclasses import dataclass
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import graph
+from . import graph, reach
 from .arcs import ArcSet, IntervalSet
 from .conformations import isolated_configurations
 from .equation import Equation
@@ -54,6 +54,9 @@ class Solution:
     isolated: tuple[dict[str, float], ...] = ()
     #: the equations share variables in a cycle: the sets are enclosures found by splitting
     cyclic: bool = False
+    #: of an enclosure (``cyclic``): per variable, per arc of its set, the lowest and
+    #: highest values verified configurations reach in it, or None (``reach``)
+    reached: dict[str, list[tuple[float, float] | None]] = field(default_factory=dict)
 
 
 def factor_matrix(f, values: Mapping[str, float]) -> np.ndarray:
@@ -95,8 +98,9 @@ def solve(mechanism: Mechanism, fix: Mapping[str, float] | None = None,
         domains[name] = domains[name] & type(domains[name]).point(value)
     exact = graph.is_acyclic(equations)
     sets = graph.propagate(equations, domains, precision)
+    trace: list[dict[str, ArcSet]] = []  # exact domains at cut values that close
     if sets is not None and not exact:
-        sets = graph.refine(equations, sets, precision, own_limits=domains)
+        sets = graph.refine(equations, sets, precision, own_limits=domains, trace=trace)
     sets, cut_loops = _within_strokes(mechanism, reduced, sets, domains)
     if sets is not None:
         domains.update({q: sets[q] for loop, _ in reduced.indicatrix_loops
@@ -118,7 +122,7 @@ def solve(mechanism: Mechanism, fix: Mapping[str, float] | None = None,
         blocked_by = _why_fix_fails(mechanism, fix, equations, domains, precision) if fix else None
         sets = {q: type(lim).empty() for q, lim in domains.items()}
     else:
-        values = {j.name: values[j.name] for j in mechanism.joints}
+        configuration, values = values, {j.name: values[j.name] for j in mechanism.joints}
     inexact: set[str] = set()
     for loop, spans in reduced.indicatrix_loops if assembles else ():  # else all proved empty
         slid = prismatic_values(loop, sets, domains)
@@ -140,9 +144,56 @@ def solve(mechanism: Mechanism, fix: Mapping[str, float] | None = None,
     cuts = graph.cut_variables(equations) if assembles and not exact else []
     isolated = tuple(isolated_configurations(mechanism, equations, sets, cuts[0], precision)
                      if len(cuts) == 1 else ())
+    reached = (_reached(mechanism, equations, sets, domains, trace,
+                        [configuration, *isolated] if res < reach.RESIDUAL else list(isolated),
+                        cuts[0] if len(cuts) == 1 else None, precision)
+               if assembles and not exact else {})
     return Solution(mechanism, assembles, mobility, results, values, res,
                     precision, time.perf_counter() - start, fix, blocked_by, four_bars, auxiliary,
-                    isolated, not exact)
+                    isolated, not exact, reached)
+
+
+def _reached(mechanism: Mechanism, equations: Sequence[Equation], sets, own, trace,
+             configurations, cut: str | None, precision: float
+             ) -> dict[str, list[tuple[float, float] | None]]:
+    """``reach.reached_ends`` of an enclosure: candidates along the traced trajectories
+    and the values of verified ``configurations``; a trajectory's candidate counts
+    once its configuration closes every loop's 4x4 product and every equation.
+    An arc of the ``cut`` that no traced value fell in (an isolated fixed point,
+    narrower than the scan's step) gets a whole-mechanism witness of its own."""
+    joints = [j.name for j in mechanism.joints]
+    configurations = list(configurations)
+    trace = list(trace)
+    for lo, hi in sets[cut] if cut is not None else ():
+        for p in reach.approach(lo, hi):  # a branch ends at a cut end: values go as sqrt
+            exact = graph.shared_domains_at(equations, sets, cut, p, precision, own)
+            if exact is not None:
+                trace.append(exact)
+    found = reach.candidates(equations, trace, own)
+    for lo, hi in sets[cut] if cut is not None else ():
+        arc = ArcSet.closed(lo, hi)
+        if any(q == cut and arc.contains(v) for q, v, _ in found):
+            continue
+        narrowed = graph.propagate(equations, {**sets, cut: arc}, precision)
+        config = (graph.mechanism_witness(equations, narrowed, precision, limits=own)
+                  if narrowed is not None else None)
+        if config is not None and residual(mechanism, {j: config[j] for j in joints}) < reach.RESIDUAL:
+            configurations.append(config)
+    found += [(q, v, None) for c in configurations for q, v in c.items() if q in sets]
+
+    def verify(q: str, value: float, combo) -> float | None:
+        if combo is None:  # a value of a configuration verified already
+            return value
+        private = q not in combo
+        values = reach.configuration(equations, combo, own, q if private else None, value)
+        if values is None or any(j not in values for j in joints):
+            return None
+        if (residual(mechanism, {j: values[j] for j in joints}) >= reach.RESIDUAL
+                or max(eq.residual(values) for eq in equations) >= reach.RESIDUAL):
+            return None
+        return values[q]
+
+    return reach.reached_ends(sets, found, verify)
 
 
 def prismatic_values(loop: Loop, sets, limits) -> dict[str, IntervalSet] | None:

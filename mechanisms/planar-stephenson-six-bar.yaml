@@ -4,8 +4,9 @@ description: >
   A Stephenson chain: the ternary links (the ground, with pivots o1, o2, o4,
   and the coupler, with joints a, b, c) are not joined to each other.  A
   four-bar (o1, a, b, o2) and a five-bar (o2, b, c, d, o4) share two joints,
-  o2 and b: a cycle of loops, so the sets are enclosures (tight to 1e-8 rad)
-  found by splitting.  The output pivot o4 has stops.
+  o2 and b: a cycle of loops, so the sets are enclosures found by splitting
+  (o1, a and b tight to 1e-6; c, d and o4 up to 5 degrees too wide at an
+  end, as `linkage solve` reports).  The output pivot o4 has stops.
 joints:
   o1: {}
   a: {}

@@ -3,8 +3,8 @@ units: deg
 description: >
   A four-bar loop and a five-joint loop that share the joints `a` and `b`.
   The equations form a cycle through both shared joints, so the sets are
-  found by propagation with splitting (an enclosure tight to the precision,
-  backed by witnesses) rather than in closed form.
+  found by propagation with splitting (an enclosure, backed by witnesses)
+  rather than in closed form; `linkage solve` says how tight each end is.
 joints:
   a: {limits: [20, 160]}
   b: {}

@@ -199,3 +199,21 @@ def test_fix_works_across_loops():
     blocked = run("solve", EXAMPLES / "two-loop-chain.yaml", "--fix", "output=100")
     assert blocked.exit_code == 1
     assert "output cannot be fixed at 100°" in blocked.output
+
+
+def test_an_enclosure_says_how_tight_its_ends_are():
+    """A cycle of loops: JSON gives each arc's reached ends and ``tight_to``; the
+    table names the joints whose ends may reach past the truth."""
+    result, doc = json_of(EXAMPLES / "planar-stephenson-six-bar.yaml")
+    assert result.exit_code == 0
+    for entry in doc["joints"]:
+        assert not entry["exact"]
+        assert len(entry["reached"]) == len(entry["feasible"])
+        for (lo, hi), (r_lo, r_hi) in zip(entry["feasible"], entry["reached"]):
+            assert lo - 1e-6 <= r_lo <= r_hi <= hi + 1e-6
+            assert entry["tight_to"] >= max(r_lo - lo, hi - r_hi) - 1e-12
+    loose = {e["name"] for e in doc["joints"] if e["tight_to"] > 1e-6}
+    table = run("solve", EXAMPLES / "planar-stephenson-six-bar.yaml").output
+    assert "may reach past the truth by up to" in table
+    line = " ".join(table.split())
+    assert all(f"{q} " in line.split("may reach past the truth by up to:")[1] for q in loose)

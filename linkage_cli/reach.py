@@ -1,0 +1,212 @@
+"""How tight an enclosure is: the values inside it that verified configurations reach.
+
+When loops share joints in a cycle, every set is an outer enclosure
+(``graph.refine``): nothing reachable is left out, but an end may lie beyond
+the truth.  For each arc of each variable's enclosure this module finds the
+lowest and highest values inside it that verified configurations reach; the
+true ends lie between those and the enclosure's, so their distance bounds how
+loose the enclosure is.
+
+The configurations come from the cut values that ``refine`` found to close
+(its ``trace``).  With the cut x pinned the rest is acyclic, so the shared
+variables' domains there are exact.  A *trajectory* is one value of each
+shared variable (an isolated value; of an arc, its ends and middle) that
+every equation accepts: with all shared variables fixed the equations
+decouple, and each one's projection onto its private variables is exact.
+The extreme candidates of each arc are built into configurations and kept
+only when every loop's 4x4 product closes (residual below RESIDUAL).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from itertools import islice, product
+
+from .arcs import TAU, ArcSet, IntervalSet
+from .equation import Equation, closes, vertex_set
+from .graph import ISOLATED, shared_variables
+from .propagation import rigid_feasible, solve_all, witness
+
+Domains = Mapping[str, ArcSet | IntervalSet]
+#: a reached value's configuration must close every loop to this (as witnesses do)
+RESIDUAL = 1e-9
+#: combinations of shared values tried at one cut value
+MAX_TRAJECTORIES = 64
+#: candidates tried, nearest the end first, before an end is left without a reached value
+TRIES = 3
+
+
+def _choices(domain) -> list[float]:
+    """Values of a shared variable to combine: an isolated value, or an arc's ends and middle."""
+    out: list[float] = []
+    for lo, hi in domain:
+        out += [0.5 * (lo + hi)] if hi - lo < ISOLATED else [lo, 0.5 * (lo + hi), hi]
+    return out
+
+
+def _pinned(eq: Equation, values: Mapping[str, float]) -> Equation:
+    """``eq.pin(values)``, vertex by vertex in closed form (``pin_vertex``) where a
+    variable is a vertex's only one."""
+    for q, v in values.items():
+        k = eq.slide_of(q)
+        vertex = eq.vertices[eq.vertex_of(q)] if k is None else None
+        if vertex is None or len(vertex.terms) != 1 or eq.n == 0:
+            return eq.pin(values)
+        ((_, sign),) = vertex.terms
+        eq = eq.pin_vertex(eq.vertex_of(q), vertex.const + sign * v)
+        values = {p: w for p, w in values.items() if p != q}
+    return eq
+
+
+def _private_sets(pinned: Equation, own: Domains) -> dict[str, ArcSet | IntervalSet]:
+    """Exact set of every variable of an equation whose shared variables are pinned:
+    ``solve_all`` under ``own``; without limits, slides or compound vertices, each
+    vertex's solution set mapped to its variable (``q = s * (angle - c)``)."""
+    limits = {q: own[q] for q in pinned.variables if not own[q].is_full()}
+    if limits or pinned.has_slides or any(len(v.terms) != 1 for v in pinned.vertices):
+        return solve_all(pinned, limits)
+    out = {}
+    for k, vertex in enumerate(pinned.vertices):
+        ((q, sign),) = vertex.terms
+        out[q] = vertex_set(pinned, k).shift(-vertex.const).affine(sign, 0.0)
+    return out
+
+
+def trajectories(equations: Sequence[Equation], exact: Domains, own: Domains
+                 ) -> list[tuple[dict[str, float], dict[str, ArcSet | IntervalSet]]]:
+    """Combinations of the shared variables' values in ``exact`` (their exact domains
+    at a value of the cut) that every equation accepts, each with the exact sets of
+    the private variables along it (each equation pinned at its shared values, its
+    private variables within ``own``)."""
+    shared = sorted(shared_variables(equations))
+    pinned_sets: dict[tuple, dict | None] = {}  # (equation, its shared values) -> sets
+
+    def private_sets(k: int, eq: Equation, combo: Mapping[str, float]):
+        values = {q: combo[q] for q in eq.variables if q in combo}
+        key = (k, tuple(sorted(values.items())))
+        if key not in pinned_sets:
+            pinned = _pinned(eq, values)
+            if pinned.n == 0:
+                pinned_sets[key] = {} if rigid_feasible(pinned, own) else None
+            elif not closes(pinned):
+                pinned_sets[key] = None
+            else:
+                sets = _private_sets(pinned, own)
+                pinned_sets[key] = None if any(s.is_empty() for s in sets.values()) else sets
+        return pinned_sets[key]
+
+    out = []
+    for combo_values in islice(product(*(_choices(exact[q]) for q in shared)), MAX_TRAJECTORIES):
+        combo = dict(zip(shared, combo_values))
+        sets: dict[str, ArcSet | IntervalSet] = {}
+        for k, eq in enumerate(equations):
+            found = private_sets(k, eq, combo)
+            if found is None:
+                break
+            sets.update(found)
+        else:
+            out.append((combo, sets))
+    return out
+
+
+def configuration(equations: Sequence[Equation], combo: Mapping[str, float], own: Domains,
+                  q: str | None = None, value: float | None = None) -> dict[str, float] | None:
+    """Every variable's value along the trajectory ``combo`` (shared values), with the
+    private variable ``q`` at ``value``: each equation pinned at its shared values
+    and closed by ``propagation.witness``.  None when one does not close."""
+    values = dict(combo)
+    for eq in equations:
+        pinned = _pinned(eq, {p: combo[p] for p in eq.variables if p in combo})
+        limits = {p: own[p] for p in pinned.variables}
+        if q in limits:
+            limits[q] = type(own[q]).point(value)
+        if pinned.n == 0:
+            if not rigid_feasible(pinned, limits):
+                return None
+            continue
+        found = witness(pinned, limits)
+        if found is None:
+            return None
+        values.update(found)
+    return values
+
+
+def candidates(equations: Sequence[Equation], trace: Sequence[Domains], own: Domains
+               ) -> list[tuple[str, float, dict[str, float]]]:
+    """(variable, value, trajectory) for every value of every variable along every
+    trajectory at the traced cut values (of a private variable's set: its end points)."""
+    out = []
+    for exact in trace:
+        for combo, sets in trajectories(equations, exact, own):
+            out += [(q, v, combo) for q, v in combo.items()]
+            out += [(q, end, combo) for q, s in sets.items() for arc in s for end in arc
+                    if not math.isinf(end)]
+    return out
+
+
+#: how close to the ends of the cut's arcs extra trajectories are sought (``approach``)
+APPROACH = tuple(10.0 ** -k for k in range(2, 9))
+
+
+def approach(lo: float, hi: float) -> list[float]:
+    """Cut values stepping towards the ends of its arc [lo, hi] by factors of ten.
+
+    Where a branch of trajectories ends, at an end of the cut's set, other
+    variables move like the square root of the distance to it: the scan's
+    values 2 degrees apart miss the last 0.1 rad or so of their range."""
+    if hi - lo <= 2 * APPROACH[0]:
+        return []
+    return [e for d in APPROACH for e in (lo + d, hi - d)]
+
+
+def _place(s: ArcSet | IntervalSet, lo: float, hi: float, v: float) -> float | None:
+    """``v`` in the coordinates of the arc [lo, hi] of ``s`` (turned by whole turns
+    for an arc set), or None when it lies outside (by more than ISOLATED)."""
+    if isinstance(s, ArcSet):
+        v = lo + (v - lo + ISOLATED) % TAU - ISOLATED
+    return v if lo - ISOLATED <= v <= hi + ISOLATED else None
+
+
+def reached_ends(enclosure: Domains, found: Sequence[tuple[str, float, object]],
+                 verify) -> dict[str, list[tuple[float, float] | None]]:
+    """Per variable, per arc of its enclosure: the lowest and highest verified values in it.
+
+    ``found``: (variable, value, how to build its configuration);
+    ``verify(variable, value, how)`` returns the variable's value in a
+    configuration that closes, or None.  The TRIES candidates nearest each end
+    are tried, nearest first."""
+    by_variable: dict[str, list[tuple[float, object]]] = {}
+    for q, v, how in found:
+        by_variable.setdefault(q, []).append((v, how))
+    out: dict[str, list[tuple[float, float] | None]] = {}
+    for q, s in enclosure.items():
+        out[q] = []
+        for lo, hi in s:
+            inside = sorted((at, idx, how) for idx, (v, how) in enumerate(by_variable.get(q, []))
+                            if (at := _place(s, lo, hi, v)) is not None)
+            low = _first_verified(q, s, lo, hi, inside, verify)
+            high = _first_verified(q, s, lo, hi, reversed(inside), verify)
+            out[q].append(None if low is None or high is None else (low, high))
+    return out
+
+
+def _first_verified(q: str, s, lo: float, hi: float, ordered, verify) -> float | None:
+    """The first of ``ordered`` (at most TRIES) whose configuration closes, in arc coordinates."""
+    for at, _, how in islice(ordered, TRIES):
+        got = verify(q, at, how)
+        if got is not None and (placed := _place(s, lo, hi, got)) is not None:
+            return placed
+    return None
+
+
+def tightness(enclosure: ArcSet | IntervalSet, reached: Sequence[tuple[float, float] | None]
+              ) -> float | None:
+    """The largest distance from an end of an arc of the enclosure to the reached value
+    nearest it in that arc; None when some arc holds no reached value."""
+    worst = 0.0
+    for (lo, hi), ends in zip(enclosure, reached):
+        if ends is None:
+            return None
+        worst = max(worst, ends[0] - lo, hi - ends[1])
+    return worst

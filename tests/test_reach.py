@@ -1,0 +1,107 @@
+"""How tight the enclosures of cyclic solves are (``reach``): every reached end is
+checked by least squares on the full 4x4 loops with the joint fixed there."""
+
+import math
+
+import numpy as np
+import pytest
+
+from linkage_cli.arcs import ArcSet, IntervalSet
+from linkage_cli.reach import _place, approach, tightness
+
+from .examples import solved
+from .oracles.mechanism import solutions
+
+TAU = 2 * math.pi
+
+
+def enclosures(solution):
+    sets = {r.joint.name: r.feasible for r in solution.joints}
+    return sets | dict(solution.auxiliary)
+
+
+def reached_ends(solution, names):
+    """(joint, end value) of every reached end of the given joints."""
+    return [(q, v) for q in names for ends in solution.reached[q] if ends for v in ends]
+
+
+def assert_oracle_closes_at(mech, q, value, rng):
+    """Least squares finds a configuration with ``q`` fixed at ``value``: near an end
+    of a joint's range the closing configuration is flat, so it converges slowly."""
+    assert any(solutions(mech, rng, starts=1, fixed={q: value % TAU}, tol=1e-8)
+               for _ in range(30)), (q, value)
+
+
+@pytest.mark.parametrize("name, joints", [("spatial-six-bar", ("t6", "t2")),
+                                          ("planar-stephenson-six-bar", ("c",))])
+def test_reached_ends_close_by_least_squares(name, joints):
+    mech, solution = solved(name)
+    rng = np.random.default_rng(5)
+    for q, v in reached_ends(solution, joints):
+        assert_oracle_closes_at(mech, q, v, rng)
+
+
+@pytest.mark.parametrize("name", ["spatial-six-bar", "cyclohexane", "paper-fig8-loop",
+                                  "planar-stephenson-six-bar", "two-loops-sharing-two-joints"])
+def test_every_arc_of_every_enclosure_holds_its_reached_ends(name):
+    """Reached ends lie in their arc, ordered, and no farther from its ends than
+    the arc is wide; every arc holds one (each is a verified configuration's)."""
+    _, solution = solved(name)
+    sets = enclosures(solution)
+    assert set(solution.reached) == set(sets)
+    for q, s in sets.items():
+        assert len(solution.reached[q]) == len(s)
+        for (lo, hi), ends in zip(s, solution.reached[q]):
+            assert ends is not None, (q, lo, hi)
+            assert lo - 1e-6 <= ends[0] <= ends[1] <= hi + 1e-6, (q, lo, hi, ends)
+        assert 0.0 <= tightness(s, solution.reached[q]) <= s.measure() + 1e-6
+
+
+def test_six_bar_cut_angle_ends_are_tight_and_t6_ends_are_not():
+    """The cut angle a is found to 1e-8, so its ends are reached; t6's enclosure is
+    a union over 4-degree blocks of a, loose by up to a block's motion."""
+    _, solution = solved("spatial-six-bar")
+    sets = enclosures(solution)
+    assert tightness(sets["a"], solution.reached["a"]) < 1e-6
+    assert 1e-3 < tightness(sets["t6"], solution.reached["t6"]) < 0.1
+
+
+def test_six_bar_t6_reached_end_is_near_the_least_squares_minimum():
+    """Least squares cannot close with t6 0.01 below its lowest reached value:
+    the reached end is within 0.01 of the truth (the enclosure's end is 0.09 below)."""
+    mech, solution = solved("spatial-six-bar")
+    (low, _), = solution.reached["t6"]
+    rng = np.random.default_rng(3)
+    assert not solutions(mech, rng, starts=20, fixed={"t6": low - 0.01}, tol=1e-8)
+
+
+def test_isolated_fixed_points_are_each_reached():
+    """Fig. 8 is rigid: each of the four values of every joint is an isolated
+    configuration, built and verified on its own."""
+    _, solution = solved("paper-fig8-loop")
+    for q, s in enclosures(solution).items():
+        assert tightness(s, solution.reached[q]) < 1e-6, q
+
+
+def test_place_reads_values_in_the_coordinates_of_an_arc():
+    through_zero = ArcSet.closed(5.0, 7.0)  # 5 .. 2pi and 0 .. 0.717
+    ((lo, hi),) = through_zero.arcs
+    assert _place(through_zero, lo, hi, 0.5) == pytest.approx(0.5 + TAU)
+    assert _place(through_zero, lo, hi, 5.5) == pytest.approx(5.5)
+    assert _place(through_zero, lo, hi, 2.0) is None
+    line = IntervalSet.closed(-1.0, 2.0)
+    assert _place(line, -1.0, 2.0, 1.5) == 1.5
+    assert _place(line, -1.0, 2.0, 2.5) is None
+
+
+def test_tightness_is_the_largest_gap_at_an_end_and_none_without_a_value():
+    s = ArcSet([(0.0, 1.0), (2.0, 3.0)])
+    assert tightness(s, [(0.1, 0.95), (2.0, 2.7)]) == pytest.approx(0.3)
+    assert tightness(s, [(0.1, 0.95), None]) is None
+
+
+def test_approach_steps_towards_both_ends_by_factors_of_ten():
+    points = approach(1.0, 2.0)
+    assert min(points) == pytest.approx(1.0 + 1e-8) and max(points) == pytest.approx(2.0 - 1e-8)
+    assert all(1.0 < p < 2.0 for p in points)
+    assert approach(1.0, 1.01) == []
