@@ -93,10 +93,15 @@ def propagate(equations: Sequence[Equation], domains: Mapping[str, ArcSet],
     decided (``propagation.project_slot``), so such a domain is exact only
     outside ``known``.  Private domains feed nothing back, so the others are exact.
 
+    In a graph with a cycle a domain split into more than MAX_ARCS arcs is
+    coarsened, and kept only if that still shrinks it by COARSE_PROGRESS
+    (``_coarsened``: around isolated solutions the arcs multiply every round).
+
     Returns None when some domain becomes empty (no solution within the domains).
     """
     current = dict(domains)
     private = set() if own_limits is None else _private_variables(equations)
+    cyclic = not is_acyclic(equations)  # enclosures only: domains may be coarsened
     queue = list(range(len(equations)))
     rounds = 0
     while queue and rounds < max_rounds * len(equations):
@@ -112,12 +117,43 @@ def propagate(equations: Sequence[Equation], domains: Mapping[str, ArcSet],
             new = new & current[q]
             if new.is_empty():
                 return None
+            if cyclic and len(new) > MAX_ARCS:
+                new = _coarsened(new, MAX_ARCS)
+                if new.measure() > (1 - COARSE_PROGRESS) * current[q].measure():
+                    continue  # fragmenting for too little: left to splitting (``refine``)
             if _changed(current[q], new, precision):
                 for other, eq2 in enumerate(equations):
                     if other != e and q in eq2.variables and other not in queue:
                         queue.append(other)
             current[q] = new
     return current
+
+
+#: in a graph with a cycle, a domain is kept to at most this many arcs (``_coarsened``)
+MAX_ARCS = 16
+#: how much a coarsened domain must shrink for propagation to go on with it
+COARSE_PROGRESS = 0.1
+
+
+def _coarsened(domain, most: int):
+    """The domain with its arcs merged across its smallest gaps, down to ``most`` arcs.
+
+    Around isolated solutions of a rigid cycle (a joint of a six-bar fixed) each
+    round of propagation can split every arc into several; the work per round
+    then grows geometrically while the measure shrinks only linearly.  A coarser
+    domain is a superset, so nothing is lost: ``refine`` separates the rest.
+    Only graphs with a cycle are coarsened (their sets are enclosures anyway);
+    a chain's propagation is exact and ends after a double pass."""
+    pieces = list(domain)
+    order = sorted(range(len(pieces) - 1), key=lambda i: pieces[i + 1][0] - pieces[i][1])
+    bridged = set(order[: len(pieces) - most])
+    merged = [list(pieces[0])]
+    for i in range(1, len(pieces)):
+        if i - 1 in bridged:
+            merged[-1][1] = pieces[i][1]
+        else:
+            merged.append(list(pieces[i]))
+    return type(domain)(tuple(p) for p in merged)
 
 
 def _narrow(eq: Equation, domains: Mapping[str, ArcSet], targets,
@@ -278,12 +314,25 @@ def _witness_across_cuts(equations, domains, cuts, precision) -> dict[str, float
     fixing them exactly): each cut variable is split into two copies, one per
     side of the cut, allowed CUT_ROOM apart, and every domain is widened by as
     much; the acyclic rough configuration is then polished onto the real
-    equations and must lie in the real domains."""
+    equations (fixed joints held) and must lie in the real domains.  Each arc
+    of the first cut is tried in turn, the longest first."""
+    first, *others = cuts
+    for lo, hi in sorted(domains[first].arcs, key=lambda arc: arc[0] - arc[1]):
+        found = _witness_across_cuts_at(equations, domains, {first: 0.5 * (lo + hi)}, others,
+                                        precision)
+        if found is not None:
+            return found
+    return None
+
+
+def _witness_across_cuts_at(equations, domains, at: Mapping[str, float], others,
+                            precision) -> dict[str, float] | None:
+    """``_witness_across_cuts`` with the first cut at the value in ``at``."""
     split = list(equations)
     doms = {q: d.widened(CUT_ROOM) for q, d in domains.items()}
-    for x in cuts:
+    for x in [*at, *others]:
         split, copy = split_at(split, x)
-        p = domains[x].midpoint_of_largest()
+        p = at.get(x, domains[x].midpoint_of_largest())
         doms[x] = ArcSet.point(p)
         doms[copy] = ArcSet.closed(p - CUT_ROOM, p + CUT_ROOM)
     narrowed = propagate(split, doms, precision)
@@ -297,7 +346,9 @@ def _witness_across_cuts(equations, domains, cuts, precision) -> dict[str, float
         rough = {q: narrowed[q].midpoint_of_largest() for q in domains}
     start = {q: v for q, v in rough.items() if not q.endswith("'")}
     room = {q: d.widened(PROOF_MARGIN) for q, d in domains.items()}
-    polished = polish(list(equations), start, {}, room)
+    fixed = {q: d.arcs[0][0] for q, d in domains.items()
+             if len(d) == 1 and d.arcs[0][0] == d.arcs[0][1]}  # fixed joints stay put
+    polished = polish(list(equations), start, fixed, room)
     if polished is None or not all(room[q].contains(v) for q, v in polished.items()):
         return None
     return polished

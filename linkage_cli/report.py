@@ -174,8 +174,17 @@ def blocked_message(solution: Solution, units: str) -> str:
         return "the fixed values cannot be taken together: no configuration closes with all of them"
     joint = mech.joint(name)
     value = format_value(solution.fixed[name], joint, units)
-    return (f"{name} cannot be fixed at {value}: its feasible set is "
-            f"{format_set(free, joint, units)}")
+    point = ENCLOSED_POINT if solution.cyclic else 1e-9
+    shown = format_set(free, joint, units, point)
+    at = solution.fixed[name]
+    if any(ArcSet.closed(lo, hi).contains(at, 1e-6) and hi - lo <= ENCLOSED_POINT
+           for lo, hi in free) if joint.revolute else False:
+        return (f"{name} cannot be fixed at {value}, though its feasible set {shown} holds it: "
+                "the mechanism is rigid there and closes only at the isolated value itself, "
+                "known only to about 1e-7 rad (solve without --fix for its configurations)")
+    if free.contains(at):
+        return "the fixed values cannot be taken together: no configuration closes with all of them"
+    return f"{name} cannot be fixed at {value}: its feasible set is {shown}"
 
 
 def _pieces(s: ArcSet | IntervalSet) -> list[list[float | None]]:

@@ -165,7 +165,9 @@ def _reached(mechanism: Mechanism, equations: Sequence[Equation], sets, own, tra
     configurations = list(configurations)
     trace = list(trace)
     for lo, hi in sets[cut] if cut is not None else ():
-        for p in reach.approach(lo, hi):  # a branch ends at a cut end: values go as sqrt
+        # a branch ends at a cut end, where values go as sqrt; an arc too thin for
+        # that (a fixed joint, an isolated value) is tried at its middle
+        for p in reach.approach(lo, hi) or [0.5 * (lo + hi)]:
             exact = graph.shared_domains_at(equations, sets, cut, p, precision, own)
             if exact is not None:
                 trace.append(exact)
@@ -283,13 +285,20 @@ def _stroke_witness(loop: Loop, rotation: Equation, sets, limits) -> dict[str, f
 
 def _why_fix_fails(mechanism: Mechanism, fix: Mapping[str, float], equations, unfixed,
                    precision: float) -> tuple[str, ArcSet | None]:
-    """The first fixed joint whose value alone is impossible, with its unfixed set."""
+    """The first fixed joint whose value alone is impossible, with its unfixed set; or
+    one whose value is in its set (an isolated value of a rigid cycle, known only to
+    rounding: no configuration closes at a value given to a few digits)."""
     domains = {**unfixed, **{j.name: j.limits for j in mechanism.joints}}
     free = graph.propagate(equations, domains, precision)
+    if free is not None and not graph.is_acyclic(equations):  # the set, not a first enclosure
+        free = graph.refine(equations, free, precision, own_limits=domains)
     for name, value in fix.items():
         alone = {**domains, name: domains[name] & type(domains[name]).point(value)}
         if graph.propagate(equations, alone, precision) is None:
             return name, free[name] if free is not None else type(domains[name]).empty()
+    for name, value in fix.items():  # at an isolated value known to rounding only
+        if free is not None and free[name].contains(value, graph.ISOLATED):
+            return name, free[name]
     return "", None
 
 

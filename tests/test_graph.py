@@ -182,3 +182,32 @@ def test_a_thin_block_of_the_cut_keeps_what_its_points_reach(name):
                 assert thin[q].contains(value, 1e-7), (q, p, value, thin[q])
                 checked += 1
     assert checked
+
+
+def test_a_fixed_joint_makes_the_stephenson_six_bar_rigid():
+    """With o4 fixed at 100 degrees the six-bar is rigid: the sets are isolated
+    values and every configuration least squares finds is among them.  (Propagation
+    once split every arc into several per round around them, and never ended; then
+    the witness tried only the first of the two configurations, which its
+    polishing missed, and the mechanism was said not to assemble.)"""
+    mechanism = load("planar-stephenson-six-bar")
+    fixed = math.radians(100)
+    sol = solve(mechanism, fix={"o4": fixed})
+    assert sol.assembles and sol.mobility == 0 and sol.residual < 1e-9
+    sets = sets_of(sol)
+    assert all(hi - lo < 1e-6 for s in sets.values() for lo, hi in s)  # isolated values
+    found = solutions(mechanism, np.random.default_rng(2), starts=30, fixed={"o4": fixed})
+    assert found, "the oracle should find configurations"
+    for config in found:
+        for q, s in sets.items():
+            assert s.contains(config[q], 1e-6), (q, config[q], s)
+    assert_every_arc_has_a_witness(mechanism, sets)
+
+
+def test_coarsening_merges_the_smallest_gaps_into_a_superset():
+    pieces = [(0.0, 0.1), (0.2, 0.3), (0.31, 0.4), (1.0, 1.1), (1.105, 1.2)]
+    domain = ArcSet(pieces)
+    coarse = graph._coarsened(domain, 3)
+    assert len(coarse) == 3
+    assert coarse == ArcSet([(0.0, 0.1), (0.2, 0.4), (1.0, 1.2)])
+    assert (domain - coarse).measure() == 0

@@ -8,6 +8,7 @@ import pytest
 
 from linkage_cli.arcs import ArcSet, IntervalSet
 from linkage_cli.reach import _place, approach, tightness
+from linkage_cli.solver import solve
 
 from .examples import solved
 from .oracles.mechanism import solutions
@@ -105,3 +106,13 @@ def test_approach_steps_towards_both_ends_by_factors_of_ten():
     assert min(points) == pytest.approx(1.0 + 1e-8) and max(points) == pytest.approx(2.0 - 1e-8)
     assert all(1.0 < p < 2.0 for p in points)
     assert approach(1.0, 1.01) == []
+
+
+def test_a_fixed_shared_joint_reaches_every_isolated_value():
+    """Two loops sharing a and b, with a fixed: rigid, two configurations; the
+    exact trajectories at the fixed value reach both (each verified)."""
+    mech = solved("two-loops-sharing-two-joints")[0]
+    solution = solve(mech, fix={"a": math.radians(90)})
+    assert solution.assembles and solution.mobility == 0
+    for q, s in enclosures(solution).items():
+        assert tightness(s, solution.reached[q]) < 1e-6, q

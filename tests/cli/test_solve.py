@@ -217,3 +217,19 @@ def test_an_enclosure_says_how_tight_its_ends_are():
     assert "may reach past the truth by up to" in table
     line = " ".join(table.split())
     assert all(f"{q} " in line.split("may reach past the truth by up to:")[1] for q in loose)
+
+
+def test_fixing_an_isolated_value_of_a_rigid_cycle_says_why_it_cannot_close():
+    """Fig. 8 is rigid: t31 takes four isolated values, known to about 1e-7.  A
+    value given to eight digits is within that of one, yet no configuration closes
+    at it exactly; the message says so instead of printing the set as if the
+    value were outside it."""
+    result = run("solve", EXAMPLES / "paper-fig8-loop.yaml", "--fix", "t31=2.39913210",
+                 "--units", "rad")
+    assert result.exit_code == 1
+    text = " ".join(result.output.split())
+    assert "t31 cannot be fixed at 2.3991, though its feasible set" in text
+    assert "rigid there" in text
+    elsewhere = run("solve", EXAMPLES / "paper-fig8-loop.yaml", "--fix", "t31=1", "--units", "rad")
+    assert "t31 cannot be fixed at 1: its feasible set is {2.3991} ∪ {2.8747}" in " ".join(
+        elsewhere.output.split())
