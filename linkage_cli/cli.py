@@ -304,7 +304,8 @@ def draw(file: str, output: str | None, fixes: tuple[str, ...], sweep_joint: str
         written = pictures.draw_sweep(mechanism, sweep_joint, configurations, path)
     elif at_limits:
         path = Path(output or f"{stem}-limits.png")
-        written = pictures.draw_at_limits(mechanism, motion.at_limits(mechanism, solution), path)
+        written = pictures.draw_at_limits(mechanism, motion.at_limits(mechanism, solution), path,
+                                          reached=bool(solution.reached_at))
     else:
         path = Path(output or f"{stem}.png")
         what = ("fixed " + ", ".join(fixes)) if fixes else "witness"

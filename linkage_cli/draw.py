@@ -236,8 +236,9 @@ def draw_configuration(mechanism: Mechanism, values: Mapping[str, float], path: 
     return _save(fig, path)
 
 
-def draw_at_limits(mechanism: Mechanism, items, path: Path) -> Path:
-    """Small multiples: one panel per end point of each joint's reachable set."""
+def draw_at_limits(mechanism: Mechanism, items, path: Path, reached: bool = False) -> Path:
+    """Small multiples: one panel per end point of each joint's reachable set; with
+    ``reached``, per end of an enclosure the verified value nearest it."""
     count = max(1, len(items))
     cols = min(4, count)
     rows = math.ceil(count / cols)
@@ -249,9 +250,11 @@ def draw_at_limits(mechanism: Mechanism, items, path: Path) -> Path:
     for k, (name, end, values) in enumerate(items):
         ax = _panel(fig, rows, cols, k + 1, mechanism)
         _draw(ax, mechanism, values, labels=False, axes_text=False, extent=extent)
-        ax.set_title(f"at the end point {_value_text(mechanism, name, end)}", fontsize=9)
-    fig.suptitle(f"{mechanism.name}: configurations at the ends of every joint's range",
-                 fontsize=11)
+        where = "at the verified value" if reached else "at the end point"
+        ax.set_title(f"{where} {_value_text(mechanism, name, end)}", fontsize=9)
+    what = ("the verified values nearest the ends of every joint's enclosure" if reached
+            else "the ends of every joint's range")
+    fig.suptitle(f"{mechanism.name}: configurations at {what}", fontsize=11)
     return _save(fig, path)
 
 

@@ -252,12 +252,23 @@ def largest_step(configurations: list[Mapping[str, float]]) -> float:
 
 
 def at_limits(mechanism: Mechanism, solution) -> list[tuple[str, float, dict[str, float]]]:
-    """A verified configuration at each end point of each joint's reachable set."""
+    """A verified configuration at each end point of each joint's reachable set.
+
+    Of an enclosure (loops sharing joints in a cycle), whose ends may be beyond
+    the truth: the configurations at the reached values nearest them
+    (``Solution.reached_at``)."""
     from .solver import solve
 
+    joints = [j.name for j in mechanism.joints]
     out = []
     for r in solution.joints:
         if r.feasible.is_full() or r.feasible.is_empty():
+            continue
+        if solution.reached_at:
+            for pair in solution.reached_at.get(r.joint.name, []):
+                for config in pair or ():
+                    out.append((r.joint.name, config[r.joint.name],
+                                {q: config[q] for q in joints}))
             continue
         for end in r.feasible.endpoints():
             fixed = solve(mechanism, {**solution.fixed, r.joint.name: end})

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from itertools import islice, product
 
 from .arcs import TAU, ArcSet, IntervalSet
@@ -132,15 +133,23 @@ def configuration(equations: Sequence[Equation], combo: Mapping[str, float], own
     return values
 
 
+@dataclass(frozen=True)
+class Trajectory:
+    """The shared variables' values of a trajectory (see the module docstring)."""
+
+    shared: dict[str, float]
+
+
 def candidates(equations: Sequence[Equation], trace: Sequence[Domains], own: Domains
-               ) -> list[tuple[str, float, dict[str, float]]]:
+               ) -> list[tuple[str, float, Trajectory]]:
     """(variable, value, trajectory) for every value of every variable along every
     trajectory at the traced cut values (of a private variable's set: its end points)."""
     out = []
     for exact in trace:
         for combo, sets in trajectories(equations, exact, own):
-            out += [(q, v, combo) for q, v in combo.items()]
-            out += [(q, end, combo) for q, s in sets.items() for arc in s for end in arc
+            along = Trajectory(combo)
+            out += [(q, v, along) for q, v in combo.items()]
+            out += [(q, end, along) for q, s in sets.items() for arc in s for end in arc
                     if not math.isinf(end)]
     return out
 
@@ -168,35 +177,44 @@ def _place(s: ArcSet | IntervalSet, lo: float, hi: float, v: float) -> float | N
     return v if lo - ISOLATED <= v <= hi + ISOLATED else None
 
 
-def reached_ends(enclosure: Domains, found: Sequence[tuple[str, float, object]],
-                 verify) -> dict[str, list[tuple[float, float] | None]]:
-    """Per variable, per arc of its enclosure: the lowest and highest verified values in it.
+Configuration = dict[str, float]
+Ends = list[tuple[float, float] | None]
+
+
+def reached_ends(enclosure: Domains, found: Sequence[tuple[str, float, object]], verify
+                 ) -> tuple[dict[str, Ends], dict[str, list[tuple[Configuration, Configuration] | None]]]:
+    """Per variable, per arc of its enclosure: the lowest and highest verified values in
+    it, and their configurations.
 
     ``found``: (variable, value, how to build its configuration);
-    ``verify(variable, value, how)`` returns the variable's value in a
-    configuration that closes, or None.  The TRIES candidates nearest each end
-    are tried, nearest first."""
+    ``verify(variable, value, how)`` returns a configuration that closes, or None.
+    The TRIES candidates nearest each end are tried, nearest first."""
     by_variable: dict[str, list[tuple[float, object]]] = {}
     for q, v, how in found:
         by_variable.setdefault(q, []).append((v, how))
-    out: dict[str, list[tuple[float, float] | None]] = {}
+    values: dict[str, Ends] = {}
+    configurations: dict[str, list[tuple[Configuration, Configuration] | None]] = {}
     for q, s in enclosure.items():
-        out[q] = []
+        values[q], configurations[q] = [], []
         for lo, hi in s:
             inside = sorted((at, idx, how) for idx, (v, how) in enumerate(by_variable.get(q, []))
                             if (at := _place(s, lo, hi, v)) is not None)
             low = _first_verified(q, s, lo, hi, inside, verify)
             high = _first_verified(q, s, lo, hi, reversed(inside), verify)
-            out[q].append(None if low is None or high is None else (low, high))
-    return out
+            both = low is not None and high is not None
+            values[q].append((low[0], high[0]) if both else None)
+            configurations[q].append((low[1], high[1]) if both else None)
+    return values, configurations
 
 
-def _first_verified(q: str, s, lo: float, hi: float, ordered, verify) -> float | None:
-    """The first of ``ordered`` (at most TRIES) whose configuration closes, in arc coordinates."""
+def _first_verified(q: str, s, lo: float, hi: float, ordered, verify
+                    ) -> tuple[float, Configuration] | None:
+    """The first of ``ordered`` (at most TRIES) whose configuration closes: q's value
+    there in arc coordinates, and the configuration."""
     for at, _, how in islice(ordered, TRIES):
-        got = verify(q, at, how)
-        if got is not None and (placed := _place(s, lo, hi, got)) is not None:
-            return placed
+        config = verify(q, at, how)
+        if config is not None and (placed := _place(s, lo, hi, config[q])) is not None:
+            return placed, config
     return None
 
 

@@ -19,6 +19,7 @@ from .prismatic import complete as prismatic_complete
 from .prismatic import configurations as prismatic_configurations
 from .prismatic import prismatic_joints, stroke_bounds
 from .propagation import sampled_solutions
+from .reach import Trajectory
 from .reduction import mechanism_equations
 from .rotations import rx4, rz4, tx4, tz4
 
@@ -57,6 +58,9 @@ class Solution:
     #: of an enclosure (``cyclic``): per variable, per arc of its set, the lowest and
     #: highest values verified configurations reach in it, or None (``reach``)
     reached: dict[str, list[tuple[float, float] | None]] = field(default_factory=dict)
+    #: the verified configurations (joints and auxiliary angles) at those values
+    reached_at: dict[str, list[tuple[dict[str, float], dict[str, float]] | None]] = field(
+        default_factory=dict)
 
 
 def factor_matrix(f, values: Mapping[str, float]) -> np.ndarray:
@@ -144,18 +148,19 @@ def solve(mechanism: Mechanism, fix: Mapping[str, float] | None = None,
     cuts = graph.cut_variables(equations) if assembles and not exact else []
     isolated = tuple(isolated_configurations(mechanism, equations, sets, cuts[0], precision)
                      if len(cuts) == 1 else ())
-    reached = (_reached(mechanism, equations, sets, domains, trace,
-                        [configuration, *isolated] if res < reach.RESIDUAL else list(isolated),
-                        cuts[0] if len(cuts) == 1 else None, precision)
-               if assembles and not exact else {})
+    reached, reached_at = (_reached(mechanism, equations, sets, domains, trace,
+                                    [configuration, *isolated] if res < reach.RESIDUAL
+                                    else list(isolated),
+                                    cuts[0] if len(cuts) == 1 else None, precision)
+                           if assembles and not exact else ({}, {}))
     return Solution(mechanism, assembles, mobility, results, values, res,
                     precision, time.perf_counter() - start, fix, blocked_by, four_bars, auxiliary,
-                    isolated, not exact, reached)
+                    isolated, not exact, reached, reached_at)
 
 
 def _reached(mechanism: Mechanism, equations: Sequence[Equation], sets, own, trace,
              configurations, cut: str | None, precision: float
-             ) -> dict[str, list[tuple[float, float] | None]]:
+             ):
     """``reach.reached_ends`` of an enclosure: candidates along the traced trajectories
     and the values of verified ``configurations``; a trajectory's candidate counts
     once its configuration closes every loop's 4x4 product and every equation.
@@ -181,19 +186,19 @@ def _reached(mechanism: Mechanism, equations: Sequence[Equation], sets, own, tra
                   if narrowed is not None else None)
         if config is not None and residual(mechanism, {j: config[j] for j in joints}) < reach.RESIDUAL:
             configurations.append(config)
-    found += [(q, v, None) for c in configurations for q, v in c.items() if q in sets]
+    found += [(q, v, c) for c in configurations for q, v in c.items() if q in sets]
 
-    def verify(q: str, value: float, combo) -> float | None:
-        if combo is None:  # a value of a configuration verified already
-            return value
-        private = q not in combo
-        values = reach.configuration(equations, combo, own, q if private else None, value)
+    def verify(q: str, value: float, how) -> dict[str, float] | None:
+        if not isinstance(how, Trajectory):  # a configuration verified already
+            return how
+        private = q not in how.shared
+        values = reach.configuration(equations, how.shared, own, q if private else None, value)
         if values is None or any(j not in values for j in joints):
             return None
         if (residual(mechanism, {j: values[j] for j in joints}) >= reach.RESIDUAL
                 or max(eq.residual(values) for eq in equations) >= reach.RESIDUAL):
             return None
-        return values[q]
+        return values
 
     return reach.reached_ends(sets, found, verify)
 

@@ -116,3 +116,20 @@ def test_a_fixed_shared_joint_reaches_every_isolated_value():
     assert solution.assembles and solution.mobility == 0
     for q, s in enclosures(solution).items():
         assert tightness(s, solution.reached[q]) < 1e-6, q
+
+
+def test_pictures_at_the_limits_of_an_enclosure_use_the_reached_configurations():
+    """``draw --at-limits`` of a cycle: the configurations at the reached ends
+    (an enclosure's own ends may be unreachable), each closing the 4x4 loops."""
+    from linkage_cli import motion
+
+    from .oracles.mechanism import closure_residual
+
+    mech, solution = solved("planar-stephenson-six-bar")
+    items = motion.at_limits(mech, solution)
+    assert {name for name, _, _ in items} == {j.name for j in mech.joints}
+    for name, value, config in items:
+        assert closure_residual(mech, config) < 1e-9
+        assert abs(math.remainder(config[name] - value, TAU)) < 1e-12
+        assert any(ends and any(abs(math.remainder(value - e, TAU)) < 1e-12 for e in ends)
+                   for ends in solution.reached[name])
