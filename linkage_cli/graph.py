@@ -432,7 +432,8 @@ def shared_domains_at(equations, domains, x: str, value: float, precision: float
 def refine(equations: Sequence[Equation], domains: Domains, precision: float = 1e-9,
            samples: int = 180, block: float = TAU / 90,
            own_limits: Mapping[str, ArcSet] | None = None,
-           trace: list[Domains] | None = None) -> Domains | None:
+           trace: list[Domains] | None = None,
+           blocks: list[tuple[ArcSet, Domains]] | None = None) -> Domains | None:
     """Tighten the domains of a graph with cycles (method notes §6-§7).
 
     For each cut variable x (fixing it breaks the cycles), its domain is
@@ -446,7 +447,8 @@ def refine(equations: Sequence[Equation], domains: Domains, precision: float = 1
     ``own_limits``: the joints' own limits (see ``propagate``), when ``domains``
     is a propagation of these equations.  ``trace``: with a single cut, the
     exact domains at every value of it found to close are appended to it
-    (``reach`` builds configurations from them).
+    (``reach`` builds configurations from them); ``blocks``: the blocks of the
+    union and their propagated domains (``excluded`` revisits them).
     """
     result = dict(domains)
     cuts = cut_variables(equations)
@@ -458,7 +460,8 @@ def refine(equations: Sequence[Equation], domains: Domains, precision: float = 1
         if not kept:
             return None
         result[x] = ArcSet(kept, tol=PROOF_MARGIN)
-        result = _union_over_blocks(equations, result, x, precision, block, own_limits)
+        result = _union_over_blocks(equations, result, x, precision, block, own_limits,
+                                    blocks if len(cuts) == 1 else None)
         if result is None:
             return None
     return result
@@ -519,7 +522,8 @@ PROOF_MARGIN = 1e-8
 
 
 def _union_over_blocks(equations, domains: Domains, x: str, precision: float,
-                       block: float, own=None) -> Domains | None:
+                       block: float, own=None,
+                       blocks: list[tuple[ArcSet, Domains]] | None = None) -> Domains | None:
     """Each variable's domain: the union, over blocks of x's arcs no wider than
     ``block`` (widened by PROOF_MARGIN, as in ``_settle``), of the propagation
     with x in the block."""
@@ -538,8 +542,46 @@ def _union_over_blocks(equations, domains: Domains, x: str, precision: float,
             if narrowed is None:
                 continue
             any_block = True
+            if blocks is not None:
+                blocks.append((piece, narrowed))
             for q, s in narrowed.items():
                 union[q] += s.arcs
     if not any_block:
         return None
     return {q: ArcSet(arcs) & domains[q] for q, arcs in union.items()}
+
+
+#: propagations ``excluded`` may spend on one piece
+EXCLUSION_BUDGET = 48
+
+
+def excluded(equations, domains: Domains, x: str, q: str, piece: ArcSet,
+             blocks: Sequence[tuple[ArcSet, Domains]], precision: float,
+             budget: int = EXCLUSION_BUDGET) -> bool:
+    """Whether propagation proves that no configuration has q in ``piece``.
+
+    Every block of the cut x (``refine``'s ``blocks``) whose propagated domain of
+    q meets the piece is propagated again with q limited to the piece (widened
+    by PROOF_MARGIN); what stays of x is halved, and so on, until every part is
+    empty.  False once ``budget`` propagations are spent: nothing is proved."""
+    limited = piece.widened(PROOF_MARGIN)
+    todo = [blk & domains[x] for blk, narrowed in blocks if not (narrowed[q] & limited).is_empty()]
+    while todo:
+        part = todo.pop()
+        if part.is_empty():
+            continue
+        if budget <= 0:
+            return False
+        budget -= 1
+        narrowed = propagate(equations, {**domains, x: part, q: domains[q] & limited}, precision,
+                             max_rounds=PROOF_ROUNDS)
+        if narrowed is None:
+            continue
+        for lo, hi in narrowed[x]:
+            if hi - lo <= max(precision, TINY):
+                return False  # down to a point of x that propagation cannot exclude
+            mid = 0.5 * (lo + hi)
+            todo += [ArcSet.closed(lo - PROOF_MARGIN, mid + PROOF_MARGIN),
+                     ArcSet.closed(mid - PROOF_MARGIN, hi + PROOF_MARGIN)]
+    return True
+

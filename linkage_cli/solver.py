@@ -103,8 +103,10 @@ def solve(mechanism: Mechanism, fix: Mapping[str, float] | None = None,
     exact = graph.is_acyclic(equations)
     sets = graph.propagate(equations, domains, precision)
     trace: list[dict[str, ArcSet]] = []  # exact domains at cut values that close
+    blocks: list = []  # the union's blocks of the cut, with their propagated domains
     if sets is not None and not exact:
-        sets = graph.refine(equations, sets, precision, own_limits=domains, trace=trace)
+        sets = graph.refine(equations, sets, precision, own_limits=domains, trace=trace,
+                            blocks=blocks)
     sets, cut_loops = _within_strokes(mechanism, reduced, sets, domains)
     if sets is not None:
         domains.update({q: sets[q] for loop, _ in reduced.indicatrix_loops
@@ -153,9 +155,30 @@ def solve(mechanism: Mechanism, fix: Mapping[str, float] | None = None,
                                     else list(isolated),
                                     cuts[0] if len(cuts) == 1 else None, precision)
                            if assembles and not exact else ({}, {}))
+    if any(None in ends for ends in reached.values()):
+        sets, reached, reached_at = _drop_unreached(equations, sets, cuts[0], blocks, reached,
+                                                    reached_at, precision)
+        results = tuple(JointResult(r.joint, sets[r.joint.name], r.exact) for r in results)
+        auxiliary = tuple((a, sets[a]) for a, _ in auxiliary)
     return Solution(mechanism, assembles, mobility, results, values, res,
                     precision, time.perf_counter() - start, fix, blocked_by, four_bars, auxiliary,
                     isolated, not exact, reached, reached_at)
+
+
+def _drop_unreached(equations, sets, cut: str, blocks, reached, reached_at, precision: float):
+    """The enclosure without its arcs that hold no verified value and that propagation
+    proves empty (``graph.excluded``: pieces the union over blocks of the cut kept
+    near a branch's end); the others stay, reported as holding no verified value."""
+    sets, reached, reached_at = dict(sets), dict(reached), dict(reached_at)
+    for q, ends in list(reached.items()):
+        arcs = list(sets[q])
+        gone = {k for k, e in enumerate(ends) if e is None and graph.excluded(
+            equations, sets, cut, q, ArcSet.closed(*arcs[k]), blocks, precision)}
+        if gone:
+            sets[q] = type(sets[q])(arc for k, arc in enumerate(arcs) if k not in gone)
+            reached[q] = [e for k, e in enumerate(ends) if k not in gone]
+            reached_at[q] = [c for k, c in enumerate(reached_at[q]) if k not in gone]
+    return sets, reached, reached_at
 
 
 def _reached(mechanism: Mechanism, equations: Sequence[Equation], sets, own, trace,

@@ -5,7 +5,10 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
+from linkage_cli import spec
 from linkage_cli.arcs import ArcSet, IntervalSet
 from linkage_cli.reach import _place, approach, tightness
 from linkage_cli.solver import solve
@@ -133,3 +136,63 @@ def test_pictures_at_the_limits_of_an_enclosure_use_the_reached_configurations()
         assert abs(math.remainder(config[name] - value, TAU)) < 1e-12
         assert any(ends and any(abs(math.remainder(value - e, TAU)) < 1e-12 for e in ends)
                    for ends in solution.reached[name])
+
+
+def two_loops(twists, limit):
+    """Two spherical loops sharing joints a and b (as mechanisms/two-loops-sharing-
+    two-joints.yaml), with the given twists (degrees) and a's limit."""
+    first = ", ".join(f"{{joint: {q}, twist: {t!r}}}" for q, t in zip("abcd", twists[:4]))
+    second = ", ".join(f"{{joint: {q}, twist: {t!r}}}" for q, t in zip("abefg", twists[4:]))
+    lo, hi = limit
+    return spec.loads(
+        "name: random two loops\nunits: deg\n"
+        f"joints: {{a: {{limits: [{lo!r}, {hi!r}]}}, b: {{}}, c: {{}}, d: {{}}, e: {{}}, f: {{}}, "
+        "g: {}}\n"
+        f"loops:\n  - name: one\n    links: [{first}]\n  - name: two\n    links: [{second}]\n")
+
+
+@settings(max_examples=6, derandomize=True, deadline=None)
+@given(st.lists(st.floats(25, 80), min_size=9, max_size=9),
+       st.tuples(st.floats(0, 180), st.floats(20, 180)))
+def test_random_cycles_reach_their_ends_with_closing_configurations(twists, limit):
+    """Every reached end of every enclosure comes with a configuration that closes
+    both loops (products formed by the oracle) and lies in the joints' limits."""
+    from .oracles.mechanism import closure_residual
+
+    mech = two_loops(twists, (limit[0], limit[0] + limit[1]))
+    solution = solve(mech)
+    if not solution.assembles:
+        return
+    joints = {j.name: j.limits for j in mech.joints}
+    for q, pairs in solution.reached_at.items():
+        for pair, ends in zip(pairs, solution.reached[q]):
+            assert pair is not None, q
+            for config, end in zip(pair, ends):
+                assert closure_residual(mech, config) < 1e-9
+                assert abs(math.remainder(config[q] - end, TAU)) < 1e-12
+                assert all(lim.contains(config[j], 1e-9) for j, lim in joints.items())
+
+
+SPURIOUS = [49.69868143606601, 36.49623870515585, 66.0842286101068, 58.27833090618536,
+            72.40898887063094, 47.185838735510245, 32.29035335445331, 45.048609448248946,
+            44.70474623171833]
+
+
+def test_arcs_without_a_verified_value_that_propagation_excludes_are_dropped():
+    """In this cycle the union over blocks of the cut kept two thin arcs of b below
+    its range (near where a branch ends) that no configuration reaches: least
+    squares cannot close there.  They hold no verified value, propagation proves
+    them empty, and they are dropped; what stays still holds all the oracle finds."""
+    mech = two_loops(SPURIOUS, (0.0, 113.05608934554157))
+    solution = solve(mech)
+    sets = enclosures(solution)
+    rng = np.random.default_rng(6)
+    for b in (0.9865, 1.06):
+        assert not sets["b"].contains(b)
+        assert not any(solutions(mech, rng, starts=1, fixed={"b": b}, tol=1e-9) for _ in range(20))
+    for q, ends in solution.reached.items():
+        assert None not in ends, q
+    for config in solutions(mech, rng, starts=12):
+        for q, s in sets.items():
+            if q in config:
+                assert s.contains(config[q], 1e-7), (q, config[q])
