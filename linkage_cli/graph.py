@@ -563,7 +563,11 @@ def excluded(equations, domains: Domains, x: str, q: str, piece: ArcSet,
     Every block of the cut x (``refine``'s ``blocks``) whose propagated domain of
     q meets the piece is propagated again with q limited to the piece (widened
     by PROOF_MARGIN); what stays of x is halved, and so on, until every part is
-    empty.  False once ``budget`` propagations are spent: nothing is proved."""
+    empty.  False once ``budget`` propagations are spent: nothing is proved.
+    ``blocks`` must be those of the union over x's whole domain (a single cut):
+    blocks it left out were proved empty there."""
+    if not blocks:
+        return False
     limited = piece.widened(PROOF_MARGIN)
     todo = [blk & domains[x] for blk, narrowed in blocks if not (narrowed[q] & limited).is_empty()]
     while todo:

@@ -50,12 +50,14 @@ def _pinned(eq: Equation, values: Mapping[str, float]) -> Equation:
     """``eq.pin(values)``, vertex by vertex in closed form (``pin_vertex``) where a
     variable is a vertex's only one."""
     for q, v in values.items():
-        k = eq.slide_of(q)
-        vertex = eq.vertices[eq.vertex_of(q)] if k is None else None
-        if vertex is None or len(vertex.terms) != 1 or eq.n == 0:
+        if eq.n == 0 or eq.slide_of(q) is not None:
+            return eq.pin(values)
+        k = eq.vertex_of(q)
+        vertex = eq.vertices[k]
+        if len(vertex.terms) != 1:
             return eq.pin(values)
         ((_, sign),) = vertex.terms
-        eq = eq.pin_vertex(eq.vertex_of(q), vertex.const + sign * v)
+        eq = eq.pin_vertex(k, vertex.const + sign * v)
         values = {p: w for p, w in values.items() if p != q}
     return eq
 
@@ -221,10 +223,11 @@ def _first_verified(q: str, s, lo: float, hi: float, ordered, verify
 def tightness(enclosure: ArcSet | IntervalSet, reached: Sequence[tuple[float, float] | None]
               ) -> float | None:
     """The largest distance from an end of an arc of the enclosure to the reached value
-    nearest it in that arc; None when some arc holds no reached value."""
+    nearest it in that arc; None when some arc holds no reached value (or a slider's
+    enclosure is unbounded)."""
     worst = 0.0
     for (lo, hi), ends in zip(enclosure, reached):
-        if ends is None:
+        if ends is None or math.isinf(lo) or math.isinf(hi):
             return None
         worst = max(worst, ends[0] - lo, hi - ends[1])
     return worst

@@ -155,7 +155,7 @@ def solve(mechanism: Mechanism, fix: Mapping[str, float] | None = None,
                                     else list(isolated),
                                     cuts[0] if len(cuts) == 1 else None, precision)
                            if assembles and not exact else ({}, {}))
-    if any(None in ends for ends in reached.values()):
+    if blocks and any(None in ends for ends in reached.values()):  # blocks: a single cut
         sets, reached, reached_at = _drop_unreached(equations, sets, cuts[0], blocks, reached,
                                                     reached_at, precision)
         results = tuple(JointResult(r.joint, sets[r.joint.name], r.exact) for r in results)
@@ -182,8 +182,7 @@ def _drop_unreached(equations, sets, cut: str, blocks, reached, reached_at, prec
 
 
 def _reached(mechanism: Mechanism, equations: Sequence[Equation], sets, own, trace,
-             configurations, cut: str | None, precision: float
-             ):
+             configurations, cut: str | None, precision: float):
     """``reach.reached_ends`` of an enclosure: candidates along the traced trajectories
     and the values of verified ``configurations``; a trajectory's candidate counts
     once its configuration closes every loop's 4x4 product and every equation.
