@@ -588,4 +588,3 @@ def excluded(equations, domains: Domains, x: str, q: str, piece: ArcSet,
             todo += [ArcSet.closed(lo - PROOF_MARGIN, mid + PROOF_MARGIN),
                      ArcSet.closed(mid - PROOF_MARGIN, hi + PROOF_MARGIN)]
     return True
-

@@ -125,7 +125,8 @@ def tight_to(solution: Solution, name: str, s: ArcSet | IntervalSet) -> float | 
 
 
 def tightness_line(solution: Solution, units: str) -> str:
-    """``ends within reach of verified configurations: t6 by 0.088, ...; the others to 1e-06``."""
+    """``ends may reach past the truth by up to: t6 0.0876 rad, ... (every other end is
+    within 1e-06 of a value verified configurations reach)``."""
     named = [(r.joint.name, r.joint, r.feasible) for r in solution.joints]
     named += [(a, None, s) for a, s in solution.auxiliary]
     loose, unknown = [], []
@@ -144,10 +145,8 @@ def tightness_line(solution: Solution, units: str) -> str:
             text for _, text in sorted(loose, key=lambda item: -item[0])))
     if unknown:
         parts.append("an arc holds no verified value: " + ", ".join(unknown))
-    tight = f"every other end is within {TIGHT:g} of a value verified configurations reach"
-    if not parts:
-        return f"every end is within {TIGHT:g} of a value verified configurations reach"
-    return "ends " + "; ".join(parts) + f" ({tight})"
+    within = f"end is within {TIGHT:g} of a value verified configurations reach"
+    return "ends " + "; ".join(parts) + f" (every other {within})" if parts else f"every {within}"
 
 
 def full_turns(solution: Solution, joints) -> list[str]:
@@ -171,20 +170,24 @@ def blocked_message(solution: Solution, units: str) -> str:
     name, free = solution.blocked_by
     mech = solution.mechanism
     if not name:
-        return "the fixed values cannot be taken together: no configuration closes with all of them"
+        return TOGETHER
     joint = mech.joint(name)
     value = format_value(solution.fixed[name], joint, units)
     point = ENCLOSED_POINT if solution.cyclic else 1e-9
     shown = format_set(free, joint, units, point)
     at = solution.fixed[name]
-    if any(ArcSet.closed(lo, hi).contains(at, 1e-6) and hi - lo <= ENCLOSED_POINT
-           for lo, hi in free) if joint.revolute else False:
+    if joint.revolute and any(ArcSet.closed(lo, hi).contains(at, 1e-6) and hi - lo <= ENCLOSED_POINT
+                              for lo, hi in free):
         return (f"{name} cannot be fixed at {value}, though its feasible set {shown} holds it: "
                 "the mechanism is rigid there and closes only at the isolated value itself, "
                 "known only to about 1e-7 rad (solve without --fix for its configurations)")
     if free.contains(at):
-        return "the fixed values cannot be taken together: no configuration closes with all of them"
+        return TOGETHER
     return f"{name} cannot be fixed at {value}: its feasible set is {shown}"
+
+
+#: why fixed values that are each possible alone cannot be taken together
+TOGETHER = "the fixed values cannot be taken together: no configuration closes with all of them"
 
 
 def _pieces(s: ArcSet | IntervalSet) -> list[list[float | None]]:
