@@ -156,12 +156,32 @@ def test_fig8_table_shows_isolated_values_and_says_enclosure(fig8):
     assert "isolated values" in text and "enclosures" in text
 
 
+def verified_configurations_at(mechanism, equations, domains, x, p):
+    """Configurations with the cut x at ``p`` that close every loop's 4x4 product
+    (formed by the oracle): along each trajectory there, one per value of each
+    private joint (``reach``)."""
+    from linkage_cli import reach
+
+    exact = graph.shared_domains_at(equations, domains, x, p, 1e-9, domains)
+    if exact is None:
+        return []
+    found = []
+    for combo, sets in reach.trajectories(equations, exact, domains):
+        pins = [(None, None)] + [(q, v) for q, s in sets.items() for arc in s for v in arc]
+        for q, v in pins:
+            config = reach.configuration(equations, combo, domains, q, v)
+            joints = {j.name: config[j.name] for j in mechanism.joints} if config else None
+            if joints is not None and closure_residual(mechanism, joints) < 1e-9:
+                found.append(config)
+    return found
+
+
 @pytest.mark.parametrize("name", ["two-loops-sharing-two-joints", "planar-stephenson-six-bar",
                                   "spatial-six-bar"])
 def test_a_thin_block_of_the_cut_keeps_what_its_points_reach(name):
-    """Monotonicity of propagation: with the cut joint in [p, p + 1e-8] every value
-    reached with it at p must stay (to 1e-7).  Limits that thin once let rounding
-    decide which branches survive."""
+    """Propagation with the cut joint in [p, p + 1e-8] keeps (to 1e-7) every value of
+    every configuration with it at p that closes the 4x4 loops.  Limits that thin
+    once let rounding decide which branches survive."""
     mechanism = load(name)
     reduced = mechanism_equations(mechanism)
     equations = list(reduced.equations)
@@ -172,13 +192,13 @@ def test_a_thin_block_of_the_cut_keeps_what_its_points_reach(name):
     lo, hi = max(start[x].arcs, key=lambda arc: arc[1] - arc[0])
     checked = 0
     for p in np.linspace(lo, hi, 7)[1:-1]:
-        at = graph.propagate(equations, {**start, x: ArcSet.point(p)})
-        if at is None:
+        configurations = verified_configurations_at(mechanism, equations, domains, x, p)
+        if not configurations:
             continue
         thin = graph.propagate(equations, {**start, x: ArcSet.closed(p, p + 1e-8)})
         assert thin is not None, p
-        for q, values in at.items():
-            for value, _ in values:
+        for config in configurations:
+            for q, value in config.items():
                 assert thin[q].contains(value, 1e-7), (q, p, value, thin[q])
                 checked += 1
     assert checked

@@ -18,7 +18,7 @@ from linkage_cli.triangulation import merge_pair
 
 from .examples import solved
 from .oracles.mechanism import closure_residual, solutions
-from .test_graph import assert_every_arc_has_a_witness
+from .test_graph import assert_every_arc_has_a_witness, verified_configurations_at
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "mechanisms"
 PAPER = {"t1": 1.823, "t2": 0.593, "t3": 0.363, "t4": 4.859, "t5": 1.649, "t6": 0.902,
@@ -97,12 +97,15 @@ def test_six_bar_at_a_fixed_every_value_of_every_domain_closes():
 
 
 def test_six_bar_thin_block_of_a_keeps_every_value_of_its_points():
-    """Propagation with a in [3, 3 + 1e-8] must keep what a = 3 reaches (a
-    regression: limits that thin decided by rounding which branches survived)."""
-    _, _, _, at3 = six_bar_graph(ArcSet.point(3.0))
+    """Propagation with a in [3, 3 + 1e-8] must keep every value of the configurations
+    at a = 3 that close the 4x4 loop (a regression: limits that thin decided by
+    rounding which branches survived)."""
+    mech, equations, domains, _ = six_bar_graph(ArcSet.full())
+    configurations = verified_configurations_at(mech, equations, domains, "a", 3.0)
+    assert len({round(c["t1"], 9) for c in configurations}) == 6  # every value of t1 there
     _, _, _, thin = six_bar_graph(ArcSet.closed(3.0, 3.0 + 1e-8))
-    for q, values in at3.items():
-        for value, _ in values.arcs:
+    for config in configurations:
+        for q, value in config.items():
             assert thin[q].contains(value, 1e-7), (q, value, thin[q])
 
 
