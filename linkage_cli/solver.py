@@ -15,6 +15,7 @@ from .equation import Equation
 from .errors import UnsupportedMechanism
 from .grashof import FourBar, four_bar
 from .model import Joint, Loop, Mechanism
+from .polish import polish
 from .prismatic import complete as prismatic_complete
 from .prismatic import configurations as prismatic_configurations
 from .prismatic import prismatic_joints, stroke_bounds
@@ -181,6 +182,22 @@ def _drop_unreached(equations, sets, cut: str, blocks, reached, reached_at, prec
     return sets, reached, reached_at
 
 
+def _isolated_witness(equations, sets, own, cut: str, arc: ArcSet, precision: float):
+    """A configuration with the cut in ``arc`` (an isolated fixed point): when
+    propagation leaves every variable one thin arc, their middles polished onto the
+    equations (``polish``); else a whole-mechanism witness."""
+    narrowed = graph.propagate(equations, {**sets, cut: arc}, precision)
+    if narrowed is None:
+        return None
+    if all(len(d) == 1 and d.measure() < graph.ISOLATED for d in narrowed.values()):
+        room = {q: d.widened(graph.PROOF_MARGIN) for q, d in narrowed.items()}
+        start = {q: d.midpoint_of_largest() for q, d in narrowed.items()}
+        polished = polish(list(equations), start, {}, room)
+        if polished is not None:
+            return polished
+    return graph.mechanism_witness(equations, narrowed, precision, limits=own)
+
+
 def _reached(mechanism: Mechanism, equations: Sequence[Equation], sets, own, trace,
              configurations, cut: str | None, precision: float):
     """``reach.reached_ends`` of an enclosure: candidates along the traced trajectories
@@ -201,11 +218,10 @@ def _reached(mechanism: Mechanism, equations: Sequence[Equation], sets, own, tra
     found = reach.candidates(equations, trace, own)
     for lo, hi in sets[cut] if cut is not None else ():
         arc = ArcSet.closed(lo, hi)
-        if any(q == cut and arc.contains(v) for q, v, _ in found):
+        if any(q == cut and arc.contains(v) for q, v, _ in found) or any(
+                arc.contains(c[cut]) for c in configurations if cut in c):
             continue
-        narrowed = graph.propagate(equations, {**sets, cut: arc}, precision)
-        config = (graph.mechanism_witness(equations, narrowed, precision, limits=own)
-                  if narrowed is not None else None)
+        config = _isolated_witness(equations, sets, own, cut, arc, precision)
         if config is not None and residual(mechanism, {j: config[j] for j in joints}) < reach.RESIDUAL:
             configurations.append(config)
     found += [(q, v, c) for c in configurations for q, v in c.items() if q in sets]
