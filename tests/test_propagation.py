@@ -139,21 +139,31 @@ def test_random_equations_with_random_limits(data):
 @settings(max_examples=30, derandomize=True, deadline=None)
 @given(st.data())
 def test_a_known_set_only_spares_decisions_inside_it(data):
-    """``project`` with ``known`` (a set the caller unites the result with) lies
-    between the exact projection and its union with ``known``."""
+    """``project`` with ``known`` (a set the caller unites the result with) holds every
+    sampled configuration, and outside ``known`` nothing unreachable: every end point
+    there and the middle of every piece outside it have verified witnesses."""
     raw = data.draw(raw_equations(min_vars=4, max_vars=6))
     names = [f.var for f in raw if f.var]
     eq = to_equation(raw)
-    limits = to_arcsets(data.draw(limits_for(names, min_size=2)))
+    raw_limits = data.draw(limits_for(names, min_size=2))
+    limits = to_arcsets(raw_limits)
     q = data.draw(st.sampled_from(eq.variables)) if eq.n else None
     if q is None:
         return
     lo, width = data.draw(st.floats(0, TAU)), data.draw(st.floats(0.1, 3.0))
     known = ArcSet.closed(lo, lo + width)
-    exact = project(eq, limits, q)
     spared = project(eq, limits, q, known=known)
-    assert (exact & spared) == exact
-    assert (spared - (exact | known)).measure() < 1e-9
+    rng = np.random.default_rng(1)
+    for config in sample_configurations(raw, rng, 30, limits=raw_limits, tries=400):
+        assert spared.contains(config[q], singular_slack(raw, config)), (q, config[q], spared)
+    outside = spared - known.widened(1e-6)
+    probes = [e for e in spared.endpoints() if outside.contains(e, 1e-9)]
+    probes += [0.5 * (a + b) for a, b in outside.arcs if b - a > 1e-6]
+    slack = endpoint_slack(raw)
+    for x in probes:
+        pinned = dict(raw_limits)
+        pinned[q] = [(x - slack, x + slack)] if slack > 1e-9 else [(x, x)]
+        check_witness(raw, witness(eq, to_arcsets(pinned)), raw_limits | {q: pinned[q]})
 
 
 def test_end_points_where_limits_touch_at_an_isolated_configuration_have_witnesses():
