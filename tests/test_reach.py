@@ -196,3 +196,21 @@ def test_arcs_without_a_verified_value_that_propagation_excludes_are_dropped():
         for q, s in sets.items():
             if q in config:
                 assert s.contains(config[q], 1e-7), (q, config[q])
+
+
+@settings(max_examples=5, derandomize=True, deadline=None)
+@given(st.lists(st.floats(25, 80), min_size=9, max_size=9), st.sampled_from("abcdefg"))
+def test_random_cycles_assemble_with_a_joint_fixed_at_a_witness_value(twists, joint):
+    """A joint fixed at its value in a verified configuration leaves a rigid cycle
+    that must assemble (the configuration itself closes).  Rigid cycles once made
+    propagation split arcs without end, or the witness miss the configuration."""
+    from .oracles.mechanism import closure_residual
+
+    mech = two_loops(twists, (0.0, 180.0))
+    free = solve(mech)
+    if not free.assembles:
+        return
+    assert closure_residual(mech, free.witness) < 1e-9
+    fixed = solve(mech, fix={joint: free.witness[joint]})
+    assert fixed.assembles and fixed.residual < 1e-9, joint
+    assert abs(math.remainder(fixed.witness[joint] - free.witness[joint], TAU)) < 1e-9
