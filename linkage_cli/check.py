@@ -80,10 +80,14 @@ def evaluate(mechanism: Mechanism, solution) -> list[AssertionResult]:
     for item in expect.joints if expect else ():
         joint = mechanism.joint(item.joint)
         measured = feasible[item.joint]
+        shown = format_set(measured, joint, units)
+        if item.kind != "within" and item.joint in solution.reached:
+            # an enclosure: reachability is judged by what verified configurations reach
+            measured = reached_part(measured, solution.reached[item.joint])
+            shown = f"reached {format_set(measured, joint, units)} (enclosure {shown})"
         results.append(AssertionResult(
             f"joints.{item.joint}.{item.kind}", _holds(item, measured),
-            _expected_text(item, joint, units),
-            format_set(measured, joint, units), item.line))
+            _expected_text(item, joint, units), shown, item.line))
     if expect is not None and expect.witness is not None:
         has = solution.witness is not None and (solution.residual or 0.0) < 1e-9
         measured = (f"residual {solution.residual:.1e}" if solution.witness is not None
@@ -91,6 +95,21 @@ def evaluate(mechanism: Mechanism, solution) -> list[AssertionResult]:
         results.append(AssertionResult("witness", has == expect.witness, yes_no[expect.witness],
                                        measured, expect.witness_line))
     return results
+
+
+#: an arc of an enclosure narrower than this is an isolated value known to rounding
+#: (as ``report.ENCLOSED_POINT``)
+ISOLATED_ARC = 1e-6
+
+
+def reached_part(enclosure: ArcSet | IntervalSet, reached) -> ArcSet | IntervalSet:
+    """What of an enclosure counts as reachable for ``covers``, ``reaches`` and
+    ``full``: in each arc holding verified values, the range between the lowest and
+    highest of them; an arc narrower than ISOLATED_ARC (an isolated value known to
+    rounding) whole.  An enclosure's own ends may lie beyond the truth."""
+    pieces = [(lo, hi) if hi - lo < ISOLATED_ARC else ends
+              for (lo, hi), ends in zip(enclosure, reached) if ends is not None]
+    return type(enclosure)(pieces)
 
 
 def _holds(item: JointExpectation, measured: ArcSet | IntervalSet) -> bool:

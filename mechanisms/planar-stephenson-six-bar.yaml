@@ -33,5 +33,7 @@ expect:
   assembles: true
   witness: true
   joints:
-    o4: {covers: [78, 120], within: [77.8, 120]}
+    # o4 really spans [80.81, 120] (least squares agrees); the enclosure reaches
+    # down to 77.85, and `covers` is judged by what verified configurations reach
+    o4: {covers: [81, 119.5], within: [77.8, 120]}
     o1: {within: [62.5, 172.9]}

@@ -31,5 +31,7 @@ expect:
   assembles: true
   joints:
     a: {covers: [20, 160]}
-    f: {within: [210, 293], covers: [211, 292]}
+    # f really spans [214.39, 292.65] (least squares agrees); the enclosure
+    # reaches down to 210.1, and `covers` is judged by what configurations reach
+    f: {within: [210, 293], covers: [215, 292]}
   witness: true

@@ -187,3 +187,34 @@ def test_check_does_not_import_matplotlib(designs):
 def test_check_help_has_an_example():
     result = CliRunner().invoke(main, ["check", "--help"])
     assert result.exit_code == 0 and "Example" in result.output
+
+
+def test_covers_of_an_enclosure_is_judged_by_what_verified_configurations_reach(tmp_path):
+    """In the two loops sharing two joints, f's enclosure reaches down to 210.1° but
+    least squares closes no configuration below 214.39°: ``covers: [211, 292]``
+    fails (it once passed, judged by the enclosure), ``covers: [215, 292]`` passes."""
+    import math
+    from pathlib import Path
+
+    import numpy as np
+
+    from linkage_cli import spec
+    from linkage_cli.check import check_file
+
+    from ..oracles.mechanism import solutions
+
+    source = Path(__file__).resolve().parents[2] / "mechanisms" / "two-loops-sharing-two-joints.yaml"
+    text = source.read_text()
+    assert "covers: [215, 292]" in text
+    wrong = tmp_path / "wrong.yaml"
+    wrong.write_text(text.replace("covers: [215, 292]", "covers: [211, 292]"))
+    result = check_file(str(wrong))
+    failed = [a for a in result.assertions if not a.passed]
+    assert [a.name for a in failed] == ["joints.f.covers"]
+    measured = failed[0].measured
+    assert measured.startswith("reached [214.4°, 292.") and "enclosure [210.1°" in measured
+    assert check_file(str(source)).passed
+    mech = spec.load(source)
+    rng = np.random.default_rng(7)
+    assert not any(solutions(mech, rng, starts=1, fixed={"f": math.radians(212)}, tol=1e-9)
+                   for _ in range(20))
