@@ -97,17 +97,14 @@ def evaluate(mechanism: Mechanism, solution) -> list[AssertionResult]:
     return results
 
 
-#: an arc of an enclosure narrower than this is an isolated value known to rounding
-#: (as ``report.ENCLOSED_POINT``)
-ISOLATED_ARC = 1e-6
-
-
 def reached_part(enclosure: ArcSet | IntervalSet, reached) -> ArcSet | IntervalSet:
     """What of an enclosure counts as reachable for ``covers``, ``reaches`` and
     ``full``: in each arc holding verified values, the range between the lowest and
-    highest of them; an arc narrower than ISOLATED_ARC (an isolated value known to
-    rounding) whole.  An enclosure's own ends may lie beyond the truth."""
-    pieces = [(lo, hi) if hi - lo < ISOLATED_ARC else ends
+    highest of them; an arc narrower than ``report.ENCLOSED_POINT`` (an isolated
+    value known to rounding) whole.  An enclosure's own ends may lie beyond the truth."""
+    from .report import ENCLOSED_POINT
+
+    pieces = [(lo, hi) if hi - lo < ENCLOSED_POINT else ends
               for (lo, hi), ends in zip(enclosure, reached) if ends is not None]
     return type(enclosure)(pieces)
 

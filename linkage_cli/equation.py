@@ -189,7 +189,22 @@ class Equation:
         return normalize(factors, self.rigid_closes, self.planar)
 
     def pin(self, values: Mapping[str, float]) -> Equation:
-        """The equation with the given variables fixed (renormalised)."""
+        """The equation with the given variables fixed (renormalised): vertex by vertex
+        in closed form (``pin_vertex``) while a variable is its vertex's only one."""
+        eq = self
+        for done, (q, v) in enumerate(values.items()):
+            if eq.n == 0 or eq.slide_of(q) is not None:
+                return eq._pin_all(dict(list(values.items())[done:]))
+            holding = [k for k, vertex in enumerate(eq.vertices) if q in vertex.variables]
+            if len(holding) != 1 or len(eq.vertices[holding[0]].terms) != 1:
+                return eq._pin_all(dict(list(values.items())[done:]))
+            k = holding[0]
+            vertex = eq.vertices[k]
+            ((_, sign),) = vertex.terms
+            eq = eq.pin_vertex(k, vertex.const + sign * v)
+        return eq
+
+    def _pin_all(self, values: Mapping[str, float]) -> Equation:
         factors = []
         for f in self.factors():
             free = tuple(t for t in f.terms if t[0] not in values)

@@ -46,22 +46,6 @@ def _choices(domain) -> list[float]:
     return out
 
 
-def _pinned(eq: Equation, values: Mapping[str, float]) -> Equation:
-    """``eq.pin(values)``, vertex by vertex in closed form (``pin_vertex``) where a
-    variable is a vertex's only one."""
-    for q, v in values.items():
-        if eq.n == 0 or eq.slide_of(q) is not None:
-            return eq.pin(values)
-        k = eq.vertex_of(q)
-        vertex = eq.vertices[k]
-        if len(vertex.terms) != 1:
-            return eq.pin(values)
-        ((_, sign),) = vertex.terms
-        eq = eq.pin_vertex(k, vertex.const + sign * v)
-        values = {p: w for p, w in values.items() if p != q}
-    return eq
-
-
 def _private_sets(pinned: Equation, own: Domains) -> dict[str, ArcSet | IntervalSet]:
     """Exact set of every variable of an equation whose shared variables are pinned:
     ``solve_all`` under ``own``; without limits, slides or compound vertices, each
@@ -89,7 +73,7 @@ def trajectories(equations: Sequence[Equation], exact: Domains, own: Domains
         values = {q: combo[q] for q in eq.variables if q in combo}
         key = (k, tuple(sorted(values.items())))
         if key not in pinned_sets:
-            pinned = _pinned(eq, values)
+            pinned = eq.pin(values)
             if pinned.n == 0:
                 pinned_sets[key] = {} if rigid_feasible(pinned, own) else None
             elif not closes(pinned):
@@ -120,7 +104,7 @@ def configuration(equations: Sequence[Equation], combo: Mapping[str, float], own
     and closed by ``propagation.witness``.  None when one does not close."""
     values = dict(combo)
     for eq in equations:
-        pinned = _pinned(eq, {p: combo[p] for p in eq.variables if p in combo})
+        pinned = eq.pin({p: combo[p] for p in eq.variables if p in combo})
         limits = {p: own[p] for p in pinned.variables}
         if q in limits:
             limits[q] = type(own[q]).point(value)

@@ -206,6 +206,10 @@ def _reached(mechanism: Mechanism, equations: Sequence[Equation], sets, own, tra
     An arc of the ``cut`` that no traced value fell in (an isolated fixed point,
     narrower than the scan's step) gets a whole-mechanism witness of its own."""
     joints = [j.name for j in mechanism.joints]
+
+    def loops_close(values) -> bool:
+        return residual(mechanism, {j: values[j] for j in joints}) < reach.RESIDUAL
+
     configurations = list(configurations)
     trace = list(trace)
     for lo, hi in sets[cut] if cut is not None else ():
@@ -222,7 +226,7 @@ def _reached(mechanism: Mechanism, equations: Sequence[Equation], sets, own, tra
                 arc.contains(c[cut]) for c in configurations if cut in c):
             continue
         config = _isolated_witness(equations, sets, own, cut, arc, precision)
-        if config is not None and residual(mechanism, {j: config[j] for j in joints}) < reach.RESIDUAL:
+        if config is not None and loops_close(config):
             configurations.append(config)
     found += [(q, v, c) for c in configurations for q, v in c.items() if q in sets]
 
@@ -233,8 +237,7 @@ def _reached(mechanism: Mechanism, equations: Sequence[Equation], sets, own, tra
         values = reach.configuration(equations, how.shared, own, q if private else None, value)
         if values is None or any(j not in values for j in joints):
             return None
-        if (residual(mechanism, {j: values[j] for j in joints}) >= reach.RESIDUAL
-                or max(eq.residual(values) for eq in equations) >= reach.RESIDUAL):
+        if not loops_close(values) or max(eq.residual(values) for eq in equations) >= reach.RESIDUAL:
             return None
         return values
 
