@@ -367,7 +367,7 @@ class ArcSet:
 
     def shift(self, c: float) -> ArcSet:
         """The image under ``x -> x + c``."""
-        if self.is_full():
+        if c == 0.0 or self.is_full():
             return self
         return ArcSet((lo + c, hi + c) for lo, hi in self._arcs)
 

@@ -111,9 +111,10 @@ class Equation:
     slides: tuple[Slide | None, ...] = ()
 
     @cached_property
-    def vertex_sets(self) -> tuple[ArcSet, ...]:
-        """``vertex_set`` of every vertex, computed once per equation."""
-        return tuple(_vertex_set(self, k) for k in range(self.n))
+    def vertex_sets(self) -> list[ArcSet | None]:
+        """``vertex_set`` of each vertex, filled in when first asked for (a stratum
+        is often dropped at its first vertex whose set misses its limit)."""
+        return [None] * self.n
 
     def slide(self, k: int) -> Slide | None:
         return self.slides[k] if self.slides else None
@@ -540,7 +541,11 @@ def _vertex_set_beside_half_turn(a: float, b: float, j1: float, j2: float) -> Ar
 
 def vertex_set(eq: Equation, k: int) -> ArcSet:
     """``S`` of the angle of vertex k: every value for which the equation closes."""
-    return eq.vertex_sets[k]
+    known = eq.vertex_sets
+    found = known[k]
+    if found is None:
+        found = known[k] = _vertex_set(eq, k)
+    return found
 
 
 def _vertex_set(eq: Equation, k: int) -> ArcSet:

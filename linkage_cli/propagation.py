@@ -98,6 +98,12 @@ def rigid_feasible(eq: Equation, limits: Limits) -> bool:
 def vertex_limit(eq: Equation, k: int, limits: Limits) -> ArcSet:
     """Limit of the angle of vertex k: ``c + sum(s * L_q)`` (Minkowski sum)."""
     vertex = eq.vertices[k]
+    if len(vertex.terms) == 1:  # most vertices: one variable's limit, turned
+        ((name, sign),) = vertex.terms
+        lim = limits.get(name)
+        if lim is None or lim.is_full():
+            return ArcSet.full()
+        return lim.affine(sign, vertex.const)
     signed = []
     for name, sign in vertex.terms:
         lim = limits.get(name)
