@@ -129,6 +129,11 @@ def propagate(equations: Sequence[Equation], domains: Mapping[str, ArcSet],
     return current
 
 
+#: in a graph with a cycle, the first propagation stops once a round narrows no
+#: domain by more than this: around a cycle the fixed point is approached only
+#: linearly (each round about halves the excess: the Stephenson six-bar took 22
+#: rounds to 1e-9), and ``refine`` decides the cut exactly and bounds the rest anyway
+CYCLE_PROGRESS = 1e-3
 #: in a graph with a cycle, a domain is kept to at most this many arcs (``_coarsened``)
 MAX_ARCS = 16
 #: how much a coarsened domain must shrink for propagation to go on with it

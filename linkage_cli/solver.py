@@ -102,7 +102,8 @@ def solve(mechanism: Mechanism, fix: Mapping[str, float] | None = None,
     for name, value in fix.items():
         domains[name] = domains[name] & type(domains[name]).point(value)
     exact = graph.is_acyclic(equations)
-    sets = graph.propagate(equations, domains, precision)
+    # a cycle's fixed point is approached linearly; ``refine`` makes the sets tight
+    sets = graph.propagate(equations, domains, precision if exact else graph.CYCLE_PROGRESS)
     trace: list[dict[str, ArcSet]] = []  # exact domains at cut values that close
     blocks: list = []  # the union's blocks of the cut, with their propagated domains
     if sets is not None and not exact:
