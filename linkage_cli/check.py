@@ -15,6 +15,7 @@ from multiprocessing.connection import wait
 from pathlib import Path
 from xml.etree import ElementTree
 
+from . import forked
 from .arcs import ArcSet, IntervalSet
 from .errors import LinkageError
 from .model import JointExpectation, Mechanism
@@ -151,6 +152,7 @@ def check_file(path: str) -> FileResult:
 
 
 def _worker(path: str, conn) -> None:
+    os.environ[forked.JOBS_VARIABLE] = "1"  # the files are what runs at once
     conn.send(check_file(path))
     conn.close()
 

@@ -24,6 +24,7 @@ from dataclasses import replace
 from .arcs import ATOL, TAU, ArcSet
 from .equation import Equation, Vertex
 from .errors import UnsupportedMechanism
+from .forked import halves
 from .polish import polish
 from .propagation import feasible, project, rigid_feasible, solve_some, witness
 
@@ -475,16 +476,40 @@ def refine(equations: Sequence[Equation], domains: Domains, precision: float = 1
 def _refine_arc(equations, domains: Domains, x: str, lo: float, hi: float, precision: float,
                 step: float, exact: bool, own=None,
                 trace: list[Domains] | None = None) -> list[tuple[float, float]]:
+    """``refine``'s scan of one arc of x: the grid's points decided, then each step
+    between them settled; both in two halves at once (``forked.halves``)."""
     if hi - lo <= precision:
         return [(lo, hi)]
     count = max(1, int(-(-(hi - lo) // step)))
     grid = [lo + (hi - lo) * i / count for i in range(count + 1)]
-    ok = [_decides(equations, domains, x, g, precision, exact, own, trace) for g in grid]
+    decided = halves(lambda part: _each_traced(part, lambda g, local: _decides(
+        equations, domains, x, g, precision, exact, own, local)), grid)
+    ok = [closes for closes, _ in decided]
+    # steps between two closing points are kept whole; only the others cost work
+    todo = [i for i in range(count) if not (ok[i] and ok[i + 1])]
+    settled = dict(zip(todo, halves(lambda part: _each_traced(part, lambda i, local: _settle(
+        equations, domains, x, grid[i], grid[i + 1], ok[i], ok[i + 1], precision, exact, own,
+        local)), todo)))
     kept: list[tuple[float, float]] = []
     for i in range(count):
-        kept += _settle(equations, domains, x, grid[i], grid[i + 1], ok[i], ok[i + 1], precision,
-                        exact, own, trace)
+        if i in settled:
+            pieces, local = settled[i]
+            kept += pieces
+            decided.append((None, local))
+        else:
+            kept.append((grid[i], grid[i + 1]))
+    if trace is not None:
+        trace += [exact_domains for _, local in decided for exact_domains in local]
     return kept
+
+
+def _each_traced(items, decide) -> list[tuple[object, list[Domains]]]:
+    """``decide(item, trace)`` of each item, each with the trace it appended to."""
+    out = []
+    for item in items:
+        local: list[Domains] = []
+        out.append((decide(item, local), local))
+    return out
 
 
 def _settle(equations, domains, x, a, b, ok_a, ok_b, precision, exact,
@@ -531,29 +556,47 @@ def _union_over_blocks(equations, domains: Domains, x: str, precision: float,
                        blocks: list[tuple[ArcSet, Domains]] | None = None) -> Domains | None:
     """Each variable's domain: the union, over blocks of x's arcs no wider than
     ``block`` (widened by PROOF_MARGIN, as in ``_settle``), of the propagation
-    with x in the block."""
-    union: dict[str, list[tuple[float, float]]] = {q: [] for q in domains}
-    private = _private_variables(equations) if own is not None else set()
-    any_block = False
+    with x in the block (``_propagate_blocks``; the two halves of the blocks at
+    once, ``forked.halves``)."""
+    pieces = []
     for lo, hi in domains[x].arcs:
         count = max(1, int(-(-(hi - lo) // block)))
-        for k in range(count):
-            piece = ArcSet.closed(lo + (hi - lo) * k / count - PROOF_MARGIN,
-                                  lo + (hi - lo) * (k + 1) / count + PROOF_MARGIN)
-            # what earlier blocks reached of a private joint need not be decided again
-            known = {q: ArcSet(union[q]) for q in private if union[q]}
-            narrowed = propagate(equations, {**domains, x: piece}, precision, own_limits=own,
-                                 known=known)
-            if narrowed is None:
-                continue
-            any_block = True
-            if blocks is not None:
-                blocks.append((piece, narrowed))
-            for q, s in narrowed.items():
-                union[q] += s.arcs
+        pieces += [ArcSet.closed(lo + (hi - lo) * k / count - PROOF_MARGIN,
+                                 lo + (hi - lo) * (k + 1) / count + PROOF_MARGIN)
+                   for k in range(count)]
+    narrowed_blocks = halves(
+        lambda part: _propagate_blocks(equations, domains, x, part, precision, own), pieces)
+    union: dict[str, list[tuple[float, float]]] = {q: [] for q in domains}
+    any_block = False
+    for piece, narrowed in zip(pieces, narrowed_blocks):
+        if narrowed is None:
+            continue
+        any_block = True
+        if blocks is not None:
+            blocks.append((piece, narrowed))
+        for q, s in narrowed.items():
+            union[q] += s.arcs
     if not any_block:
         return None
     return {q: ArcSet(arcs) & domains[q] for q, arcs in union.items()}
+
+
+def _propagate_blocks(equations, domains: Domains, x: str, pieces: Sequence[ArcSet],
+                      precision: float, own=None) -> list[Domains | None]:
+    """The propagation with x in each piece, in order (None where it is empty).
+    What earlier pieces reached of a private joint is not decided again (``known``
+    of ``propagate``): the union of the results is the same, reached sooner."""
+    private = _private_variables(equations) if own is not None else set()
+    reached: dict[str, list[tuple[float, float]]] = {q: [] for q in private}
+    out: list[Domains | None] = []
+    for piece in pieces:
+        known = {q: ArcSet(arcs) for q, arcs in reached.items() if arcs}
+        narrowed = propagate(equations, {**domains, x: piece}, precision, own_limits=own,
+                             known=known)
+        out.append(narrowed)
+        for q in private if narrowed is not None else ():
+            reached[q] += narrowed[q].arcs
+    return out
 
 
 #: propagations ``excluded`` may spend on one piece

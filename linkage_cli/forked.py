@@ -1,0 +1,76 @@
+"""Run two halves of a job at once: the second in a forked child process.
+
+``halves(work, items)`` returns ``work(items)`` computed as
+``work(first half) + work(second half)``, the second half in a child made by
+``os.fork`` (it inherits everything the parent computed, caches included),
+its result sent back pickled through a pipe.  When fork is unavailable (not
+POSIX), when the process may use one CPU only, when the items are too few to
+pay for a fork (a few ms), when ``LINKAGE_JOBS=1`` is set (``linkage check``'s
+workers set it: there the files are what runs at once), or when the child
+fails in any way, the parent computes the second half itself: the result
+never depends on how it was made.
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+from collections.abc import Callable, Sequence
+from typing import TypeVar
+
+T = TypeVar("T")
+R = TypeVar("R")
+
+#: fewest items worth a fork
+MIN_ITEMS = 8
+#: set to 1 for one process only
+JOBS_VARIABLE = "LINKAGE_JOBS"
+
+
+def _forking() -> bool:
+    """Whether a second process may run: fork exists, more than one CPU is ours and
+    ``LINKAGE_JOBS`` is not 1."""
+    if not hasattr(os, "fork") or os.environ.get(JOBS_VARIABLE, "").strip() == "1":
+        return False
+    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    return (cpus or 1) > 1
+
+
+def halves(work: Callable[[Sequence[T]], list[R]], items: Sequence[T]) -> list[R]:
+    """``work(items)``, as ``work`` of the first half followed by ``work`` of the second
+    (``work`` must give one result per item, and each half must be computable alone)."""
+    if len(items) < MIN_ITEMS or not _forking():
+        return work(items)
+    middle = len(items) // 2
+    first, second = items[:middle], items[middle:]
+    read_end, write_end = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # the child: compute, send, and leave without any clean-up of the parent's
+        status = 1
+        try:
+            os.close(read_end)
+            with os.fdopen(write_end, "wb") as out:
+                pickle.dump(work(second), out, protocol=pickle.HIGHEST_PROTOCOL)
+            status = 0
+        finally:
+            os._exit(status)
+    os.close(write_end)
+    try:
+        head = work(first)
+    except BaseException:
+        os.close(read_end)
+        os.kill(pid, 9)
+        os.waitpid(pid, 0)
+        raise
+    with os.fdopen(read_end, "rb") as inp:
+        data = inp.read()
+    _, status = os.waitpid(pid, 0)
+    tail = None
+    if status == 0:
+        try:
+            tail = pickle.loads(data)
+        except Exception:
+            tail = None
+    if tail is None or len(tail) != len(second):
+        tail = work(second)
+    return head + tail

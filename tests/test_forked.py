@@ -1,0 +1,80 @@
+"""Two halves at once (``forked.halves``): the same result however it is made."""
+
+import os
+
+import pytest
+
+from linkage_cli import forked
+
+needs_fork = pytest.mark.skipif(not forked._forking(), reason="one CPU or no fork here")
+
+
+def pids(items):
+    return [(item, os.getpid()) for item in items]
+
+
+@needs_fork
+def test_second_half_runs_in_a_child_and_comes_back_in_order():
+    items = list(range(20))
+    out = forked.halves(pids, items)
+    assert [item for item, _ in out] == items
+    parent = os.getpid()
+    assert {pid for _, pid in out[:10]} == {parent}
+    assert {pid for _, pid in out[10:]} != {parent}
+
+
+def test_few_items_run_here():
+    out = forked.halves(pids, list(range(forked.MIN_ITEMS - 1)))
+    assert {pid for _, pid in out} == {os.getpid()}
+
+
+def test_one_job_when_asked(monkeypatch):
+    monkeypatch.setenv(forked.JOBS_VARIABLE, "1")
+    out = forked.halves(pids, list(range(40)))
+    assert {pid for _, pid in out} == {os.getpid()}
+
+
+def test_a_failing_child_is_made_up_for():
+    parent = os.getpid()
+
+    def only_here(items):
+        if os.getpid() != parent:
+            raise RuntimeError("the child fails")
+        return [2 * item for item in items]
+
+    assert forked.halves(only_here, list(range(30))) == [2 * k for k in range(30)]
+
+
+def test_a_child_that_gives_the_wrong_count_is_made_up_for():
+    parent = os.getpid()
+
+    def short_in_child(items):
+        return [item + 1 for item in items] if os.getpid() == parent else [0]
+
+    assert forked.halves(short_in_child, list(range(16))) == list(range(1, 17))
+
+
+def test_an_error_in_the_parents_half_is_raised():
+    def fails(items):
+        raise ValueError("bad block")
+
+    with pytest.raises(ValueError, match="bad block"):
+        forked.halves(fails, list(range(16)))
+
+
+@needs_fork
+def test_a_cyclic_solve_gives_the_same_sets_in_one_process(monkeypatch):
+    """The union over blocks and the scan of the cut run in two halves at once;
+    in one process (``LINKAGE_JOBS=1``) every set, reached value and witness is the same."""
+    from linkage_cli.solver import solve
+
+    from .examples import EXAMPLES, spec
+
+    mechanism = spec.load(EXAMPLES / "two-loops-sharing-two-joints.yaml")
+    both = solve(mechanism)
+    monkeypatch.setenv(forked.JOBS_VARIABLE, "1")
+    alone = solve(mechanism)
+    assert [r.feasible for r in both.joints] == [r.feasible for r in alone.joints]
+    assert both.auxiliary == alone.auxiliary
+    assert both.reached == alone.reached
+    assert both.witness == alone.witness
