@@ -23,6 +23,7 @@ import numpy as np
 from . import graph
 from .arcs import TAU, ArcSet
 from .equation import Equation
+from .forked import halves
 from .model import Mechanism
 
 #: offsets of Succ closer than this to 0 are the diagonal itself (the family)
@@ -59,29 +60,34 @@ def crossings(equations: Sequence[Equation], domains: Mapping[str, ArcSet], x: s
               samples: int = 90, precision: float = 1e-9) -> list[float]:
     """Values p* where a branch of Succ off the diagonal crosses it, inside the arcs
     of x's domain wider than a scan step (isolated fixed points elsewhere are
-    already the domain's isolated values)."""
+    already the domain's isolated values).  The scan's points, then the brackets'
+    bisections, run in two halves at once (``forked.halves``)."""
     split, copy = graph.split_at(equations, x)
     step = TAU / samples
-    found: list[float] = []
+
+    def offsets(points):
+        return [_offsets(split, copy, domains, x, p, precision) for p in points]
+
+    brackets: list[tuple[float, float, float, float]] = []
     for lo, hi in domains[x].arcs:
         if hi - lo < step:
             continue
-        grid = np.linspace(lo, hi, max(2, int((hi - lo) / step) + 1))
-        previous = None
-        for p in grid:
-            current = _offsets(split, copy, domains, x, float(p), precision)
-            if current is None:
-                return []
-            if previous is not None:
-                p0, before = previous
-                for d0 in before:
-                    if abs(d0) <= ON_DIAGONAL or abs(d0) > FOLLOW:
-                        continue
-                    d1 = _nearest(current, d0)
-                    if d1 is not None and abs(d1 - d0) < FOLLOW and d1 * d0 < 0:
-                        found.append(_bisect(split, copy, domains, x, p0, float(p), d0, d1,
-                                             precision))
-            previous = (float(p), current)
+        grid = [float(p) for p in np.linspace(lo, hi, max(2, int((hi - lo) / step) + 1))]
+        first = offsets(grid[:1])
+        if first[0] is None:
+            return []  # fixing x leaves freedom: no crossing analysis
+        scanned = first + halves(offsets, grid[1:])
+        if any(current is None for current in scanned):
+            return []
+        for p0, p1, before, current in zip(grid, grid[1:], scanned, scanned[1:]):
+            for d0 in before:
+                if abs(d0) <= ON_DIAGONAL or abs(d0) > FOLLOW:
+                    continue
+                d1 = _nearest(current, d0)
+                if d1 is not None and abs(d1 - d0) < FOLLOW and d1 * d0 < 0:
+                    brackets.append((p0, p1, d0, d1))
+    found = halves(lambda part: [_bisect(split, copy, domains, x, *b, precision) for b in part],
+                   brackets, least=2)
     return sorted(set(round(p, 9) for p in found))
 
 

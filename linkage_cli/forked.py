@@ -36,10 +36,12 @@ def _forking() -> bool:
     return (cpus or 1) > 1
 
 
-def halves(work: Callable[[Sequence[T]], list[R]], items: Sequence[T]) -> list[R]:
+def halves(work: Callable[[Sequence[T]], list[R]], items: Sequence[T],
+           least: int = MIN_ITEMS) -> list[R]:
     """``work(items)``, as ``work`` of the first half followed by ``work`` of the second
-    (``work`` must give one result per item, and each half must be computable alone)."""
-    if len(items) < MIN_ITEMS or not _forking():
+    (``work`` must give one result per item, and each half must be computable alone);
+    in one process when there are fewer than ``least`` items (a fork costs a few ms)."""
+    if len(items) < max(2, least) or not _forking():
         return work(items)
     middle = len(items) // 2
     first, second = items[:middle], items[middle:]
