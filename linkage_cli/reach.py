@@ -26,6 +26,7 @@ from itertools import islice, product
 
 from .arcs import TAU, ArcSet, IntervalSet
 from .equation import Equation, closes, vertex_set
+from .forked import halves
 from .graph import ISOLATED, shared_variables
 from .propagation import rigid_feasible, solve_all, witness
 
@@ -129,15 +130,20 @@ class Trajectory:
 def candidates(equations: Sequence[Equation], trace: Sequence[Domains], own: Domains
                ) -> list[tuple[str, float, Trajectory]]:
     """(variable, value, trajectory) for every value of every variable along every
-    trajectory at the traced cut values (of a private variable's set: its end points)."""
-    out = []
-    for exact in trace:
+    trajectory at the traced cut values (of a private variable's set: its end
+    points); the traced values in two halves at once (``forked.halves``)."""
+
+    def at(exact: Domains) -> list[tuple[str, float, Trajectory]]:
+        out = []
         for combo, sets in trajectories(equations, exact, own):
             along = Trajectory(combo)
             out += [(q, v, along) for q, v in combo.items()]
             out += [(q, end, along) for q, s in sets.items() for arc in s for end in arc
                     if not math.isinf(end)]
-    return out
+        return out
+
+    return [c for found in halves(lambda part: [at(exact) for exact in part], trace)
+            for c in found]
 
 
 #: how close to the ends of the cut's arcs extra trajectories are sought (``approach``)
