@@ -5,12 +5,16 @@
 (iii) the same questions numerically: for each joint, a grid of values, each
      tried by least squares on the full 4x4 loop equation from random starts.
 
+The exact solve is timed cold (the solver's caches emptied) in one process
+(LINKAGE_JOBS=1) and on two CPUs (its default where there are two).
+
 Run:  python benchmarks/bench_spatial.py [grid] [restarts]
 """
 
 from __future__ import annotations
 
 import math
+import os
 import sys
 import time
 from pathlib import Path
@@ -18,7 +22,7 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import least_squares
 
-from linkage_cli import spec
+from linkage_cli import equation, forked, propagation, spec
 from linkage_cli.solver import loop_matrix, solve
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -45,19 +49,32 @@ def scan(mechanism, grid: int, restarts: int, rng) -> int:
     return hits
 
 
+def cold_solve(mech, jobs: str):
+    """(solution, seconds) of a solve with the solver's caches emptied, as in a fresh
+    process, with LINKAGE_JOBS set to ``jobs`` ("1": one process; "": the default)."""
+    equation._cached_vertex_set.cache_clear()
+    propagation._signed_sum.cache_clear()
+    os.environ[forked.JOBS_VARIABLE] = jobs
+    start = time.perf_counter()
+    solution = solve(mech)
+    seconds = time.perf_counter() - start
+    os.environ.pop(forked.JOBS_VARIABLE)
+    return solution, seconds
+
+
 def main() -> None:
     grid = int(sys.argv[1]) if len(sys.argv) > 1 else 60
     restarts = int(sys.argv[2]) if len(sys.argv) > 2 else 3
     rng = np.random.default_rng(0)
     for name in ("spatial-six-bar", "cyclohexane"):
         mech = spec.load(ROOT / "mechanisms" / f"{name}.yaml")
-        start = time.perf_counter()
-        solution = solve(mech)
-        exact = time.perf_counter() - start
+        _, one = cold_solve(mech, "1")
+        solution, exact = cold_solve(mech, "")
         start = time.perf_counter()
         hits = scan(mech, grid, restarts, rng)
         numerical = time.perf_counter() - start
-        print(f"{name:16s} exact {exact * 1000:9.1f} ms (target < 100 ms)   "
+        print(f"{name:16s} exact {exact * 1000:9.1f} ms on two CPUs, {one * 1000:7.1f} ms in one "
+              "(target < 100 ms)   "
               f"scan ({grid}-point grid x {len(mech.joints)} joints, {restarts} starts) "
               f"{numerical * 1000:9.1f} ms, {hits} grid values closed   ratio {numerical / exact:6.1f}x"
               f"   witness residual {solution.residual:.1e}")
