@@ -25,6 +25,9 @@ R = TypeVar("R")
 MIN_ITEMS = 8
 #: set to 1 for one process only
 JOBS_VARIABLE = "LINKAGE_JOBS"
+#: whether halves are being computed in this process now (the parent's or the
+#: child's): halves asked for inside them run here, so at most two processes run
+_busy = False
 
 
 def _forking() -> bool:
@@ -41,7 +44,8 @@ def halves(work: Callable[[Sequence[T]], list[R]], items: Sequence[T],
     """``work(items)``, as ``work`` of the first half followed by ``work`` of the second
     (``work`` must give one result per item, and each half must be computable alone);
     in one process when there are fewer than ``least`` items (a fork costs a few ms)."""
-    if len(items) < max(2, least) or not _forking():
+    global _busy
+    if _busy or len(items) < max(2, least) or not _forking():
         return work(items)
     middle = len(items) // 2
     first, second = items[:middle], items[middle:]
@@ -49,6 +53,7 @@ def halves(work: Callable[[Sequence[T]], list[R]], items: Sequence[T],
     pid = os.fork()
     if pid == 0:  # the child: compute, send, and leave without any clean-up of the parent's
         status = 1
+        _busy = True
         try:
             os.close(read_end)
             with os.fdopen(write_end, "wb") as out:
@@ -57,6 +62,7 @@ def halves(work: Callable[[Sequence[T]], list[R]], items: Sequence[T],
         finally:
             os._exit(status)
     os.close(write_end)
+    _busy = True
     try:
         head = work(first)
     except BaseException:
@@ -64,6 +70,8 @@ def halves(work: Callable[[Sequence[T]], list[R]], items: Sequence[T],
         os.kill(pid, 9)
         os.waitpid(pid, 0)
         raise
+    finally:
+        _busy = False
     with os.fdopen(read_end, "rb") as inp:
         data = inp.read()
     _, status = os.waitpid(pid, 0)

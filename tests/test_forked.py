@@ -78,3 +78,12 @@ def test_a_cyclic_solve_gives_the_same_sets_in_one_process(monkeypatch):
     assert both.auxiliary == alone.auxiliary
     assert both.reached == alone.reached
     assert both.witness == alone.witness
+
+
+@needs_fork
+def test_halves_inside_halves_run_in_their_own_process():
+    def nested(items):
+        return [{pid for _, pid in forked.halves(pids, list(range(20)))} for _ in items]
+
+    out = forked.halves(nested, list(range(16)))
+    assert all(len(inner) == 1 for inner in out)
