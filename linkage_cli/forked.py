@@ -8,13 +8,16 @@ POSIX), when the process may use one CPU only, when the items are too few to
 pay for a fork (a few ms), when ``LINKAGE_JOBS=1`` is set (``linkage check``'s
 workers set it: there the files are what runs at once), or when the child
 fails in any way, the parent computes the second half itself: the result
-never depends on how it was made.
+never depends on how it was made.  On Linux the child is killed when the
+parent dies (a CI timeout, ``kill -9``): no orphan computes on.
 """
 
 from __future__ import annotations
 
 import os
 import pickle
+import signal
+import sys
 from collections.abc import Callable, Sequence
 from typing import TypeVar
 
@@ -39,6 +42,20 @@ def _forking() -> bool:
     return (cpus or 1) > 1
 
 
+def _die_with(parent: int) -> None:
+    """In the child: be killed when the parent dies (Linux's PR_SET_PDEATHSIG), and
+    leave at once if it died already; elsewhere the child ends with its half."""
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        try:
+            ctypes.CDLL(None).prctl(1, signal.SIGKILL)  # 1: PR_SET_PDEATHSIG
+        except (OSError, AttributeError):
+            pass
+    if os.getppid() != parent:
+        os._exit(1)
+
+
 def halves(work: Callable[[Sequence[T]], list[R]], items: Sequence[T],
            least: int = MIN_ITEMS) -> list[R]:
     """``work(items)``, as ``work`` of the first half followed by ``work`` of the second
@@ -50,11 +67,13 @@ def halves(work: Callable[[Sequence[T]], list[R]], items: Sequence[T],
     middle = len(items) // 2
     first, second = items[:middle], items[middle:]
     read_end, write_end = os.pipe()
+    parent = os.getpid()
     pid = os.fork()
     if pid == 0:  # the child: compute, send, and leave without any clean-up of the parent's
         status = 1
         _busy = True
         try:
+            _die_with(parent)
             os.close(read_end)
             with os.fdopen(write_end, "wb") as out:
                 pickle.dump(work(second), out, protocol=pickle.HIGHEST_PROTOCOL)
@@ -67,7 +86,7 @@ def halves(work: Callable[[Sequence[T]], list[R]], items: Sequence[T],
         head = work(first)
     except BaseException:
         os.close(read_end)
-        os.kill(pid, 9)
+        os.kill(pid, signal.SIGKILL)
         os.waitpid(pid, 0)
         raise
     finally:

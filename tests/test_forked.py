@@ -1,6 +1,9 @@
 """Two halves at once (``forked.halves``): the same result however it is made."""
 
 import os
+import subprocess
+import sys
+import time
 
 import pytest
 
@@ -87,3 +90,40 @@ def test_halves_inside_halves_run_in_their_own_process():
 
     out = forked.halves(nested, list(range(16)))
     assert all(len(inner) == 1 for inner in out)
+
+
+@needs_fork
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="PR_SET_PDEATHSIG is Linux's")
+def test_the_child_dies_with_its_parent(tmp_path):
+    """A parent killed mid-way (a CI timeout, kill -9) leaves no child computing on."""
+    marker = tmp_path / "child.pid"
+    script = (
+        "import os, time\n"
+        "from linkage_cli import forked\n"
+        "parent = os.getpid()\n"
+        "def work(items):\n"
+        "    if os.getpid() != parent:\n"
+        f"        open({str(marker)!r}, 'w').write(str(os.getpid()))\n"
+        "    time.sleep(60)\n"
+        "    return list(items)\n"
+        "forked.halves(work, list(range(16)))\n")
+    proc = subprocess.Popen([sys.executable, "-c", script])
+    deadline = time.monotonic() + 20
+    while not (marker.exists() and marker.read_text()) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    child = int(marker.read_text())
+    proc.kill()
+    proc.wait()
+    deadline = time.monotonic() + 10
+    while _running(child) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not _running(child)
+
+
+def _running(pid: int) -> bool:
+    """Whether the process exists and is not a zombie (dead, not yet reaped)."""
+    try:
+        with open(f"/proc/{pid}/stat") as stat:
+            return stat.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except FileNotFoundError:
+        return False
