@@ -492,14 +492,10 @@ def _refine_arc(equations, domains: Domains, x: str, lo: float, hi: float, preci
         local)), todo)))
     kept: list[tuple[float, float]] = []
     for i in range(count):
-        if i in settled:
-            pieces, local = settled[i]
-            kept += pieces
-            decided.append((None, local))
-        else:
-            kept.append((grid[i], grid[i + 1]))
-    if trace is not None:
-        trace += [exact_domains for _, local in decided for exact_domains in local]
+        kept += settled[i][0] if i in settled else [(grid[i], grid[i + 1])]
+    if trace is not None:  # in the order one process would have traced them
+        for _, local in decided + [settled[i] for i in todo]:
+            trace += local
     return kept
 
 
