@@ -104,6 +104,11 @@ def solution_table(solution: Solution, units: str) -> Group:
         lines.append(Text("sets are enclosures (the loops share joints in a cycle): nothing "
                           "reachable is left out; isolated values shown as {v}"))
         lines.append(Text(tightness_line(solution, units)))
+    elif solution.assembles and solution.fix_widened_by:
+        lines.append(Text(
+            f"not exact: the fixed value is at a flat configuration, where the closed forms "
+            f"are known to rounding only; solved with it widened by {solution.fix_widened_by:g} "
+            "rad: the other sets hold every configuration within that"))
     elif solution.assembles and not all(r.exact for r in solution.joints):
         vague = ", ".join(r.joint.name for r in solution.joints if not r.exact)
         lines.append(Text(f"not exact: {vague} (a spatial loop solved through its spherical "

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -62,6 +62,9 @@ class Solution:
     #: the verified configurations (joints and auxiliary angles) at those values
     reached_at: dict[str, list[tuple[dict[str, float], dict[str, float]] | None]] = field(
         default_factory=dict)
+    #: how far the fixed values were widened to close (``solve``: rounding at a flat
+    #: configuration), or 0
+    fix_widened_by: float = 0.0
 
 
 def factor_matrix(f, values: Mapping[str, float]) -> np.ndarray:
@@ -92,15 +95,42 @@ def solve(mechanism: Mechanism, fix: Mapping[str, float] | None = None,
     shared joint holds a witness or is narrower than ``precision`` otherwise.
     ``fix`` pins joints (radians); when the mechanism then cannot be
     assembled, ``blocked_by`` names the fixed joint that cannot take its value.
+
+    A fixed value that its joint's exact set holds, yet at which the pinned
+    equations do not close, failed by rounding: at a flat configuration the
+    closed forms are known to about sqrt(eps) only (an end point where another
+    joint meets its limit, found by hypothesis).  It is solved again with the
+    value widened by ``graph.TINY``; the fixed joint's set is then the value, and
+    the others' sets, exact for the widened value, are enclosures of those at the
+    value itself (``exact`` false).
     """
     start = time.perf_counter()
-    fix = dict(fix or {})
+    solution = _solve(mechanism, dict(fix or {}), precision, 0.0)
+    blocked = solution.blocked_by
+    if blocked and blocked[1] is not None and not solution.cyclic and blocked[1].contains(
+            solution.fixed[blocked[0]]):
+        widened = _solve(mechanism, solution.fixed, precision, graph.TINY)
+        if widened.assembles:
+            fixed = widened.fixed
+            joints = tuple(replace(r, exact=False) if r.joint.name not in fixed else
+                           replace(r, feasible=type(r.feasible).point(fixed[r.joint.name]))
+                           for r in widened.joints)
+            solution = replace(widened, joints=joints, fix_widened_by=graph.TINY)
+    return replace(solution, seconds=time.perf_counter() - start)
+
+
+def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
+           fix_width: float) -> Solution:
+    """``solve``, each fixed joint limited to its value widened by ``fix_width``."""
+    start = time.perf_counter()
     reduced = mechanism_equations(mechanism)
     equations = list(reduced.equations)
     domains = {j.name: j.limits for j in mechanism.joints}
     domains.update({a: ArcSet.full() for a in reduced.auxiliary})
     for name, value in fix.items():
-        domains[name] = domains[name] & type(domains[name]).point(value)
+        kind = type(domains[name])
+        at = kind.closed(value - fix_width, value + fix_width) if fix_width else kind.point(value)
+        domains[name] = domains[name] & at
     exact = graph.is_acyclic(equations)
     # a cycle's fixed point is approached linearly; ``refine`` makes the sets tight
     sets = graph.propagate(equations, domains, precision if exact else graph.CYCLE_PROGRESS)

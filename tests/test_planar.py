@@ -311,3 +311,41 @@ def test_a_slider_along_the_axes_of_a_planar_loop_is_refused():
                       "\nloops:\n  - name: odd\n    links: [{joint: a, length: 1}, {joint: b,"
                       " length: 2}, {joint: c, length: 2}, {joint: s}]\n")
     assert "slides along the revolute axes" in message and "slide: length" in message
+
+
+FLAT_AT_AN_END = """name: flat at an end
+units: deg
+joints: {q0: {}, q1: {limits: [0.0001, 30.0001]}, q2: {}, q3: {}, q4: {}}
+loops:
+  - links: [{joint: q0, length: 1.9}, {joint: q1, length: 2.00001}, {joint: q2, length: 0.5},
+            {joint: q3, length: 1.85123}, {joint: q4, length: 2.58204}]
+"""
+
+
+def test_a_joint_fixed_at_an_end_where_the_loop_is_flat_still_assembles():
+    """q4's lowest value is reached with q1 at its limit 0.0001 deg, the loop nearly
+    flat there: pinned at exactly that end, the closed forms missed the configuration
+    by rounding and the mechanism was said not to assemble with q4 outside a set that
+    holds the value (found by hypothesis).  Now it is solved with the value widened by
+    1e-7: it assembles, the witness closes the oracle's product, every configuration
+    least squares finds with q4 there lies in the sets, and they say they are not exact."""
+    mech = spec.loads(FLAT_AT_AN_END)
+    low = sets_of(solve(mech))["q4"].arcs[0][0]
+    fixed = solve(mech, fix={"q4": low})
+    assert fixed.assembles and fixed.fix_widened_by > 0
+    assert closure_residual(mech, fixed.witness) < 1e-9
+    assert abs(fixed.witness["q4"] - low) <= fixed.fix_widened_by
+    sets = sets_of(fixed)
+    assert sets["q4"] == type(sets["q4"]).point(low)
+    assert not any(r.exact for r in fixed.joints if r.joint.name != "q4")
+    found = solutions(mech, np.random.default_rng(5), starts=20, fixed={"q4": low})
+    for config in found:
+        for q, v in config.items():
+            assert sets[q].contains(v, 1e-6), (q, v, sets[q])
+
+
+def test_a_fixed_value_just_outside_the_set_is_still_refused():
+    mech = spec.loads(FLAT_AT_AN_END)
+    low = sets_of(solve(mech))["q4"].arcs[0][0]
+    refused = solve(mech, fix={"q4": low - 1e-6})
+    assert not refused.assembles and refused.blocked_by[0] == "q4"
