@@ -108,7 +108,7 @@ def solution_table(solution: Solution, units: str) -> Group:
         lines.append(Text(
             f"not exact: the fixed value is at a flat configuration, where the closed forms "
             f"are known to rounding only; solved with it widened by {solution.fix_widened_by:g} "
-            "rad: the other sets hold every configuration within that"))
+            "(radians, or a slider's unit): the other sets hold every configuration within that"))
     elif solution.assembles and not all(r.exact for r in solution.joints):
         vague = ", ".join(r.joint.name for r in solution.joints if not r.exact)
         lines.append(Text(f"not exact: {vague} (a spatial loop solved through its spherical "
