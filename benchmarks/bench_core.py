@@ -17,7 +17,6 @@ import numpy as np
 from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 
-from linkage_cli import equation as equation_module
 from linkage_cli import propagation
 from linkage_cli.arcs import ArcSet
 from linkage_cli.equation import Factor, normalize
@@ -40,8 +39,7 @@ def best_of(fn, repeat):
     (vertex sets by sides, sums of limits), as in a fresh process."""
     best = math.inf
     for _ in range(repeat):
-        equation_module._cached_vertex_set.cache_clear()
-        propagation._signed_sum.cache_clear()
+        propagation.clear_caches()
         start = time.perf_counter()
         fn()
         best = min(best, time.perf_counter() - start)

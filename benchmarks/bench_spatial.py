@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import least_squares
 
-from linkage_cli import equation, forked, propagation, spec
+from linkage_cli import forked, propagation, spec
 from linkage_cli.solver import loop_matrix, solve
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -52,8 +52,7 @@ def scan(mechanism, grid: int, restarts: int, rng) -> int:
 def cold_solve(mech, jobs: str):
     """(solution, seconds) of a solve with the solver's caches emptied, as in a fresh
     process, with LINKAGE_JOBS set to ``jobs`` ("1": one process; "": the default)."""
-    equation._cached_vertex_set.cache_clear()
-    propagation._signed_sum.cache_clear()
+    propagation.clear_caches()
     os.environ[forked.JOBS_VARIABLE] = jobs
     start = time.perf_counter()
     solution = solve(mech)

@@ -45,14 +45,18 @@ def angle_distance(a: float, b: float) -> float:
 
 def _merge(pieces: Iterable[tuple[float, float]], tol: float) -> tuple[tuple[float, float], ...]:
     """Sort closed intervals and merge those that overlap or touch within ``tol``."""
-    ordered = sorted((lo, hi) for lo, hi in pieces if hi >= lo)
-    merged: list[list[float]] = []
-    for lo, hi in ordered:
-        if merged and lo <= merged[-1][1] + tol:
-            merged[-1][1] = max(merged[-1][1], hi)
+    ordered = sorted([piece for piece in pieces if piece[1] >= piece[0]])
+    if len(ordered) < 2:
+        return tuple(ordered)
+    merged = [ordered[0]]
+    for piece in ordered[1:]:
+        last_lo, last_hi = merged[-1]
+        if piece[0] <= last_hi + tol:
+            if piece[1] > last_hi:
+                merged[-1] = (last_lo, piece[1])
         else:
-            merged.append([lo, hi])
-    return tuple((lo, hi) for lo, hi in merged)
+            merged.append(piece)
+    return tuple(merged)
 
 
 def _intersect(
@@ -224,14 +228,28 @@ class ArcSet:
     __slots__ = ("_arcs", "_linear")
 
     def __init__(self, arcs: Iterable[tuple[float, float]] = (), tol: float = ATOL):
-        linear: list[tuple[float, float]] = []
-        full = False
+        checked = []
         for lo, hi in arcs:
             lo, hi = float(lo), float(hi)
             if math.isnan(lo) or math.isnan(hi):
                 raise ValueError("arc end points must be numbers, got NaN")
             if hi < lo:
                 raise ValueError(f"expected lo <= hi for an arc, got [{lo}, {hi}]")
+            checked.append((lo, hi))
+        self._normalise(checked, tol)
+
+    @classmethod
+    def _of_floats(cls, arcs: Iterable[tuple[float, float]]) -> ArcSet:
+        """As the constructor, for arcs known to be floats with ``lo <= hi`` (internal:
+        skips the checks)."""
+        out = object.__new__(cls)
+        out._normalise(arcs, ATOL)
+        return out
+
+    def _normalise(self, arcs: Iterable[tuple[float, float]], tol: float) -> None:
+        linear: list[tuple[float, float]] = []
+        full = False
+        for lo, hi in arcs:
             if hi - lo >= TAU - tol:
                 full = True
                 break
@@ -346,6 +364,23 @@ class ArcSet:
             return self.contains_wrapped_zero(tol)
         return False
 
+    def meets_arc(self, lo: float, hi: float, tol: float = ATOL) -> bool:
+        """Whether the arc read counter-clockwise from ``lo`` to ``hi`` (``lo <= hi``)
+        comes within ``tol`` of the set (the test ``ArcSet.closed(lo, hi) & self``
+        non-empty, without building either)."""
+        if not self._linear:
+            return False
+        if hi - lo >= TAU - tol:
+            return True
+        start = wrap_angle(lo)
+        stop = start + (hi - lo)
+        for a, b in self._linear:  # the arc, and its copies a turn before and after
+            if (a - tol <= stop and start <= b + tol
+                    or a - tol <= stop - TAU and start - TAU <= b + tol
+                    or a - tol <= stop + TAU and start + TAU <= b + tol):
+                return True
+        return False
+
     def contains_wrapped_zero(self, tol: float) -> bool:
         return any(lo <= tol or hi >= TAU - tol for lo, hi in self._linear)
 
@@ -369,7 +404,7 @@ class ArcSet:
         """The image under ``x -> x + c``."""
         if c == 0.0 or self.is_full():
             return self
-        return ArcSet((lo + c, hi + c) for lo, hi in self._arcs)
+        return ArcSet._of_floats([(lo + c, hi + c) for lo, hi in self._arcs])
 
     def widened(self, by: float) -> ArcSet:
         """Every arc extended by ``by`` at both ends (the full circle when they meet)."""
@@ -379,7 +414,7 @@ class ArcSet:
         """The image under ``x -> -x``."""
         if self.is_full():
             return self
-        return ArcSet((-hi, -lo) for lo, hi in self._arcs)
+        return ArcSet._of_floats([(-hi, -lo) for lo, hi in self._arcs])
 
     def affine(self, sign: int, c: float) -> ArcSet:
         """The image under ``x -> sign*x + c`` (sign = +-1)."""
@@ -388,8 +423,8 @@ class ArcSet:
 
     def minkowski_sum(self, other: ArcSet) -> ArcSet:
         """``{a + b : a in self, b in other}``."""
-        return ArcSet(
-            (a_lo + b_lo, a_hi + b_hi) for a_lo, a_hi in self._arcs for b_lo, b_hi in other._arcs
+        return ArcSet._of_floats(
+            [(a_lo + b_lo, a_hi + b_hi) for a_lo, a_hi in self._arcs for b_lo, b_hi in other._arcs]
         )
 
     def distance(self, a: float, b: float) -> float:
@@ -421,11 +456,12 @@ class ArcSet:
 def _wrap_touch(
     a: tuple[tuple[float, float], ...], b: tuple[tuple[float, float], ...]
 ) -> list[tuple[float, float]]:
-    """Points where a piece of one set ending at 2*pi meets a piece of the other starting at 0."""
-    a_end = any(hi >= TAU - ATOL for _, hi in a)
-    a_start = any(lo <= ATOL for lo, _ in a)
-    b_end = any(hi >= TAU - ATOL for _, hi in b)
-    b_start = any(lo <= ATOL for lo, _ in b)
+    """Points where a piece of one set ending at 2*pi meets a piece of the other starting at 0
+    (the pieces are sorted and disjoint: only the last can end at 2*pi, the first start at 0)."""
+    if not a or not b:
+        return []
+    a_end, a_start = a[-1][1] >= TAU - ATOL, a[0][0] <= ATOL
+    b_end, b_start = b[-1][1] >= TAU - ATOL, b[0][0] <= ATOL
     if (a_end and b_start) or (a_start and b_end):
         return [(0.0, 0.0)]
     return []

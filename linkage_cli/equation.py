@@ -47,7 +47,7 @@ class Vertex:
     terms: tuple[Term, ...]
     const: float
 
-    @property
+    @cached_property
     def variables(self) -> tuple[str, ...]:
         return tuple(name for name, _ in self.terms)
 
@@ -141,10 +141,15 @@ class Equation:
 
     def vertex_of(self, variable: str) -> int:
         """Index of the vertex holding ``variable``."""
+        return self._vertex_index[variable]
+
+    @cached_property
+    def _vertex_index(self) -> dict[str, int]:
+        index: dict[str, int] = {}
         for k, vertex in enumerate(self.vertices):
-            if variable in vertex.variables:
-                return k
-        raise KeyError(variable)
+            for name, _ in vertex.terms:
+                index.setdefault(name, k)  # the first vertex holding it
+        return index
 
     def factors(self) -> list[Factor]:
         out: list[Factor] = []
@@ -502,22 +507,34 @@ def vertex_set_from_sides(a: float, b: float, others: Sequence[float],
     return _vertex_set_from_reach(a, b, j1, j2, bound)
 
 
-def _vertex_set_from_reach(a: float, b: float, j1: float, j2: float, bound) -> ArcSet:
-    """Angles v whose diagonal across sides (a, b) lies in [j1, j2] (j2 may be inf)."""
+def _exterior_range(a: float, b: float, j1: float, j2: float,
+                    bound) -> tuple[float, float] | None:
+    """``(inner, outer)``: the angles v whose diagonal across sides (a, b) lies in
+    [j1, j2] (j2 may be inf) are those with ``inner <= |v| <= outer``; None when
+    there are none."""
     outer = math.pi  # |v| <= outer, from psi >= j1
     m, p = bound(a, b, j1)
     if m < 0.0:
-        return ArcSet.empty()
+        return None
     if p > 0.0:
         outer = 2.0 * math.atan2(math.sqrt(m), math.sqrt(p))
     inner = 0.0  # |v| >= inner, from psi <= j2
     m, p = bound(a, b, j2) if math.isfinite(j2) else (0.0, 1.0)
     if p < 0.0:
-        return ArcSet.empty()
+        return None
     if m > 0.0:
         inner = 2.0 * math.atan2(math.sqrt(m), math.sqrt(p))
     if inner > outer:
+        return None
+    return inner, outer
+
+
+def _vertex_set_from_reach(a: float, b: float, j1: float, j2: float, bound) -> ArcSet:
+    """Angles v whose diagonal across sides (a, b) lies in [j1, j2] (j2 may be inf)."""
+    reach = _exterior_range(a, b, j1, j2, bound)
+    if reach is None:
         return ArcSet.empty()
+    inner, outer = reach
     if inner <= 0.0 and outer >= math.pi:
         return ArcSet.full()
     if inner <= 0.0:
@@ -537,6 +554,47 @@ def _vertex_set_beside_half_turn(a: float, b: float, j1: float, j2: float) -> Ar
         psi = math.pi - a
     ok = j1 - CLOSURE_ATOL <= psi <= j2 + CLOSURE_ATOL
     return ArcSet.full() if ok else ArcSet.empty()
+
+
+def triangle_configurations(eq: Equation) -> list[tuple[float, float, float]] | None:
+    """Every solution ``(v1, v2, v3)`` of a rigid spherical triangle
+    ``Rx(v1) Rz(a1) Rx(v2) Rz(a2) Rx(v3) Rz(a3) = I``, or None when the equation is
+    not one (not three vertices, planar, with slides, or a side of pi, about which
+    the triangle turns freely).
+
+    The sides fix each exterior angle up to sign: ``|v_k|`` is the one value of
+    ``vertex_set``, the angle at which the diagonal across (a_{k-1}, a_k) equals
+    the third side.  The solutions are ``(|v1|, |v2|, |v3|)`` and its mirror
+    image ``(-|v1|, -|v2|, -|v3|)`` (the reflection z -> -z turns Rx(v) into
+    Rx(-v) and keeps Rz(a)); they are one when the triangle is flat.
+    """
+    if eq.n != 3 or eq.planar or eq.has_slides:
+        return None
+    if any(side >= math.pi - SIDE_ATOL for side in eq.sides):
+        return None
+    if not polygon_closes(eq.sides):
+        return []
+    angles = []
+    for k in range(3):
+        j1, j2 = closure_range((eq.sides[(k + 1) % 3],))
+        reach = _exterior_range(eq.sides[k - 1], eq.sides[k], j1, j2, _half_angle_bound)
+        if reach is None:
+            return []
+        angles.append(reach[1])
+    v1, v2, v3 = angles
+    mirror = (wrap_angle(-v1), wrap_angle(-v2), wrap_angle(-v3))
+    ordinary = (wrap_angle(v1), wrap_angle(v2), wrap_angle(v3))
+    return [ordinary] if mirror == ordinary else [ordinary, mirror]
+
+
+def exterior_range(eq: Equation, k: int) -> tuple[float, float] | None:
+    """``(inner, outer)`` with ``S_k = {v : inner <= |v| <= outer}`` for a vertex of a
+    spherical equation without slides between two sides shorter than pi (None when
+    S_k is empty); the numbers ``vertex_set`` builds its arcs from."""
+    n = eq.n
+    others = [eq.sides[i] for i in range(n) if i != k and i != (k - 1) % n]
+    j1, j2 = closure_range(others)
+    return _exterior_range(eq.sides[k - 1], eq.sides[k], j1, j2, _half_angle_bound)
 
 
 def vertex_set(eq: Equation, k: int) -> ArcSet:

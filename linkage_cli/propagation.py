@@ -29,8 +29,18 @@ from functools import lru_cache
 
 import numpy as np
 
+from . import equation as equation_module
 from .arcs import ATOL, TAU, ArcSet, IntervalSet, wrap_angle
-from .equation import Equation, closes, slide_set, vertex_set
+from .equation import (
+    SIDE_ATOL,
+    Equation,
+    closes,
+    exterior_range,
+    polygon_closes,
+    slide_set,
+    triangle_configurations,
+    vertex_set,
+)
 from .polish import polish
 from .sampling import descend, descend_within, sample_solutions, start_pieces
 
@@ -103,7 +113,7 @@ def vertex_limit(eq: Equation, k: int, limits: Limits) -> ArcSet:
         lim = limits.get(name)
         if lim is None or lim.is_full():
             return ArcSet.full()
-        return lim.affine(sign, vertex.const)
+        return _turned(lim, sign, vertex.const)
     signed = []
     for name, sign in vertex.terms:
         lim = limits.get(name)
@@ -111,6 +121,12 @@ def vertex_limit(eq: Equation, k: int, limits: Limits) -> ArcSet:
             return ArcSet.full()
         signed.append((sign, lim))
     return _signed_sum(tuple(signed)).shift(vertex.const)
+
+
+@lru_cache(maxsize=1 << 14)
+def _turned(lim: ArcSet, sign: int, const: float) -> ArcSet:
+    """``sign * L + const`` (cached: a vertex keeps its constant in most strata)."""
+    return lim.affine(sign, const)
 
 
 @lru_cache(maxsize=4096)
@@ -157,6 +173,9 @@ def feasible(eq: Equation, limits: Limits) -> bool:
     """
     if eq.n == 0:
         return rigid_feasible(eq, limits)
+    configurations = triangle_configurations(eq)
+    if configurations is not None:
+        return bool(_within_limits(eq, configurations, limits))
     boxes = _boxes(eq, limits)
     if boxes is None:
         return False
@@ -186,6 +205,55 @@ def feasible(eq: Equation, limits: Limits) -> bool:
             ):
                 return True
     return False
+
+
+def _within_limits(eq: Equation, configurations, limits: Limits) -> list[tuple[float, ...]]:
+    """The configurations (vertex angles of ``eq``) whose every angle is within its limit."""
+    turned = [vertex_limit(eq, k, limits) for k in range(eq.n)]
+    return [angles for angles in configurations
+            if all(lim.contains(v) for lim, v in zip(turned, angles))]
+
+
+def _may_hold(eq: Equation, limits: Limits) -> bool:
+    """False when ``eq`` surely has no solution within the limits: a rigid triangle
+    none of whose configurations is within them, or some vertex (or slide) whose
+    solution set misses its limit (``_boxes``, or ``_sets_meet_limits``)."""
+    configurations = triangle_configurations(eq)
+    if configurations is not None:
+        return bool(_within_limits(eq, configurations, limits))
+    if eq.planar or eq.has_slides or any(side >= math.pi - SIDE_ATOL for side in eq.sides):
+        return _boxes(eq, limits) is not None
+    return _sets_meet_limits(eq, limits)
+
+
+def _sets_meet_limits(eq: Equation, limits: Limits) -> bool:
+    """Whether a spherical polygon (no slides, no side of pi) closes and every
+    vertex's solution set meets its limit; ``_boxes(eq, limits) is not None``
+    without building the sets.
+
+    With ``S_k = {inner <= |v| <= outer}`` and the vertex ``v = s*q + c`` of one
+    variable, S_k meets ``s*L_q + c`` iff L_q meets ``[d - outer, d - inner]`` or
+    ``[d + inner, d + outer]``, ``d = -s*c`` (as ``q = s*(v - c)``).
+    """
+    if not polygon_closes(eq.sides):
+        return False
+    for k, vertex in enumerate(eq.vertices):
+        reach = exterior_range(eq, k)
+        if reach is None:
+            return False
+        inner, outer = reach
+        if len(vertex.terms) != 1:
+            if (vertex_set(eq, k) & vertex_limit(eq, k, limits)).is_empty():
+                return False
+            continue
+        ((name, sign),) = vertex.terms
+        lim = limits.get(name)
+        if lim is None:
+            continue
+        d = -sign * vertex.const
+        if not (lim.meets_arc(d - outer, d - inner) or lim.meets_arc(d + inner, d + outer)):
+            return False
+    return True
 
 
 #: fewest vertices for which Gauss-Newton descents are tried (with four they, like
@@ -255,8 +323,12 @@ def _vertex_index(eq: Equation, variable: str) -> int | None:
 def _strata(eq: Equation, limits: Limits, keys: list[str]) -> Iterator[Equation]:
     """``eq`` and every equation obtained by pinning a subset of the vertices named
     by ``keys`` at end points of their limits, skipping those with no solution
-    inside the limits (their refinements have none either)."""
+    inside the limits (``_may_hold``: their refinements have none either).  A rigid
+    triangle is not refined: pinning one of its vertices keeps a subset of its
+    configurations and adds no end point."""
     yield eq
+    if triangle_configurations(eq) is not None:
+        return
     for idx, key in enumerate(keys):
         slot = slot_named(eq, key)
         if slot is None:
@@ -270,7 +342,7 @@ def _strata(eq: Equation, limits: Limits, keys: list[str]) -> Iterator[Equation]
                 if rigid_feasible(pinned, limits):
                     yield pinned
                 continue
-            if _boxes(pinned, limits) is not None:
+            if _may_hold(pinned, limits):
                 yield from _strata(pinned, limits, keys[idx + 1 :])
 
 
@@ -314,9 +386,15 @@ def _candidates(eq: Equation, limits: Limits) -> list[list[Candidate]]:
     out = [[Candidate(e) for e in lim.endpoints()] for _, lim, _ in boxes]
     keys = [_key(eq, places[i]) for i in _binding(boxes)]
     for stratum in _strata(eq, limits, keys):
+        configurations = triangle_configurations(stratum)
+        inside = None if configurations is None else _within_limits(stratum, configurations, limits)
         for k, slot in enumerate(places):
             st = slot_named(stratum, _key(eq, slot))
-            if st is not None:
+            if st is None:
+                continue
+            if inside is not None and _single(eq, slot, stratum, st):
+                out[k].extend(_rigid_ends(eq, slot, stratum, st, inside, boxes[k][2]))
+            else:
                 out[k].extend(_stratum_ends(eq, slot, stratum, st, limits, boxes[k][2], lazy))
     found = [_dedupe(c, circular=slot[0] == "v") for c, slot in zip(out, places)]
     if _descends(eq):
@@ -410,6 +488,23 @@ def _stratum_ends(eq: Equation, slot: Slot, stratum: Equation, st: Slot, limits:
         ends = {e for arc in arcs for e in arc}
         return [Candidate(e - shift - r) for e in ends for r in rest.endpoints()]
     return _ends_in_box(vertex_set(stratum, kt), stratum, st, shift, limits, box, lazy)
+
+
+def _single(eq: Equation, slot: Slot, stratum: Equation, st: Slot) -> bool:
+    """Whether the stratum's vertex ``st`` holds the variables of vertex ``slot`` of
+    ``eq`` and no other (pinning merged no vertex into it)."""
+    return (slot[0] == "v" and st[0] == "v"
+            and len(stratum.vertices[st[1]].terms) == len(eq.vertices[slot[1]].terms))
+
+
+def _rigid_ends(eq: Equation, slot: Slot, stratum: Equation, st: Slot,
+                inside: list[tuple[float, ...]], box: ArcSet) -> list[Candidate]:
+    """The angles of vertex ``st`` of a rigid triangle stratum in its configurations
+    within the limits (``inside``), mapped to vertex ``slot`` of ``eq``: values the
+    projection takes, so they need no test."""
+    shift = stratum.vertices[st[1]].const - eq.vertices[slot[1]].const
+    return [Candidate(angles[st[1]] - shift) for angles in inside
+            if box.contains(angles[st[1]] - shift)]
 
 
 def _ends_in_box(pieces: PointSet, stratum: Equation, st: Slot, shift: float,
@@ -755,6 +850,14 @@ def _construct(eq: Equation, limits: Limits) -> dict[str, float] | None:
         values.update(split_compound(vertex.terms, angle - vertex.const, limits))
         current = current.pin_vertex(k, angle)
     return values if current.rigid_closes else None
+
+
+def clear_caches() -> None:
+    """Empty the core's module-level caches (closed-form vertex sets, turned limits,
+    sums of limits): a solve after it runs as in a fresh process (benchmarks)."""
+    equation_module._cached_vertex_set.cache_clear()
+    _turned.cache_clear()
+    _signed_sum.cache_clear()
 
 
 def solve_all(eq: Equation, limits: Limits) -> dict[str, ArcSet]:

@@ -111,3 +111,17 @@ def test_widened_extends_every_arc_and_closes_the_circle():
     s = ArcSet([(1.0, 2.0), (6.0, 6.2)])
     assert [e for arc in s.widened(0.1).arcs for e in arc] == pytest.approx([0.9, 2.1, 5.9, 6.3])
     assert ArcSet([(0.0, 3.0), (3.2, 6.2)]).widened(0.1).is_full()
+
+
+@settings(max_examples=300, derandomize=True, deadline=None)
+@given(arcsets, angle, span)
+def test_meets_arc_is_a_non_empty_intersection_with_the_arc(s, lo, width):
+    assert s.meets_arc(lo, lo + width) == (not (ArcSet([(lo, lo + width)]) & s).is_empty())
+
+
+def test_meets_arc_within_tolerance_and_across_zero():
+    s = ArcSet.closed(5.0, TAU - ATOL / 2)
+    assert s.meets_arc(ATOL / 4, 1.0)  # touches across 0
+    assert ArcSet.closed(1.0, 2.0).meets_arc(2.0 + ATOL / 2, 3.0)
+    assert not ArcSet.closed(1.0, 2.0).meets_arc(2.0 + 3 * ATOL, 3.0)
+    assert not ArcSet.empty().meets_arc(0.0, 7.0)

@@ -13,10 +13,11 @@ from linkage_cli.equation import (
     closure_range,
     normalize,
     polygon_closes,
+    triangle_configurations,
     vertex_set,
 )
 
-from .oracles.spherical import RawFactor, residual, sample_configurations
+from .oracles.spherical import RawFactor, product, residual, sample_configurations
 from .oracles.strategies import raw_equations, to_equation
 
 FIG4 = [4.5, 3.5, 6.1, 1.1, 1.8]
@@ -188,3 +189,54 @@ def test_pinning_a_vertex_preserves_the_product(raw, seed, special):
         assert pinned.rigid_closes == (abs(expected - 3.0) < 1e-9)
         return
     assert np.trace(pinned.matrix(values)) == pytest.approx(expected, abs=1e-9)
+
+
+@settings(max_examples=60, derandomize=True, deadline=None)
+@given(st.lists(st.one_of(st.floats(0.01, 3.13), st.sampled_from([1e-5, 0.5, math.pi / 2, 1.0])),
+                min_size=3, max_size=3), st.integers(0, 1000))
+def test_triangle_configurations_are_every_solution_of_a_triangle(sides, seed):
+    from scipy.optimize import least_squares
+
+    eq = to_equation(cyclic(sides))
+    found = triangle_configurations(eq)
+    assert found is not None
+    # each closes and is in every vertex set
+    for angles in found:
+        values = {f"t{k + 1}": v - eq.vertices[k].const for k, v in enumerate(angles)}
+        assert residual(cyclic(sides), values) < 1e-9
+        assert all(vertex_set(eq, k).contains(v) for k, v in enumerate(angles))
+    # least squares from random starts finds no other solution
+    rng = np.random.default_rng(seed)
+
+    def fun(v):
+        return residual_matrix(cyclic(sides), {f"t{k + 1}": x for k, x in enumerate(v)})
+
+    for _ in range(6):
+        sol = least_squares(fun, rng.uniform(0, TAU, 3), xtol=1e-14, ftol=1e-14)
+        if np.abs(sol.fun).max() > 1e-10:
+            continue
+        angles = [wrap(sol.x[k] + eq.vertices[k].const) for k in range(3)]
+        assert any(max(angle_gap(a, b) for a, b in zip(angles, config)) < 1e-4
+                   for config in found), (angles, found)
+    assert closes(eq) == bool(found)
+
+
+def test_triangle_configurations_only_for_rigid_spherical_triangles():
+    assert triangle_configurations(to_equation(cyclic([1.0, 1.2, 0.9, 0.7]))) is None
+    assert triangle_configurations(to_equation(cyclic([math.pi, 1.0, 1.0]))) is None
+    flat = triangle_configurations(to_equation(cyclic([0.4, 0.6, 1.0])))
+    assert len(flat) == 1
+    assert triangle_configurations(to_equation(cyclic([0.4, 0.6, 1.2]))) == []
+
+
+def residual_matrix(raw, values):
+    return (product(raw, values) - np.eye(3)).ravel()
+
+
+def wrap(x):
+    return x % TAU
+
+
+def angle_gap(a, b):
+    d = abs(a - b) % TAU
+    return min(d, TAU - d)

@@ -7,7 +7,17 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from linkage_cli.arcs import TAU, ArcSet
-from linkage_cli.propagation import Candidate, _without, feasible, project, solve_all, witness
+from linkage_cli.propagation import (
+    Candidate,
+    _boxes,
+    _sets_meet_limits,
+    _without,
+    feasible,
+    project,
+    solve_all,
+    vertex_limit,
+    witness,
+)
 
 from .oracles.spherical import (
     RawFactor,
@@ -201,3 +211,22 @@ def test_dropping_a_candidate_merges_its_gaps_open_if_either_was():
     assert [c.angle for c in kept] == [3.0] and kept[0].opens_after
     kept = _without(cands(), {0})
     assert [(c.angle, c.opens_after) for c in kept] == [(2.0, True), (3.0, False)]
+
+
+@settings(max_examples=80, derandomize=True, deadline=None)
+@given(st.data())
+def test_the_fast_pruning_of_strata_is_the_box_test(data):
+    """``_sets_meet_limits`` (no sets built) says what ``_boxes`` says, on random
+    equations and on their pinnings at limit ends, where the strata are."""
+    raw = data.draw(raw_equations(min_vars=3, max_vars=7))
+    names = [f.var for f in raw if f.var]
+    limits = to_arcsets(data.draw(limits_for(names)))
+    eq = to_equation(raw)
+    equations = [eq]
+    if eq.n > 3:
+        k = data.draw(st.integers(0, eq.n - 1))
+        equations += [eq.pin_vertex(k, e) for e in vertex_limit(eq, k, limits).endpoints()]
+    for e in equations:
+        if e.n == 0 or e.planar or e.has_slides or any(s >= math.pi - 1e-12 for s in e.sides):
+            continue
+        assert _sets_meet_limits(e, limits) == (_boxes(e, limits) is not None)
