@@ -116,6 +116,11 @@ class Equation:
         is often dropped at its first vertex whose set misses its limit)."""
         return [None] * self.n
 
+    @cached_property
+    def triangle_configurations(self) -> list[tuple[float, float, float]] | None:
+        """``solve_triangle(self)``, kept (strata and feasibility tests ask again)."""
+        return solve_triangle(self)
+
     def slide(self, k: int) -> Slide | None:
         return self.slides[k] if self.slides else None
 
@@ -327,11 +332,15 @@ def _pin_between_sides(eq: Equation, k: int, angle: float) -> Equation | None:
     p = math.atan2(sin_p, ca * cb - sa * sb * ct)
     if p <= SIDE_ATOL:
         return None
-    shift = {before: math.atan2(m20, m10), after: math.atan2(sa * st, ca * sb + sa * cb * ct)}
-    vertices = tuple(Vertex(v.terms, wrap_angle(v.const + shift.get(i, 0.0)))
-                     for i, v in enumerate(eq.vertices) if i != k)
-    sides = tuple(p if i == before else side for i, side in enumerate(eq.sides) if i != k)
-    return Equation(vertices, sides, eq.rigid_closes)
+    vertices = list(eq.vertices)  # the others keep their (wrapped) constants
+    u, w = math.atan2(m20, m10), math.atan2(sa * st, ca * sb + sa * cb * ct)
+    vertices[before] = Vertex(vertices[before].terms, wrap_angle(vertices[before].const + u))
+    vertices[after] = Vertex(vertices[after].terms, wrap_angle(vertices[after].const + w))
+    del vertices[k]
+    sides = list(eq.sides)
+    sides[before] = p
+    del sides[k]
+    return Equation(tuple(vertices), tuple(sides), eq.rigid_closes)
 
 
 def _rigid_with_slide(factors: list[Factor], rigid_closes: bool) -> Equation:
@@ -462,14 +471,6 @@ def closes(eq: Equation) -> bool:
 # the solution set of one vertex (method notes §3)
 
 
-def _snap_sine(h: float) -> float:
-    """``sin(h)`` for a half-sum h of sides in [0, pi], exactly 0 where h is 0 or pi
-    up to the rounding of the sum (this keeps flat configurations exact)."""
-    if abs(h) <= HALF_SUM_ATOL or abs(h - math.pi) <= HALF_SUM_ATOL:
-        return 0.0
-    return math.sin(h)
-
-
 def _half_angle_bound(a: float, b: float, j: float) -> tuple[float, float]:
     """``(m, p)`` with ``1 - cos v = 2m/(sin a sin b)``, ``1 + cos v = 2p/(sin a sin b)``.
 
@@ -478,10 +479,20 @@ def _half_angle_bound(a: float, b: float, j: float) -> tuple[float, float]:
     cos v``).  Products of sines instead of ``acos`` keep flat configurations
     exact: ``m = sin((a+b+j)/2) sin((a+b-j)/2)``,
     ``p = sin((j+a-b)/2) sin((j-a+b)/2)``; note ``m + p = sin a sin b``.
+    Each half-sum h of sides in [0, pi] that is within HALF_SUM_ATOL of 0 or pi
+    (up to the rounding of the sum) has sine exactly 0: this keeps flat
+    configurations exact.  (Written out: this runs for every vertex of every stratum.)
     """
-    m = _snap_sine((a + b + j) / 2) * _snap_sine((a + b - j) / 2)
-    p = _snap_sine((j + a - b) / 2) * _snap_sine((j - a + b) / 2)
-    return m, p
+    pi, tol, sin = math.pi, HALF_SUM_ATOL, math.sin
+    h = (a + b + j) / 2
+    s1 = 0.0 if -tol <= h <= tol or -tol <= h - pi <= tol else sin(h)
+    h = (a + b - j) / 2
+    s2 = 0.0 if -tol <= h <= tol or -tol <= h - pi <= tol else sin(h)
+    h = (j + a - b) / 2
+    s3 = 0.0 if -tol <= h <= tol or -tol <= h - pi <= tol else sin(h)
+    h = (j - a + b) / 2
+    s4 = 0.0 if -tol <= h <= tol or -tol <= h - pi <= tol else sin(h)
+    return s1 * s2, s3 * s4
 
 
 def vertex_set_from_sides(a: float, b: float, others: Sequence[float],
@@ -556,7 +567,7 @@ def _vertex_set_beside_half_turn(a: float, b: float, j1: float, j2: float) -> Ar
     return ArcSet.full() if ok else ArcSet.empty()
 
 
-def triangle_configurations(eq: Equation) -> list[tuple[float, float, float]] | None:
+def solve_triangle(eq: Equation) -> list[tuple[float, float, float]] | None:
     """Every solution ``(v1, v2, v3)`` of a rigid spherical triangle
     ``Rx(v1) Rz(a1) Rx(v2) Rz(a2) Rx(v3) Rz(a3) = I``, or None when the equation is
     not one (not three vertices, planar, with slides, or a side of pi, about which
@@ -575,12 +586,12 @@ def triangle_configurations(eq: Equation) -> list[tuple[float, float, float]] | 
     if not polygon_closes(eq.sides):
         return []
     angles = []
-    for k in range(3):
-        j1, j2 = closure_range((eq.sides[(k + 1) % 3],))
-        reach = _exterior_range(eq.sides[k - 1], eq.sides[k], j1, j2, _half_angle_bound)
-        if reach is None:
+    for k in range(3):  # _exterior_range with j1 = j2 = j, where inner = outer
+        j, _ = closure_range((eq.sides[(k + 1) % 3],))
+        m, p = _half_angle_bound(eq.sides[k - 1], eq.sides[k], j)
+        if m < 0.0 or p < 0.0:
             return []
-        angles.append(reach[1])
+        angles.append(2.0 * math.atan2(math.sqrt(m), math.sqrt(p)) if p > 0.0 else math.pi)
     v1, v2, v3 = angles
     mirror = (wrap_angle(-v1), wrap_angle(-v2), wrap_angle(-v3))
     ordinary = (wrap_angle(v1), wrap_angle(v2), wrap_angle(v3))

@@ -38,7 +38,6 @@ from .equation import (
     exterior_range,
     polygon_closes,
     slide_set,
-    triangle_configurations,
     vertex_set,
 )
 from .polish import polish
@@ -173,7 +172,7 @@ def feasible(eq: Equation, limits: Limits) -> bool:
     """
     if eq.n == 0:
         return rigid_feasible(eq, limits)
-    configurations = triangle_configurations(eq)
+    configurations = eq.triangle_configurations
     if configurations is not None:
         return bool(_within_limits(eq, configurations, limits))
     boxes = _boxes(eq, limits)
@@ -208,17 +207,26 @@ def feasible(eq: Equation, limits: Limits) -> bool:
 
 
 def _within_limits(eq: Equation, configurations, limits: Limits) -> list[tuple[float, ...]]:
-    """The configurations (vertex angles of ``eq``) whose every angle is within its limit."""
-    turned = [vertex_limit(eq, k, limits) for k in range(eq.n)]
+    """The configurations (vertex angles of ``eq``) whose every angle is within its limit
+    (a vertex ``v = s*q + c`` of one variable: ``q = s*(v - c)`` within q's limit)."""
     return [angles for angles in configurations
-            if all(lim.contains(v) for lim, v in zip(turned, angles))]
+            if all(_angle_within(eq, k, v, limits) for k, v in enumerate(angles))]
+
+
+def _angle_within(eq: Equation, k: int, angle: float, limits: Limits) -> bool:
+    vertex = eq.vertices[k]
+    if len(vertex.terms) != 1:
+        return vertex_limit(eq, k, limits).contains(angle)
+    ((name, sign),) = vertex.terms
+    lim = limits.get(name)
+    return lim is None or lim.contains(sign * (angle - vertex.const))
 
 
 def _may_hold(eq: Equation, limits: Limits) -> bool:
     """False when ``eq`` surely has no solution within the limits: a rigid triangle
     none of whose configurations is within them, or some vertex (or slide) whose
     solution set misses its limit (``_boxes``, or ``_sets_meet_limits``)."""
-    configurations = triangle_configurations(eq)
+    configurations = eq.triangle_configurations
     if configurations is not None:
         return bool(_within_limits(eq, configurations, limits))
     if eq.planar or eq.has_slides or any(side >= math.pi - SIDE_ATOL for side in eq.sides):
@@ -327,7 +335,7 @@ def _strata(eq: Equation, limits: Limits, keys: list[str]) -> Iterator[Equation]
     triangle is not refined: pinning one of its vertices keeps a subset of its
     configurations and adds no end point."""
     yield eq
-    if triangle_configurations(eq) is not None:
+    if eq.triangle_configurations is not None:
         return
     for idx, key in enumerate(keys):
         slot = slot_named(eq, key)
@@ -386,7 +394,7 @@ def _candidates(eq: Equation, limits: Limits) -> list[list[Candidate]]:
     out = [[Candidate(e) for e in lim.endpoints()] for _, lim, _ in boxes]
     keys = [_key(eq, places[i]) for i in _binding(boxes)]
     for stratum in _strata(eq, limits, keys):
-        configurations = triangle_configurations(stratum)
+        configurations = stratum.triangle_configurations
         inside = None if configurations is None else _within_limits(stratum, configurations, limits)
         for k, slot in enumerate(places):
             st = slot_named(stratum, _key(eq, slot))
@@ -398,20 +406,25 @@ def _candidates(eq: Equation, limits: Limits) -> list[list[Candidate]]:
                 out[k].extend(_stratum_ends(eq, slot, stratum, st, limits, boxes[k][2], lazy))
     found = [_dedupe(c, circular=slot[0] == "v") for c, slot in zip(out, places)]
     if _descends(eq):
-        aimed = _aimed_descents(eq, boxes, found)
-        for k, cands in enumerate(found):
-            _open_sampled_gaps(cands, aimed[:, k])
+        for every, starts in AIMED_WAVES:
+            aimed = _aimed_descents(eq, boxes, found, every, starts)
+            for k, cands in enumerate(found):
+                _open_sampled_gaps(cands, aimed[:, k])
     return found
 
 
-#: descents aimed at each gap of the candidates that no stratum opened
-AIMED_STARTS = 2
+#: waves of descents aimed at the gaps of the candidates that are not yet open:
+#: (aim at every how many-th such gap, starts per gap).  A solution found opens
+#: a gap of every vertex, so a first sparse wave opens most of those a dense one
+#: would, and the second is aimed only at the gaps still closed.
+AIMED_WAVES = ((4, 1), (1, 2))
 
 
-def _aimed_descents(eq: Equation, boxes: list[Box], found: list[list[Candidate]]) -> np.ndarray:
-    """Verified solutions within the limits, AIMED_STARTS per gap of the candidates
-    not yet open: Gauss-Newton descents (``sampling.descend_within``) with the
-    gap's vertex pinned at the middle of the gap, all gaps in one batch."""
+def _aimed_descents(eq: Equation, boxes: list[Box], found: list[list[Candidate]],
+                    every: int, starts: int) -> np.ndarray:
+    """Verified solutions within the limits, ``starts`` per ``every``-th gap of the
+    candidates not yet open: Gauss-Newton descents (``sampling.descend_within``)
+    with the gap's vertex pinned at the middle of the gap, all gaps in one batch."""
     aims = []  # (vertex, middle of the gap)
     for k, cands in enumerate(found):
         box = boxes[k][2]
@@ -421,13 +434,14 @@ def _aimed_descents(eq: Equation, boxes: list[Box], found: list[list[Candidate]]
             if (nxt - c.angle > 4 * ATOL and box.contains(mid)
                     and not _known_in(c, after, nxt, box, None)):
                 aims.append((k, mid))
+    aims = aims[::every]
     if not aims:
         return np.empty((0, eq.n))
     rng = np.random.default_rng(0)
-    lo, hi = start_pieces([both for _, _, both in boxes], AIMED_STARTS * len(aims), rng)
+    lo, hi = start_pieces([both for _, _, both in boxes], starts * len(aims), rng)
     rows = np.arange(len(lo))
-    vertex = np.repeat([k for k, _ in aims], AIMED_STARTS)
-    lo[rows, vertex] = hi[rows, vertex] = np.repeat([mid for _, mid in aims], AIMED_STARTS)
+    vertex = np.repeat([k for k, _ in aims], starts)
+    lo[rows, vertex] = hi[rows, vertex] = np.repeat([mid for _, mid in aims], starts)
     return descend_within(eq.sides, lo, hi, [lim for _, lim, _ in boxes], rng)
 
 

@@ -176,13 +176,7 @@ def descend_within(sides: Sequence[float], lo: np.ndarray, hi: np.ndarray,
     v = base + rng.random((count, n)) * np.where(free, TAU, hi - base)
     ca, sa = np.cos(sides), np.sin(sides)
     for _ in range(steps):
-        factors = _rx_rz(v, ca, sa)
-        product = factors[:, 0]
-        axes = np.empty((count, 3, n))
-        axes[:, :, 0] = (1.0, 0.0, 0.0)
-        for k in range(1, n):
-            axes[:, :, k] = product[:, :, 0]
-            product = product @ factors[:, k]
+        product, axes = _product_and_axes(v, ca, sa)
         w = _rotation_vector(product)
         if enough is not None and np.count_nonzero(np.abs(w).max(axis=1) < CONVERGED) >= enough:
             break
@@ -214,15 +208,29 @@ def start_pieces(boxes: Sequence[ArcSet], count: int, rng) -> tuple[np.ndarray, 
     return lo, hi
 
 
-def _rx_rz(v: np.ndarray, ca: np.ndarray, sa: np.ndarray) -> np.ndarray:
-    """``Rx(v) Rz(a)`` for angles ``v`` (N, n) and sides with cosines ``ca``, sines ``sa``:
-    ``[[ca, -sa, 0], [c sa, c ca, -s], [s sa, s ca, c]]``, shape (N, n, 3, 3)."""
+def _product_and_axes(v: np.ndarray, ca: np.ndarray, sa: np.ndarray):
+    """The product M of ``Rx(v_k) Rz(a_k)`` for angles ``v`` (N, n) and sides with
+    cosines ``ca``, sines ``sa`` (shape (N, 3, 3)), and the axes u_k (N, 3, n): the
+    first column of the product before ``Rx(v_k)``.
+
+    Kept as three columns (X, Y, Z): ``Rx(v)`` keeps X and turns Y, Z by v
+    (``Y' = cY + sZ``, ``Z' = cZ - sY``), then ``Rz(a)`` turns X, Y' by a
+    (``X'' = ca X + sa Y'``, ``Y'' = ca Y' - sa X``): a few array operations per
+    vertex instead of a stack of 3x3 products.
+    """
+    count, n = v.shape
     c, s = np.cos(v), np.sin(v)
-    m = np.zeros(v.shape + (3, 3))
-    m[..., 0, 0], m[..., 0, 1] = ca, -sa
-    m[..., 1, 0], m[..., 1, 1], m[..., 1, 2] = c * sa, c * ca, -s
-    m[..., 2, 0], m[..., 2, 1], m[..., 2, 2] = s * sa, s * ca, c
-    return m
+    x = np.zeros((count, 3))
+    y = np.zeros((count, 3))
+    z = np.zeros((count, 3))
+    x[:, 0] = y[:, 1] = z[:, 2] = 1.0
+    axes = []
+    for k in range(n):
+        axes.append(x)
+        ck, sk = c[:, k, None], s[:, k, None]
+        y, z = ck * y + sk * z, ck * z - sk * y
+        x, y = ca[k] * x + sa[k] * y, ca[k] * y - sa[k] * x
+    return np.stack([x, y, z], axis=2), np.stack(axes, axis=2)
 
 
 def _rotation_vector(m: np.ndarray) -> np.ndarray:

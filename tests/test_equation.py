@@ -13,7 +13,7 @@ from linkage_cli.equation import (
     closure_range,
     normalize,
     polygon_closes,
-    triangle_configurations,
+    solve_triangle,
     vertex_set,
 )
 
@@ -198,7 +198,7 @@ def test_triangle_configurations_are_every_solution_of_a_triangle(sides, seed):
     from scipy.optimize import least_squares
 
     eq = to_equation(cyclic(sides))
-    found = triangle_configurations(eq)
+    found = solve_triangle(eq)
     assert found is not None
     # each closes and is in every vertex set
     for angles in found:
@@ -222,11 +222,11 @@ def test_triangle_configurations_are_every_solution_of_a_triangle(sides, seed):
 
 
 def test_triangle_configurations_only_for_rigid_spherical_triangles():
-    assert triangle_configurations(to_equation(cyclic([1.0, 1.2, 0.9, 0.7]))) is None
-    assert triangle_configurations(to_equation(cyclic([math.pi, 1.0, 1.0]))) is None
-    flat = triangle_configurations(to_equation(cyclic([0.4, 0.6, 1.0])))
+    assert solve_triangle(to_equation(cyclic([1.0, 1.2, 0.9, 0.7]))) is None
+    assert solve_triangle(to_equation(cyclic([math.pi, 1.0, 1.0]))) is None
+    flat = solve_triangle(to_equation(cyclic([0.4, 0.6, 1.0])))
     assert len(flat) == 1
-    assert triangle_configurations(to_equation(cyclic([0.4, 0.6, 1.2]))) == []
+    assert solve_triangle(to_equation(cyclic([0.4, 0.6, 1.2]))) == []
 
 
 def residual_matrix(raw, values):

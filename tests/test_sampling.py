@@ -11,6 +11,7 @@ from scipy.spatial.transform import Rotation
 
 from linkage_cli.arcs import ArcSet
 from linkage_cli.sampling import (
+    _product_and_axes,
     _rotation_vector,
     contains_many,
     descend,
@@ -126,3 +127,15 @@ def test_a_near_miss_is_not_a_solution():
     sides.append(sum(sides) + 1e-10)
     full = [ArcSet.full()] * 5
     assert len(descend(sides, full, full, count=32, steps=30)) == 0
+
+
+def test_descent_products_and_axes_are_the_loop_product_and_its_x_axes():
+    rng = np.random.default_rng(3)
+    sides = rng.uniform(0.05, 3.1, 6)
+    angles = rng.uniform(-7, 7, (5, 6))
+    found, axes = _product_and_axes(angles, np.cos(sides), np.sin(sides))
+    for row in range(5):
+        assert np.allclose(found[row], product(angles[row], sides), atol=1e-13)
+        for k in range(6):  # the x axis of the product before Rx(v_k)
+            before = product(angles[row][:k], sides[:k])
+            assert np.allclose(axes[row, :, k], before[:, 0], atol=1e-13)
