@@ -117,6 +117,11 @@ class Equation:
         return [None] * self.n
 
     @cached_property
+    def exterior_ranges(self) -> dict[int, tuple[float, float] | None]:
+        """``exterior_range`` of the vertices asked for so far."""
+        return {}
+
+    @cached_property
     def triangle_configurations(self) -> list[tuple[float, float, float]] | None:
         """``solve_triangle(self)``, kept (strata and feasibility tests ask again)."""
         return solve_triangle(self)
@@ -146,10 +151,11 @@ class Equation:
 
     def vertex_of(self, variable: str) -> int:
         """Index of the vertex holding ``variable``."""
-        return self._vertex_index[variable]
+        return self.vertex_index[variable]
 
     @cached_property
-    def _vertex_index(self) -> dict[str, int]:
+    def vertex_index(self) -> dict[str, int]:
+        """The index of the (first) vertex holding each variable."""
         index: dict[str, int] = {}
         for k, vertex in enumerate(self.vertices):
             for name, _ in vertex.terms:
@@ -542,17 +548,21 @@ def _exterior_range(a: float, b: float, j1: float, j2: float,
 
 def _vertex_set_from_reach(a: float, b: float, j1: float, j2: float, bound) -> ArcSet:
     """Angles v whose diagonal across sides (a, b) lies in [j1, j2] (j2 may be inf)."""
-    reach = _exterior_range(a, b, j1, j2, bound)
+    return _set_of_range(_exterior_range(a, b, j1, j2, bound))
+
+
+def _set_of_range(reach: tuple[float, float] | None) -> ArcSet:
+    """``{v : inner <= |v| <= outer}`` for ``reach = (inner, outer)`` (None: empty)."""
     if reach is None:
         return ArcSet.empty()
     inner, outer = reach
     if inner <= 0.0 and outer >= math.pi:
         return ArcSet.full()
     if inner <= 0.0:
-        return ArcSet([(-outer, outer)])
+        return ArcSet._of_floats([(-outer, outer)])
     if outer >= math.pi:
-        return ArcSet([(inner, TAU - inner)])
-    return ArcSet([(inner, outer), (-outer, -inner)])
+        return ArcSet._of_floats([(inner, TAU - inner)])
+    return ArcSet._of_floats([(inner, outer), (-outer, -inner)])
 
 
 def _vertex_set_beside_half_turn(a: float, b: float, j1: float, j2: float) -> ArcSet:
@@ -601,11 +611,16 @@ def solve_triangle(eq: Equation) -> list[tuple[float, float, float]] | None:
 def exterior_range(eq: Equation, k: int) -> tuple[float, float] | None:
     """``(inner, outer)`` with ``S_k = {v : inner <= |v| <= outer}`` for a vertex of a
     spherical equation without slides between two sides shorter than pi (None when
-    S_k is empty); the numbers ``vertex_set`` builds its arcs from."""
+    S_k is empty); the numbers ``vertex_set`` builds its arcs from.  Kept on the
+    equation: pruning a stratum asks for them before its sets are built."""
+    known = eq.exterior_ranges
+    if k in known:
+        return known[k]
     n = eq.n
     others = [eq.sides[i] for i in range(n) if i != k and i != (k - 1) % n]
     j1, j2 = closure_range(others)
-    return _exterior_range(eq.sides[k - 1], eq.sides[k], j1, j2, _half_angle_bound)
+    found = known[k] = _exterior_range(eq.sides[k - 1], eq.sides[k], j1, j2, _half_angle_bound)
+    return found
 
 
 def vertex_set(eq: Equation, k: int) -> ArcSet:
@@ -625,6 +640,8 @@ def _vertex_set(eq: Equation, k: int) -> ArcSet:
         return ArcSet.point(0.0) if eq.sides[0] == 0.0 else ArcSet.empty()
     a = eq.sides[k - 1]
     b = eq.sides[k]
+    if not eq.planar and a < math.pi - SIDE_ATOL and b < math.pi - SIDE_ATOL:
+        return _set_of_range(exterior_range(eq, k))
     others = tuple(eq.sides[i] for i in range(n) if i != k and i != (k - 1) % n)
     return _cached_vertex_set(a, b, others, eq.planar)
 

@@ -64,10 +64,11 @@ def _key(eq: Equation, slot: Slot) -> str:
 def slot_named(eq: Equation, key: str) -> Slot | None:
     if eq.n == 0:
         return None
-    k = eq.slide_of(key)
-    if k is not None:
-        return ("s", k)
-    k = _vertex_index(eq, key)
+    if eq.slides:
+        k = eq.slide_of(key)
+        if k is not None:
+            return ("s", k)
+    k = eq.vertex_index.get(key)
     return None if k is None else ("v", k)
 
 
@@ -161,7 +162,7 @@ def _binding(boxes: list[Box]) -> list[int]:
     return [k for k, (s, lim, both) in enumerate(boxes) if both != s]
 
 
-def feasible(eq: Equation, limits: Limits) -> bool:
+def feasible(eq: Equation, limits: Limits, descents: bool = True) -> bool:
     """Whether the equation has a solution with every variable within its limits.
 
     Exact decision (see module docstring).  With a binding vertex i, a
@@ -169,6 +170,9 @@ def feasible(eq: Equation, limits: Limits) -> bool:
     non-empty, contains one of its boundary points, which is either an end
     point of L_i or an end point of S_i in some stratum.  Each such point is
     pinned and decided recursively (pinned equations have fewer variables).
+    Descents (``_evidence``) are tried first at the top only: where they find
+    nothing, the pinned equations of the search are at the edges of the limits
+    and descents there found nothing either (measured on the 7-joint loop).
     """
     if eq.n == 0:
         return rigid_feasible(eq, limits)
@@ -179,18 +183,18 @@ def feasible(eq: Equation, limits: Limits) -> bool:
     if boxes is None:
         return False
     binding = _binding(boxes)
-    if not binding or len(_evidence(eq, boxes)):
+    if not binding or (descents and len(_evidence(eq, boxes))):
         return True
     if _greedy_proof(eq, limits, boxes):
         return True
     places = slots(eq)
     for k, (_, _, both) in enumerate(boxes):
         if both.is_finite_points():
-            return any(feasible(pin_slot(eq, places[k], lo), limits) for lo, _ in both)
+            return any(feasible(pin_slot(eq, places[k], lo), limits, False) for lo, _ in both)
     i = min(binding, key=lambda k: len(boxes[k][1].endpoints()))
     s_i, lim_i, _ = boxes[i]
     for e in lim_i.endpoints():
-        if s_i.contains(e) and feasible(pin_slot(eq, places[i], e), limits):
+        if s_i.contains(e) and feasible(pin_slot(eq, places[i], e), limits, False):
             return True
     key = _key(eq, places[i])
     others = [_key(eq, places[k]) for k in binding if k != i]
@@ -200,7 +204,7 @@ def feasible(eq: Equation, limits: Limits) -> bool:
             continue
         for c in slot_set(stratum, si).endpoints():
             if slot_limit(stratum, si, limits).contains(c) and feasible(
-                pin_slot(stratum, si, c), limits
+                pin_slot(stratum, si, c), limits, False
             ):
                 return True
     return False
@@ -321,13 +325,6 @@ def _greedy_proof(eq: Equation, limits: Limits, boxes) -> bool:
             return False
 
 
-def _vertex_index(eq: Equation, variable: str) -> int | None:
-    try:
-        return eq.vertex_of(variable)
-    except KeyError:
-        return None
-
-
 def _strata(eq: Equation, limits: Limits, keys: list[str]) -> Iterator[Equation]:
     """``eq`` and every equation obtained by pinning a subset of the vertices named
     by ``keys`` at end points of their limits, skipping those with no solution
@@ -392,12 +389,13 @@ def _candidates(eq: Equation, limits: Limits) -> list[list[Candidate]]:
     places = slots(eq)
     lazy = not eq.has_slides
     out = [[Candidate(e) for e in lim.endpoints()] for _, lim, _ in boxes]
-    keys = [_key(eq, places[i]) for i in _binding(boxes)]
+    names = [_key(eq, slot) for slot in places]
+    keys = [names[i] for i in _binding(boxes)]
     for stratum in _strata(eq, limits, keys):
         configurations = stratum.triangle_configurations
         inside = None if configurations is None else _within_limits(stratum, configurations, limits)
         for k, slot in enumerate(places):
-            st = slot_named(stratum, _key(eq, slot))
+            st = slot_named(stratum, names[k])
             if st is None:
                 continue
             if inside is not None and _single(eq, slot, stratum, st):
