@@ -403,26 +403,26 @@ def _candidates(eq: Equation, limits: Limits) -> list[list[Candidate]]:
             else:
                 out[k].extend(_stratum_ends(eq, slot, stratum, st, limits, boxes[k][2], lazy))
     found = [_dedupe(c, circular=slot[0] == "v") for c, slot in zip(out, places)]
-    if _descends(eq):
-        for every, starts in AIMED_WAVES:
-            aimed = _aimed_descents(eq, boxes, found, every, starts)
-            for k, cands in enumerate(found):
-                _open_sampled_gaps(cands, aimed[:, k])
+    if _descends(eq) and eq.n >= AIMED_VERTICES:
+        aimed = _aimed_descents(eq, boxes, found)
+        for k, cands in enumerate(found):
+            _open_sampled_gaps(cands, aimed[:, k])
     return found
 
 
-#: waves of descents aimed at the gaps of the candidates that are not yet open:
-#: (aim at every how many-th such gap, starts per gap).  A solution found opens
-#: a gap of every vertex, so a first sparse wave opens most of those a dense one
-#: would, and the second is aimed only at the gaps still closed.
-AIMED_WAVES = ((4, 1), (1, 2))
+#: fewest vertices for which descents are aimed at the gaps of the candidates: with
+#: five they cost more than the tests they spare (the spatial six-bar's solve takes
+#: a third more instructions with them), with seven they halve the solve
+AIMED_VERTICES = 6
+#: descents aimed at each gap that no stratum opened (a solution found opens a gap
+#: of every vertex, so one each does as well as two, and costs half)
+AIMED_STARTS = 1
 
 
-def _aimed_descents(eq: Equation, boxes: list[Box], found: list[list[Candidate]],
-                    every: int, starts: int) -> np.ndarray:
-    """Verified solutions within the limits, ``starts`` per ``every``-th gap of the
-    candidates not yet open: Gauss-Newton descents (``sampling.descend_within``)
-    with the gap's vertex pinned at the middle of the gap, all gaps in one batch."""
+def _aimed_descents(eq: Equation, boxes: list[Box], found: list[list[Candidate]]) -> np.ndarray:
+    """Verified solutions within the limits, AIMED_STARTS per gap of the candidates
+    not yet open: Gauss-Newton descents (``sampling.descend_within``) with the
+    gap's vertex pinned at the middle of the gap, all gaps in one batch."""
     aims = []  # (vertex, middle of the gap)
     for k, cands in enumerate(found):
         box = boxes[k][2]
@@ -432,14 +432,13 @@ def _aimed_descents(eq: Equation, boxes: list[Box], found: list[list[Candidate]]
             if (nxt - c.angle > 4 * ATOL and box.contains(mid)
                     and not _known_in(c, after, nxt, box, None)):
                 aims.append((k, mid))
-    aims = aims[::every]
     if not aims:
         return np.empty((0, eq.n))
     rng = np.random.default_rng(0)
-    lo, hi = start_pieces([both for _, _, both in boxes], starts * len(aims), rng)
+    lo, hi = start_pieces([both for _, _, both in boxes], AIMED_STARTS * len(aims), rng)
     rows = np.arange(len(lo))
-    vertex = np.repeat([k for k, _ in aims], starts)
-    lo[rows, vertex] = hi[rows, vertex] = np.repeat([mid for _, mid in aims], starts)
+    vertex = np.repeat([k for k, _ in aims], AIMED_STARTS)
+    lo[rows, vertex] = hi[rows, vertex] = np.repeat([mid for _, mid in aims], AIMED_STARTS)
     return descend_within(eq.sides, lo, hi, [lim for _, lim, _ in boxes], rng)
 
 
