@@ -596,9 +596,11 @@ def solve_triangle(eq: Equation) -> list[tuple[float, float, float]] | None:
     if not polygon_closes(eq.sides):
         return []
     angles = []
+    sides = eq.sides
     for k in range(3):  # _exterior_range with j1 = j2 = j, where inner = outer
-        j, _ = closure_range((eq.sides[(k + 1) % 3],))
-        m, p = _half_angle_bound(eq.sides[k - 1], eq.sides[k], j)
+        c = sides[(k + 1) % 3]
+        j = c if c <= math.pi / 2 else math.pi - (math.pi - c)  # closure_range((c,))
+        m, p = _half_angle_bound(sides[k - 1], sides[k], j)
         if m < 0.0 or p < 0.0:
             return []
         angles.append(2.0 * math.atan2(math.sqrt(m), math.sqrt(p)) if p > 0.0 else math.pi)
@@ -616,10 +618,11 @@ def exterior_range(eq: Equation, k: int) -> tuple[float, float] | None:
     known = eq.exterior_ranges
     if k in known:
         return known[k]
-    n = eq.n
-    others = [eq.sides[i] for i in range(n) if i != k and i != (k - 1) % n]
+    sides = eq.sides
+    before = (k - 1) % len(sides)
+    others = [side for i, side in enumerate(sides) if i != k and i != before]
     j1, j2 = closure_range(others)
-    found = known[k] = _exterior_range(eq.sides[k - 1], eq.sides[k], j1, j2, _half_angle_bound)
+    found = known[k] = _exterior_range(sides[before], sides[k], j1, j2, _half_angle_bound)
     return found
 
 
