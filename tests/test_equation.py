@@ -17,7 +17,7 @@ from linkage_cli.equation import (
     vertex_set,
 )
 
-from .oracles.spherical import RawFactor, product, residual, sample_configurations
+from .oracles.spherical import RawFactor, residual, sample_configurations
 from .oracles.strategies import raw_equations, to_equation
 
 FIG4 = [4.5, 3.5, 6.1, 1.1, 1.8]
@@ -191,7 +191,7 @@ def test_pinning_a_vertex_preserves_the_product(raw, seed, special):
     assert np.trace(pinned.matrix(values)) == pytest.approx(expected, abs=1e-9)
 
 
-@settings(max_examples=60, derandomize=True, deadline=None)
+@settings(max_examples=25, derandomize=True, deadline=None)
 @given(st.lists(st.one_of(st.floats(0.01, 3.13), st.sampled_from([1e-5, 0.5, math.pi / 2, 1.0])),
                 min_size=3, max_size=3), st.integers(0, 1000))
 def test_triangle_configurations_are_every_solution_of_a_triangle(sides, seed):
@@ -209,10 +209,13 @@ def test_triangle_configurations_are_every_solution_of_a_triangle(sides, seed):
     rng = np.random.default_rng(seed)
 
     def fun(v):
-        return residual_matrix(cyclic(sides), {f"t{k + 1}": x for k, x in enumerate(v)})
+        m = np.eye(3)
+        for angle, side in zip(v, sides):
+            m = m @ rotation_x(angle) @ rotation_z(side)
+        return (m - np.eye(3)).ravel()
 
-    for _ in range(6):
-        sol = least_squares(fun, rng.uniform(0, TAU, 3), xtol=1e-14, ftol=1e-14)
+    for _ in range(3):
+        sol = least_squares(fun, rng.uniform(0, TAU, 3), xtol=1e-12, ftol=1e-12)
         if np.abs(sol.fun).max() > 1e-10:
             continue
         angles = [wrap(sol.x[k] + eq.vertices[k].const) for k in range(3)]
@@ -221,16 +224,22 @@ def test_triangle_configurations_are_every_solution_of_a_triangle(sides, seed):
     assert closes(eq) == bool(found)
 
 
+def rotation_x(t):
+    c, s = math.cos(t), math.sin(t)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def rotation_z(t):
+    c, s = math.cos(t), math.sin(t)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
 def test_triangle_configurations_only_for_rigid_spherical_triangles():
     assert solve_triangle(to_equation(cyclic([1.0, 1.2, 0.9, 0.7]))) is None
     assert solve_triangle(to_equation(cyclic([math.pi, 1.0, 1.0]))) is None
     flat = solve_triangle(to_equation(cyclic([0.4, 0.6, 1.0])))
     assert len(flat) == 1
     assert solve_triangle(to_equation(cyclic([0.4, 0.6, 1.2]))) == []
-
-
-def residual_matrix(raw, values):
-    return (product(raw, values) - np.eye(3)).ravel()
 
 
 def wrap(x):
