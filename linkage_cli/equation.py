@@ -651,7 +651,9 @@ def _vertex_set(eq: Equation, k: int) -> ArcSet:
 
 @lru_cache(maxsize=1 << 16)
 def _cached_vertex_set(a: float, b: float, others: tuple[float, ...], planar: bool) -> ArcSet:
-    """``vertex_set_from_sides``, kept: the same sides recur across strata and blocks."""
+    """``vertex_set_from_sides``, kept: the same sides recur across strata and blocks.
+    Only planar equations and sides of pi come here; the other spherical vertices
+    build their sets from the exterior ranges kept on the equation (``_vertex_set``)."""
     return vertex_set_from_sides(a, b, others, planar)
 
 

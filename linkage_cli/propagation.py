@@ -864,8 +864,9 @@ def _construct(eq: Equation, limits: Limits) -> dict[str, float] | None:
 
 
 def clear_caches() -> None:
-    """Empty the core's module-level caches (closed-form vertex sets, turned limits,
-    sums of limits): a solve after it runs as in a fresh process (benchmarks)."""
+    """Empty the core's module-level caches (closed-form vertex sets of planar
+    equations and sides of pi, turned limits, sums of limits): a solve after it runs
+    as in a fresh process (benchmarks)."""
     equation_module._cached_vertex_set.cache_clear()
     _turned.cache_clear()
     _signed_sum.cache_clear()
