@@ -2,7 +2,8 @@
 every loop, from random starts, with the joint limits as penalties.
 
 Independent of the solver: the loop products are formed here from the
-parsed factors with scipy's rotations, and nothing of the exact method is used.
+parsed factors with the oracles' own matrices (``matrices``, checked against
+scipy's rotations), and nothing of the exact method is used.
 """
 
 from __future__ import annotations
@@ -11,26 +12,16 @@ import math
 
 import numpy as np
 from scipy.optimize import least_squares
-from scipy.spatial.transform import Rotation
+
+from .matrices import transform
 
 TAU = 2 * math.pi
-
-
-def _transform(kind: str, arg: float) -> np.ndarray:
-    """4x4 homogeneous ``Rx``/``Rz`` (scipy rotations) or ``Tx``/``Tz``."""
-    m = np.eye(4)
-    axis = kind[1].lower()
-    if kind[0] == "R":
-        m[:3, :3] = Rotation.from_euler(axis, arg).as_matrix()
-    else:
-        m["xyz".index(axis), 3] = arg
-    return m
 
 
 def loop_product(loop, values) -> np.ndarray:
     m = np.eye(4)
     for f in loop.factors:
-        m = m @ _transform(f.kind, f.const + (f.sign * values[f.joint] if f.joint else 0.0))
+        m = m @ transform(f.kind, f.const + (f.sign * values[f.joint] if f.joint else 0.0))
     return m
 
 

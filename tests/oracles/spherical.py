@@ -1,9 +1,10 @@
 """Independent numerical oracles for rotation equations.
 
 Nothing here uses the solver's normal form or closed forms: equations are
-raw factor lists, rotations come from scipy, configurations are closed by an
-independent three-angle solve or by least squares, and every configuration
-is checked by multiplying the raw factors.
+raw factor lists, rotations are the oracles' own (``matrices``, checked
+against scipy's), configurations are closed by an independent three-angle
+solve or by least squares, and every configuration is checked by multiplying
+the raw factors.
 """
 
 from __future__ import annotations
@@ -16,12 +17,10 @@ import numpy as np
 from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 
+from .matrices import rotation as rot
+
 TAU = 2 * math.pi
 warnings.filterwarnings("ignore", message="Gimbal lock")
-
-
-def rot(axis: str, angle: float) -> np.ndarray:
-    return Rotation.from_euler(axis, angle).as_matrix()
 
 
 @dataclass(frozen=True)
