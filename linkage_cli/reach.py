@@ -221,3 +221,75 @@ def tightness(enclosure: ArcSet | IntervalSet, reached: Sequence[tuple[float, fl
             return None
         worst = max(worst, ends[0] - lo, hi - ends[1])
     return worst
+
+
+#: an arc that holds no verified value is joined to a neighbouring arc when a verified
+#: value of that arc lies this close to its far end (``join_slivers``; the report calls
+#: an enclosure's end this close to a verified value tight)
+JOIN = 1e-6
+
+
+def join_slivers(enclosure: Domains, reached: Mapping[str, Ends],
+                 reached_at: Mapping[str, list]) -> tuple[dict, dict, dict]:
+    """The enclosure with every arc that holds no verified value joined to a
+    neighbouring arc whose verified value nearest it lies within JOIN of its far end
+    (the gap between them filled), and the reached values and configurations of the
+    arcs that result.
+
+    Where a branch of trajectories ends (a fold of the cut), the values near the end
+    are known to about the square root of the rounding: the scan of the cut keeps
+    slivers there a few 1e-7 wide and apart that propagation can neither exclude nor
+    verification reach.  Joined, the arc's end may lie up to JOIN past the truth,
+    as its ``tight_to`` says; nothing is removed."""
+    enclosure, reached, reached_at = dict(enclosure), dict(reached), dict(reached_at)
+    for q, ends in list(reached.items()):
+        s = enclosure[q]
+        arcs = list(s)
+        m = len(arcs)
+        if m < 2 or None not in ends:
+            continue
+        circular = isinstance(s, ArcSet)
+        bridges = []
+        for k, (lo, hi) in enumerate(arcs):
+            if ends[k] is not None:
+                continue
+            after, before = k + 1, k - 1
+            if circular or after < m:
+                turn = TAU if after == m else 0.0
+                near = ends[after % m]
+                if near is not None and (near[0] + turn) - lo <= JOIN:
+                    bridges.append((hi, arcs[after % m][0] + turn))
+            if circular or before >= 0:
+                turn = TAU if before < 0 else 0.0
+                near = ends[before % m]
+                if near is not None and hi - (near[1] - turn) <= JOIN:
+                    bridges.append((arcs[before % m][1] - turn, lo))
+        if bridges:
+            enclosure[q], reached[q], reached_at[q] = _joined(s, arcs, ends, reached_at[q],
+                                                              bridges)
+    return enclosure, reached, reached_at
+
+
+def _joined(s, arcs, ends: Ends, configurations: list, bridges):
+    """``join_slivers`` of one variable: the set with the bridges added, and per arc of
+    it the lowest and highest reached values of the old arcs inside it (turned into its
+    coordinates by whole turns)."""
+    joined = type(s)(list(arcs) + bridges)
+    new_ends: Ends = []
+    new_configurations: list = []
+    for lo, hi in joined:
+        low = high = None
+        for (old_lo, _), e, pair in zip(arcs, ends, configurations):
+            placed = _place(joined, lo, hi, old_lo) if e is not None else None
+            if placed is None:
+                continue
+            turn = TAU * round((placed - old_lo) / TAU)  # old arc coordinates to new
+            at_lo, at_hi = e[0] + turn, e[1] + turn
+            if low is None or at_lo < low[0]:
+                low = (at_lo, pair[0])
+            if high is None or at_hi > high[0]:
+                high = (at_hi, pair[1])
+        both = low is not None and high is not None
+        new_ends.append((low[0], high[0]) if both else None)
+        new_configurations.append((low[1], high[1]) if both else None)
+    return joined, new_ends, new_configurations

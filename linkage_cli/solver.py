@@ -187,9 +187,11 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
                                     else list(isolated),
                                     cuts[0] if len(cuts) == 1 else None, precision)
                            if assembles and not exact else ({}, {}))
-    if blocks and any(None in ends for ends in reached.values()):  # blocks: a single cut
-        sets, reached, reached_at = _drop_unreached(equations, sets, cuts[0], blocks, reached,
-                                                    reached_at, precision)
+    if any(None in ends for ends in reached.values()):
+        if blocks:  # a single cut
+            sets, reached, reached_at = _drop_unreached(equations, sets, cuts[0], blocks,
+                                                        reached, reached_at, precision)
+        sets, reached, reached_at = reach.join_slivers(sets, reached, reached_at)
         results = tuple(JointResult(r.joint, sets[r.joint.name], r.exact) for r in results)
         auxiliary = tuple((a, sets[a]) for a, _ in auxiliary)
     return Solution(mechanism, assembles, mobility, results, values, res,

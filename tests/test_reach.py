@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 
 from linkage_cli import spec
 from linkage_cli.arcs import ArcSet, IntervalSet
-from linkage_cli.reach import _place, approach, tightness
+from linkage_cli.reach import JOIN, _place, approach, join_slivers, tightness
 from linkage_cli.solver import solve
 
 from .examples import solved
@@ -193,6 +193,64 @@ def test_arcs_without_a_verified_value_that_propagation_excludes_are_dropped():
     for q, ends in solution.reached.items():
         assert None not in ends, q
     for config in solutions(mech, rng, starts=12):
+        for q, s in sets.items():
+            if q in config:
+                assert s.contains(config[q], 1e-7), (q, config[q])
+
+
+def test_slivers_beside_a_verified_value_are_joined_to_its_arc():
+    """An arc with no verified value is joined to the neighbouring arc whose verified
+    value nearest it is within JOIN of its far end (below it, above it, across 0);
+    a sliver farther away, or beside an arc without verified values, stays."""
+    c_lo, c_hi, c_mid = {"q": 1.0}, {"q": 2.0}, {"q": 1.5}
+    below = ArcSet([(0.9999996, 0.9999997), (0.9999999, 2.0)])
+    sets, reached, at = join_slivers({"q": below}, {"q": [None, (1.0, 2.0)]},
+                                     {"q": [None, (c_lo, c_hi)]})
+    assert list(sets["q"]) == [(0.9999996, 2.0)]
+    assert reached["q"] == [(1.0, 2.0)] and at["q"] == [(c_lo, c_hi)]
+
+    above = IntervalSet([(1.0, 2.0000001), (2.0000003, 2.0000005)])
+    sets, reached, at = join_slivers({"q": above}, {"q": [(1.0, 2.0), None]},
+                                     {"q": [(c_lo, c_hi), None]})
+    assert list(sets["q"]) == [(1.0, 2.0000005)] and reached["q"] == [(1.0, 2.0)]
+
+    across = ArcSet([(1e-7, 3.0), (TAU - 4e-7, TAU - 3e-7)])  # the sliver just below 0
+    sets, reached, at = join_slivers({"q": across}, {"q": [(4e-7, 3.0), None]},
+                                     {"q": [(c_lo, c_mid), None]})
+    ((lo, hi),) = sets["q"]
+    assert abs(lo - (TAU - 4e-7)) < 1e-12 and abs(hi - TAU - 3.0) < 1e-12
+    assert reached["q"] == [(TAU + 4e-7, TAU + 3.0)] and at["q"] == [(c_lo, c_mid)]
+
+    far = ArcSet([(1.0 - 2 * JOIN, 1.0 - 1.5 * JOIN), (1.0, 2.0)])
+    unverified = ArcSet([(0.9999996, 0.9999997), (0.9999999, 2.0)])
+    for s, ends in ((far, [None, (1.0, 2.0)]), (unverified, [None, None])):
+        sets, reached, _ = join_slivers({"q": s}, {"q": ends}, {"q": [None, (c_lo, c_hi)]})
+        assert sets["q"] == s and reached["q"] == ends
+
+
+FOLD = [34.72527086310141, 68.0, 72.15917339760003, 27.0, 32.77355015880691, 68.0, 27.0, 43.0,
+        30.0]
+
+
+def test_a_sliver_at_a_fold_of_the_cut_is_joined_and_every_arc_is_reached():
+    """Found by a random sweep: a's enclosure had a sliver 1.6e-7 wide, 7e-7 below its
+    arc, where its branch ends (b and d had one each above theirs).  Least squares
+    cannot close there; propagation cannot exclude it.  Joined, every arc holds
+    verified values, and what least squares finds is still inside."""
+    mech = two_loops(FOLD, (19.0, 87.0))
+    solution = solve(mech)
+    sets = enclosures(solution)
+    for q in "abd":
+        assert len(sets[q]) == 1, (q, sets[q])
+    for q, ends in solution.reached.items():
+        assert None not in ends, q
+        assert tightness(sets[q], ends) is not None
+    lo = sets["a"].arcs[0][0]
+    assert solution.reached["a"][0][0] - lo <= JOIN
+    rng = np.random.default_rng(2)
+    assert not any(solutions(mech, rng, starts=1, fixed={"a": lo + 1e-7}, tol=1e-9)
+                   for _ in range(10))
+    for config in solutions(mech, rng, starts=10):
         for q, s in sets.items():
             if q in config:
                 assert s.contains(config[q], 1e-7), (q, config[q])
