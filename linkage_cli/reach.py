@@ -24,7 +24,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from itertools import islice, product
 
-from .arcs import TAU, ArcSet, IntervalSet
+from .arcs import ATOL, TAU, ArcSet, IntervalSet
 from .equation import Equation, closes, vertex_set
 from .forked import halves
 from .graph import ISOLATED, shared_variables
@@ -231,27 +231,31 @@ JOIN = 1e-6
 
 def join_slivers(enclosure: Domains, reached: Mapping[str, Ends],
                  reached_at: Mapping[str, list]) -> tuple[dict, dict, dict]:
-    """The enclosure with every arc that holds no verified value joined to a
-    neighbouring arc whose verified value nearest it lies within JOIN of its far end
+    """The enclosure with every arc that holds no verified value inside it joined to
+    a neighbouring arc whose verified value nearest it lies within JOIN of its far end
     (the gap between them filled), and the reached values and configurations of the
     arcs that result.
 
     Where a branch of trajectories ends (a fold of the cut), the values near the end
     are known to about the square root of the rounding: the scan of the cut keeps
     slivers there a few 1e-7 wide and apart that propagation can neither exclude nor
-    verification reach.  Joined, the arc's end may lie up to JOIN past the truth,
-    as its ``tight_to`` says; nothing is removed."""
+    verification reach (or only at values of the next arc, which ``reached_ends``
+    places in the sliver, ISOLATED being its slack).  Joined, the arc's end may lie
+    up to JOIN past the truth, as its ``tight_to`` says; nothing is removed.  A
+    sliver with a verified value inside it (an isolated configuration) stays."""
     enclosure, reached, reached_at = dict(enclosure), dict(reached), dict(reached_at)
     for q, ends in list(reached.items()):
         s = enclosure[q]
         arcs = list(s)
         m = len(arcs)
-        if m < 2 or None not in ends:
+        lonely = [e is None or not any(lo - ATOL <= v <= hi + ATOL for v in e)
+                  for (lo, hi), e in zip(arcs, ends)]
+        if m < 2 or not any(lonely):
             continue
         circular = isinstance(s, ArcSet)
         bridges = []
         for k, (lo, hi) in enumerate(arcs):
-            if ends[k] is not None:
+            if not lonely[k]:
                 continue
             after, before = k + 1, k - 1
             if circular or after < m:

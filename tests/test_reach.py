@@ -221,6 +221,17 @@ def test_slivers_beside_a_verified_value_are_joined_to_its_arc():
     assert abs(lo - (TAU - 4e-7)) < 1e-12 and abs(hi - TAU - 3.0) < 1e-12
     assert reached["q"] == [(TAU + 4e-7, TAU + 3.0)] and at["q"] == [(c_lo, c_mid)]
 
+    # a sliver "reached" only at a value of the next arc (placed in it with slack)
+    outside = ArcSet([(0.9999996, 0.9999997), (0.9999999, 2.0)])
+    sets, reached, at = join_slivers({"q": outside}, {"q": [(1.0, 1.0), (1.0, 2.0)]},
+                                     {"q": [(c_lo, c_lo), (c_lo, c_hi)]})
+    assert list(sets["q"]) == [(0.9999996, 2.0)] and reached["q"] == [(1.0, 2.0)]
+
+    isolated = ArcSet([(0.9999996, 0.9999997), (0.9999999, 2.0)])  # verified inside: stays
+    sets, reached, _ = join_slivers({"q": isolated}, {"q": [(0.9999996, 0.9999996), (1.0, 2.0)]},
+                                    {"q": [(c_lo, c_lo), (c_lo, c_hi)]})
+    assert sets["q"] == isolated
+
     far = ArcSet([(1.0 - 2 * JOIN, 1.0 - 1.5 * JOIN), (1.0, 2.0)])
     unverified = ArcSet([(0.9999996, 0.9999997), (0.9999999, 2.0)])
     for s, ends in ((far, [None, (1.0, 2.0)]), (unverified, [None, None])):
@@ -234,13 +245,13 @@ FOLD = [34.72527086310141, 68.0, 72.15917339760003, 27.0, 32.77355015880691, 68.
 
 def test_a_sliver_at_a_fold_of_the_cut_is_joined_and_every_arc_is_reached():
     """Found by a random sweep: a's enclosure had a sliver 1.6e-7 wide, 7e-7 below its
-    arc, where its branch ends (b and d had one each above theirs).  Least squares
+    arc, where its branch ends (b, c and d had one each beside theirs).  Least squares
     cannot close there; propagation cannot exclude it.  Joined, every arc holds
     verified values, and what least squares finds is still inside."""
     mech = two_loops(FOLD, (19.0, 87.0))
     solution = solve(mech)
     sets = enclosures(solution)
-    for q in "abd":
+    for q in "abcd":  # c's sliver was "reached" only at values of its next arc
         assert len(sets[q]) == 1, (q, sets[q])
     for q, ends in solution.reached.items():
         assert None not in ends, q
