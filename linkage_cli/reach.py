@@ -161,7 +161,7 @@ def approach(lo: float, hi: float) -> list[float]:
     return [e for d in APPROACH for e in (lo + d, hi - d)]
 
 
-def _place(s: ArcSet | IntervalSet, lo: float, hi: float, v: float) -> float | None:
+def place(s: ArcSet | IntervalSet, lo: float, hi: float, v: float) -> float | None:
     """``v`` in the coordinates of the arc [lo, hi] of ``s`` (turned by whole turns
     for an arc set), or None when it lies outside (by more than ISOLATED)."""
     if isinstance(s, ArcSet):
@@ -190,7 +190,7 @@ def reached_ends(enclosure: Domains, found: Sequence[tuple[str, float, object]],
         values[q], configurations[q] = [], []
         for lo, hi in s:
             inside = sorted((at, idx, how) for idx, (v, how) in enumerate(by_variable.get(q, []))
-                            if (at := _place(s, lo, hi, v)) is not None)
+                            if (at := place(s, lo, hi, v)) is not None)
             low = _first_verified(q, s, lo, hi, inside, verify)
             high = _first_verified(q, s, lo, hi, reversed(inside), verify)
             both = low is not None and high is not None
@@ -205,7 +205,7 @@ def _first_verified(q: str, s, lo: float, hi: float, ordered, verify
     there in arc coordinates, and the configuration."""
     for at, _, how in islice(ordered, TRIES):
         config = verify(q, at, how)
-        if config is not None and (placed := _place(s, lo, hi, config[q])) is not None:
+        if config is not None and (placed := place(s, lo, hi, config[q])) is not None:
             return placed, config
     return None
 
@@ -224,9 +224,9 @@ def tightness(enclosure: ArcSet | IntervalSet, reached: Sequence[tuple[float, fl
 
 
 #: an arc that holds no verified value is joined to a neighbouring arc when a verified
-#: value of that arc lies this close to its far end (``join_slivers``; the report calls
-#: an enclosure's end this close to a verified value tight)
-JOIN = 1e-6
+#: value of that arc lies this close to its far end (``join_slivers``): ten times the
+#: farthest sliver seen at a fold in random sweeps (1.5e-6)
+JOIN = 1e-5
 
 
 def join_slivers(enclosure: Domains, reached: Mapping[str, Ends],
@@ -284,7 +284,7 @@ def _joined(s, arcs, ends: Ends, configurations: list, bridges):
     for lo, hi in joined:
         low = high = None
         for (old_lo, _), e, pair in zip(arcs, ends, configurations):
-            placed = _place(joined, lo, hi, old_lo) if e is not None else None
+            placed = place(joined, lo, hi, old_lo) if e is not None else None
             if placed is None:
                 continue
             turn = TAU * round((placed - old_lo) / TAU)  # old arc coordinates to new

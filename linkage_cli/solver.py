@@ -215,11 +215,11 @@ def _drop_unreached(equations, sets, cut: str, blocks, reached, reached_at, prec
     return sets, reached, reached_at
 
 
-def _isolated_witness(equations, sets, own, cut: str, arc: ArcSet, precision: float):
-    """A configuration with the cut in ``arc`` (an isolated fixed point): when
-    propagation leaves every variable one thin arc, their middles polished onto the
-    equations (``polish``); else a whole-mechanism witness."""
-    narrowed = graph.propagate(equations, {**sets, cut: arc}, precision)
+def _witness_in(equations, sets, own, q: str, arc: ArcSet, precision: float):
+    """A configuration with q in ``arc`` (an isolated fixed point of the cut, or an arc
+    no trajectory reached): when propagation leaves every variable one thin arc, their
+    middles polished onto the equations (``polish``); else a whole-mechanism witness."""
+    narrowed = graph.propagate(equations, {**sets, q: arc}, precision)
     if narrowed is None:
         return None
     if all(len(d) == 1 and d.measure() < graph.ISOLATED for d in narrowed.values()):
@@ -237,7 +237,9 @@ def _reached(mechanism: Mechanism, equations: Sequence[Equation], sets, own, tra
     and the values of verified ``configurations``; a trajectory's candidate counts
     once its configuration closes every loop's 4x4 product and every equation.
     An arc of the ``cut`` that no traced value fell in (an isolated fixed point,
-    narrower than the scan's step) gets a whole-mechanism witness of its own."""
+    narrower than the scan's step) gets a whole-mechanism witness of its own, and so
+    does, after that, any arc still without a reached value (one that the variable
+    crosses between two traced cut values); its witness's value is both its ends."""
     joints = [j.name for j in mechanism.joints]
 
     def loops_close(values) -> bool:
@@ -258,7 +260,7 @@ def _reached(mechanism: Mechanism, equations: Sequence[Equation], sets, own, tra
         if any(q == cut and arc.contains(v) for q, v, _ in found) or any(
                 arc.contains(c[cut]) for c in configurations if cut in c):
             continue
-        config = _isolated_witness(equations, sets, own, cut, arc, precision)
+        config = _witness_in(equations, sets, own, cut, arc, precision)
         if config is not None and loops_close(config):
             configurations.append(config)
     found += [(q, v, c) for c in configurations for q, v in c.items() if q in sets]
@@ -274,7 +276,19 @@ def _reached(mechanism: Mechanism, equations: Sequence[Equation], sets, own, tra
             return None
         return values
 
-    return reach.reached_ends(sets, found, verify)
+    reached, reached_at = reach.reached_ends(sets, found, verify)
+    for q, ends in reached.items():  # arcs that fall between the traced trajectories
+        for k, (lo, hi) in enumerate(sets[q] if None in ends else ()):
+            if ends[k] is not None:
+                continue
+            config = _witness_in(equations, sets, own, q, type(sets[q]).closed(lo, hi), precision)
+            if config is None or not loops_close(config) or not all(
+                    own[j].contains(config[j], 1e-9) for j in joints):
+                continue
+            at = reach.place(sets[q], lo, hi, config[q])
+            if at is not None:
+                ends[k], reached_at[q][k] = (at, at), (config, config)
+    return reached, reached_at
 
 
 def prismatic_values(loop: Loop, sets, limits) -> dict[str, IntervalSet] | None:

@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 
 from linkage_cli import spec
 from linkage_cli.arcs import ArcSet, IntervalSet
-from linkage_cli.reach import JOIN, _place, approach, join_slivers, tightness
+from linkage_cli.reach import JOIN, approach, join_slivers, place, tightness
 from linkage_cli.solver import solve
 
 from .examples import solved
@@ -90,12 +90,12 @@ def test_isolated_fixed_points_are_each_reached():
 def test_place_reads_values_in_the_coordinates_of_an_arc():
     through_zero = ArcSet.closed(5.0, 7.0)  # 5 .. 2pi and 0 .. 0.717
     ((lo, hi),) = through_zero.arcs
-    assert _place(through_zero, lo, hi, 0.5) == pytest.approx(0.5 + TAU)
-    assert _place(through_zero, lo, hi, 5.5) == pytest.approx(5.5)
-    assert _place(through_zero, lo, hi, 2.0) is None
+    assert place(through_zero, lo, hi, 0.5) == pytest.approx(0.5 + TAU)
+    assert place(through_zero, lo, hi, 5.5) == pytest.approx(5.5)
+    assert place(through_zero, lo, hi, 2.0) is None
     line = IntervalSet.closed(-1.0, 2.0)
-    assert _place(line, -1.0, 2.0, 1.5) == 1.5
-    assert _place(line, -1.0, 2.0, 2.5) is None
+    assert place(line, -1.0, 2.0, 1.5) == 1.5
+    assert place(line, -1.0, 2.0, 2.5) is None
 
 
 def test_tightness_is_the_largest_gap_at_an_end_and_none_without_a_value():
@@ -138,16 +138,17 @@ def test_pictures_at_the_limits_of_an_enclosure_use_the_reached_configurations()
                    for ends in solution.reached[name])
 
 
-def two_loops(twists, limit):
+def two_loops(twists, limit=None, limits=None):
     """Two spherical loops sharing joints a and b (as mechanisms/two-loops-sharing-
-    two-joints.yaml), with the given twists (degrees) and a's limit."""
+    two-joints.yaml), with the given twists (degrees) and a's ``limit`` or the
+    joints' ``limits`` (degrees)."""
     first = ", ".join(f"{{joint: {q}, twist: {t!r}}}" for q, t in zip("abcd", twists[:4]))
     second = ", ".join(f"{{joint: {q}, twist: {t!r}}}" for q, t in zip("abefg", twists[4:]))
-    lo, hi = limit
+    limits = dict(limits or {}) | ({"a": limit} if limit is not None else {})
+    joints = ", ".join(f"{q}: {{limits: [{limits[q][0]!r}, {limits[q][1]!r}]}}" if q in limits
+                       else f"{q}: {{}}" for q in "abcdefg")
     return spec.loads(
-        "name: random two loops\nunits: deg\n"
-        f"joints: {{a: {{limits: [{lo!r}, {hi!r}]}}, b: {{}}, c: {{}}, d: {{}}, e: {{}}, f: {{}}, "
-        "g: {}}\n"
+        f"name: random two loops\nunits: deg\njoints: {{{joints}}}\n"
         f"loops:\n  - name: one\n    links: [{first}]\n  - name: two\n    links: [{second}]\n")
 
 
@@ -265,6 +266,55 @@ def test_a_sliver_at_a_fold_of_the_cut_is_joined_and_every_arc_is_reached():
         for q, s in sets.items():
             if q in config:
                 assert s.contains(config[q], 1e-7), (q, config[q])
+
+
+FOLD_FARTHER = [15.568244491610198, 67.11934868396094, 92.25235575280581, 78.17964890813494,
+                93.84429922026429, 98.44713251475234, 34.0117932017815, 40.19564562862976,
+                61.523780417860074]
+
+
+def test_slivers_up_to_join_from_the_last_verified_value_are_joined():
+    """Found by a random sweep: slivers of a and b 1.5e-6 past their last verified
+    values, where least squares cannot close.  Joined, every arc is reached, and the
+    report says how far past the truth the ends may be."""
+    mech = two_loops(FOLD_FARTHER)
+    solution = solve(mech)
+    sets = enclosures(solution)
+    assert len(sets["a"]) == 4 and len(sets["b"]) == 3
+    for q, ends in solution.reached.items():
+        assert None not in ends, q
+    lo, hi = sets["a"].arcs[0]
+    assert 1e-6 < tightness(sets["a"], solution.reached["a"]) < JOIN
+    rng = np.random.default_rng(3)
+    assert not any(solutions(mech, rng, starts=1, fixed={"a": hi - 5e-8}, tol=1e-9)
+                   for _ in range(10))
+
+
+BETWEEN_TRAJECTORIES = [35.44584836745844, 64.84715929410675, 37.046007597967865,
+                        50.61606698413621, 26.14126250279608, 92.3514497868223,
+                        45.07164203602701, 53.94368385009736, 64.58464562355725]
+
+
+def test_an_arc_between_the_traced_trajectories_gets_a_witness_of_its_own():
+    """Found by a random sweep: g crosses [158.44, 158.64] degrees (from its limit)
+    between two traced values of the cut, so no trajectory reached that arc.  Least
+    squares closes inside it; its own witness now reaches it and closes the loops."""
+    from .oracles.mechanism import closure_residual
+
+    g_limit = (158.4449684585796, 211.40438816757538)
+    mech = two_loops(BETWEEN_TRAJECTORIES, limits={"g": g_limit})
+    solution = solve(mech)
+    arc = enclosures(solution)["g"].arcs[0]
+    assert arc[1] - arc[0] < 0.01
+    ends, pair = solution.reached["g"][0], solution.reached_at["g"][0]
+    assert ends is not None
+    for config, end in zip(pair, ends):
+        assert closure_residual(mech, config) < 1e-9
+        assert arc[0] <= config["g"] <= arc[1] and abs(config["g"] - end) < 1e-12
+        assert math.radians(g_limit[0]) - 1e-9 <= config["g"] <= math.radians(g_limit[1]) + 1e-9
+    rng = np.random.default_rng(4)
+    assert any(solutions(mech, rng, starts=1, fixed={"g": arc[0] + 1e-4}, tol=1e-9)
+               for _ in range(10))
 
 
 @settings(max_examples=5, derandomize=True, deadline=None)
