@@ -244,34 +244,39 @@ def join_slivers(enclosure: Domains, reached: Mapping[str, Ends],
     up to JOIN past the truth, as its ``tight_to`` says; nothing is removed.  A
     sliver with a verified value inside it (an isolated configuration) stays."""
     enclosure, reached, reached_at = dict(enclosure), dict(reached), dict(reached_at)
-    for q, ends in list(reached.items()):
-        s = enclosure[q]
-        arcs = list(s)
-        m = len(arcs)
-        lonely = [e is None or not any(lo - ATOL <= v <= hi + ATOL for v in e)
-                  for (lo, hi), e in zip(arcs, ends)]
-        if m < 2 or not any(lonely):
-            continue
-        circular = isinstance(s, ArcSet)
-        bridges = []
-        for k, (lo, hi) in enumerate(arcs):
-            if not lonely[k]:
-                continue
-            after, before = k + 1, k - 1
-            if circular or after < m:
-                turn = TAU if after == m else 0.0
-                near = ends[after % m]
-                if near is not None and (near[0] + turn) - lo <= JOIN:
-                    bridges.append((hi, arcs[after % m][0] + turn))
-            if circular or before >= 0:
-                turn = TAU if before < 0 else 0.0
-                near = ends[before % m]
-                if near is not None and hi - (near[1] - turn) <= JOIN:
-                    bridges.append((arcs[before % m][1] - turn, lo))
-        if bridges:
-            enclosure[q], reached[q], reached_at[q] = _joined(s, arcs, ends, reached_at[q],
-                                                              bridges)
+    for q in list(reached):
+        while True:  # a run of slivers joins one by one, from the verified arc out
+            s = enclosure[q]
+            arcs = list(s)
+            bridges = _bridges(arcs, reached[q], isinstance(s, ArcSet))
+            if not bridges:
+                break
+            enclosure[q], reached[q], reached_at[q] = _joined(s, arcs, reached[q],
+                                                              reached_at[q], bridges)
     return enclosure, reached, reached_at
+
+
+def _bridges(arcs, ends: Ends, circular: bool) -> list[tuple[float, float]]:
+    """``join_slivers``'s gaps to fill: beside each arc without a verified value inside
+    it, the gap to a neighbour whose verified value nearest it is within JOIN of the
+    arc's far end."""
+    m = len(arcs)
+    bridges: list[tuple[float, float]] = []
+    for k, ((lo, hi), e) in enumerate(zip(arcs, ends)):
+        if m < 2 or (e is not None and any(lo - ATOL <= v <= hi + ATOL for v in e)):
+            continue
+        after, before = k + 1, k - 1
+        if circular or after < m:
+            turn = TAU if after == m else 0.0
+            near = ends[after % m]
+            if near is not None and (near[0] + turn) - lo <= JOIN:
+                bridges.append((hi, arcs[after % m][0] + turn))
+        if circular or before >= 0:
+            turn = TAU if before < 0 else 0.0
+            near = ends[before % m]
+            if near is not None and hi - (near[1] - turn) <= JOIN:
+                bridges.append((arcs[before % m][1] - turn, lo))
+    return bridges
 
 
 def _joined(s, arcs, ends: Ends, configurations: list, bridges):

@@ -192,6 +192,8 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
             sets, reached, reached_at = _drop_unreached(equations, sets, cuts[0], blocks,
                                                         reached, reached_at, precision)
         sets, reached, reached_at = reach.join_slivers(sets, reached, reached_at)
+        reached, reached_at = _witness_unreached(mechanism, equations, sets, domains, reached,
+                                                 reached_at, precision)
         results = tuple(JointResult(r.joint, sets[r.joint.name], r.exact) for r in results)
         auxiliary = tuple((a, sets[a]) for a, _ in auxiliary)
     return Solution(mechanism, assembles, mobility, results, values, res,
@@ -237,9 +239,9 @@ def _reached(mechanism: Mechanism, equations: Sequence[Equation], sets, own, tra
     and the values of verified ``configurations``; a trajectory's candidate counts
     once its configuration closes every loop's 4x4 product and every equation.
     An arc of the ``cut`` that no traced value fell in (an isolated fixed point,
-    narrower than the scan's step) gets a whole-mechanism witness of its own, and so
-    does, after that, any arc still without a reached value (one that the variable
-    crosses between two traced cut values); its witness's value is both its ends."""
+    narrower than the scan's step) gets a whole-mechanism witness of its own
+    (``_witness_unreached`` gives one to any arc still without a reached value, once
+    ``_drop_unreached`` and ``reach.join_slivers`` have run)."""
     joints = [j.name for j in mechanism.joints]
 
     def loops_close(values) -> bool:
@@ -276,18 +278,32 @@ def _reached(mechanism: Mechanism, equations: Sequence[Equation], sets, own, tra
             return None
         return values
 
-    reached, reached_at = reach.reached_ends(sets, found, verify)
-    for q, ends in reached.items():  # arcs that fall between the traced trajectories
-        for k, (lo, hi) in enumerate(sets[q] if None in ends else ()):
+    return reach.reached_ends(sets, found, verify)
+
+
+def _witness_unreached(mechanism: Mechanism, equations, sets, own, reached, reached_at,
+                       precision: float):
+    """``reached`` and ``reached_at`` with each arc still without a reached value given
+    one by a whole-mechanism witness with its variable in the arc (a joint can cross an
+    arc between two traced cut values), kept when it closes every loop's 4x4 product
+    and lies within the joints' limits; its value is both ends of the arc."""
+    reached, reached_at = dict(reached), dict(reached_at)
+    joints = [j.name for j in mechanism.joints]
+    for q, ends in list(reached.items()):
+        if None not in ends:
+            continue
+        ends, pairs = list(ends), list(reached_at[q])
+        for k, (lo, hi) in enumerate(sets[q]):
             if ends[k] is not None:
                 continue
             config = _witness_in(equations, sets, own, q, type(sets[q]).closed(lo, hi), precision)
-            if config is None or not loops_close(config) or not all(
-                    own[j].contains(config[j], 1e-9) for j in joints):
+            if config is None or residual(mechanism, {j: config[j] for j in joints}) >= reach.RESIDUAL \
+                    or not all(own[j].contains(config[j], 1e-9) for j in joints):
                 continue
             at = reach.place(sets[q], lo, hi, config[q])
             if at is not None:
-                ends[k], reached_at[q][k] = (at, at), (config, config)
+                ends[k], pairs[k] = (at, at), (config, config)
+        reached[q], reached_at[q] = ends, pairs
     return reached, reached_at
 
 

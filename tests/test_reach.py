@@ -201,8 +201,9 @@ def test_arcs_without_a_verified_value_that_propagation_excludes_are_dropped():
 
 def test_slivers_beside_a_verified_value_are_joined_to_its_arc():
     """An arc with no verified value is joined to the neighbouring arc whose verified
-    value nearest it is within JOIN of its far end (below it, above it, across 0);
-    a sliver farther away, or beside an arc without verified values, stays."""
+    value nearest it is within JOIN of its far end (below it, above it, across 0, a
+    run of them); a sliver farther away, or beside an arc without verified values,
+    stays."""
     c_lo, c_hi, c_mid = {"q": 1.0}, {"q": 2.0}, {"q": 1.5}
     below = ArcSet([(0.9999996, 0.9999997), (0.9999999, 2.0)])
     sets, reached, at = join_slivers({"q": below}, {"q": [None, (1.0, 2.0)]},
@@ -221,6 +222,12 @@ def test_slivers_beside_a_verified_value_are_joined_to_its_arc():
     ((lo, hi),) = sets["q"]
     assert abs(lo - (TAU - 4e-7)) < 1e-12 and abs(hi - TAU - 3.0) < 1e-12
     assert reached["q"] == [(TAU + 4e-7, TAU + 3.0)] and at["q"] == [(c_lo, c_mid)]
+
+    # a run of slivers joins one by one, from the verified arc out
+    run = ArcSet([(0.9999990, 0.9999991), (0.9999993, 0.9999994), (0.9999996, 2.0)])
+    sets, reached, at = join_slivers({"q": run}, {"q": [None, None, (1.0, 2.0)]},
+                                     {"q": [None, None, (c_lo, c_hi)]})
+    assert list(sets["q"]) == [(0.9999990, 2.0)] and reached["q"] == [(1.0, 2.0)]
 
     # a sliver "reached" only at a value of the next arc (placed in it with slack)
     outside = ArcSet([(0.9999996, 0.9999997), (0.9999999, 2.0)])
