@@ -262,8 +262,8 @@ def _bridges(arcs, ends: Ends, circular: bool) -> list[tuple[float, float]]:
     arc's far end."""
     m = len(arcs)
     bridges: list[tuple[float, float]] = []
-    for k, ((lo, hi), e) in enumerate(zip(arcs, ends)):
-        if m < 2 or (e is not None and any(lo - ATOL <= v <= hi + ATOL for v in e)):
+    for k, ((lo, hi), e) in enumerate(zip(arcs, ends) if m > 1 else ()):
+        if e is not None and any(lo - ATOL <= v <= hi + ATOL for v in e):
             continue
         after, before = k + 1, k - 1
         if circular or after < m:

@@ -243,10 +243,6 @@ def _reached(mechanism: Mechanism, equations: Sequence[Equation], sets, own, tra
     (``_witness_unreached`` gives one to any arc still without a reached value, once
     ``_drop_unreached`` and ``reach.join_slivers`` have run)."""
     joints = [j.name for j in mechanism.joints]
-
-    def loops_close(values) -> bool:
-        return residual(mechanism, {j: values[j] for j in joints}) < reach.RESIDUAL
-
     configurations = list(configurations)
     trace = list(trace)
     for lo, hi in sets[cut] if cut is not None else ():
@@ -263,7 +259,7 @@ def _reached(mechanism: Mechanism, equations: Sequence[Equation], sets, own, tra
                 arc.contains(c[cut]) for c in configurations if cut in c):
             continue
         config = _witness_in(equations, sets, own, cut, arc, precision)
-        if config is not None and loops_close(config):
+        if config is not None and _loops_close(mechanism, config):
             configurations.append(config)
     found += [(q, v, c) for c in configurations for q, v in c.items() if q in sets]
 
@@ -274,11 +270,18 @@ def _reached(mechanism: Mechanism, equations: Sequence[Equation], sets, own, tra
         values = reach.configuration(equations, how.shared, own, q if private else None, value)
         if values is None or any(j not in values for j in joints):
             return None
-        if not loops_close(values) or max(eq.residual(values) for eq in equations) >= reach.RESIDUAL:
+        if not _loops_close(mechanism, values) or max(
+                eq.residual(values) for eq in equations) >= reach.RESIDUAL:
             return None
         return values
 
     return reach.reached_ends(sets, found, verify)
+
+
+def _loops_close(mechanism: Mechanism, values: Mapping[str, float]) -> bool:
+    """Whether the joints' values close every loop's 4x4 product (residual below
+    ``reach.RESIDUAL``, as witnesses must)."""
+    return residual(mechanism, {j.name: values[j.name] for j in mechanism.joints}) < reach.RESIDUAL
 
 
 def _witness_unreached(mechanism: Mechanism, equations, sets, own, reached, reached_at,
@@ -297,8 +300,8 @@ def _witness_unreached(mechanism: Mechanism, equations, sets, own, reached, reac
             if ends[k] is not None:
                 continue
             config = _witness_in(equations, sets, own, q, type(sets[q]).closed(lo, hi), precision)
-            if config is None or residual(mechanism, {j: config[j] for j in joints}) >= reach.RESIDUAL \
-                    or not all(own[j].contains(config[j], 1e-9) for j in joints):
+            if config is None or not _loops_close(mechanism, config) or not all(
+                    own[j].contains(config[j], 1e-9) for j in joints):
                 continue
             at = reach.place(sets[q], lo, hi, config[q])
             if at is not None:
