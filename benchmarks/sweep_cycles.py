@@ -1,9 +1,11 @@
 """Random sweep of cyclic mechanisms against least squares (a bug hunt, not a timing).
 
-Two families of loops sharing two joints, drawn at random with random joint limits:
-``spherical`` (two spherical loops sharing a and b, as
-mechanisms/two-loops-sharing-two-joints.yaml) and ``planar`` (Stephenson six-bars
-sharing o2 and b, as mechanisms/planar-stephenson-six-bar.yaml).  For each one:
+Three families, drawn at random with random joint limits: ``spherical`` (two
+spherical loops sharing a and b, as mechanisms/two-loops-sharing-two-joints.yaml),
+``planar`` (Stephenson six-bars sharing o2 and b, as
+mechanisms/planar-stephenson-six-bar.yaml) and ``spatial`` (7R loops with offsets
+along six axes, triangulated into a cycle of three equations, as
+mechanisms/spatial-six-bar.yaml).  For each one:
 
 - MISSED: least squares (the tests' oracle, 3 random starts) closes the loops at a
   value outside the solver's enclosure, or the solver says it cannot be assembled;
@@ -65,6 +67,18 @@ def planar(rng: random.Random) -> str:
             f"  - name: four-bar\n    links: [{four}]\n  - name: five-bar\n    links: [{five}]\n")
 
 
+def spatial(rng: random.Random) -> str:
+    """A 7R loop with offsets along six axes, as the paper's six-bar
+    (mechanisms/spatial-six-bar.yaml): triangulated into three equations in a cycle."""
+    names = [f"t{k}" for k in range(1, 8)]
+    limits = _limits(rng, names, 0.25)
+    joints = ", ".join(f"{q}: {limits.get(q, '{}')}" for q in names)
+    links = [f"{{joint: {q}, offset: {rng.uniform(0.3, 1.5)!r}, twist: {rng.uniform(20, 160)!r}}}"
+             for q in names[:6]] + [f"{{joint: t7, twist: {rng.uniform(20, 160)!r}}}"]
+    return (f"name: random spatial six-bar\nunits: deg\njoints: {{{joints}}}\nloops:\n"
+            f"  - name: main\n    links: [{', '.join(links)}]\n")
+
+
 def check(text: str, seed: int) -> list[str]:
     """What is wrong with the solve of one mechanism (empty: nothing)."""
     mech = spec.loads(text)
@@ -83,7 +97,7 @@ def check(text: str, seed: int) -> list[str]:
 
 def main() -> None:
     family, seed, count = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
-    draw = {"spherical": spherical, "planar": planar}[family]
+    draw = {"spherical": spherical, "planar": planar, "spatial": spatial}[family]
     rng = random.Random(seed)
     bad = 0
     for trial in range(count):
