@@ -169,7 +169,7 @@ def planar_loops(draw):
             + "}\nloops:\n  - links: [" + ", ".join(links) + "]\n")
 
 
-@settings(max_examples=10, derandomize=True, deadline=None)
+@settings(max_examples=16, derandomize=True, deadline=None)
 @given(planar_loops())
 def test_random_planar_loops_agree_with_least_squares(text):
     mech = spec.loads(text)

@@ -202,7 +202,7 @@ def seven_r_loops(draw):
             f"  - links: [{', '.join(links)}]\n")
 
 
-@settings(max_examples=4, derandomize=True, deadline=None)
+@settings(max_examples=8, derandomize=True, deadline=None)
 @given(seven_r_loops())
 def test_triangulation_of_random_loops_keeps_and_adds_no_configuration(text):
     """Every configuration least squares finds on the 4x4 loop extends to the three
