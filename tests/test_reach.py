@@ -340,3 +340,41 @@ def test_random_cycles_assemble_with_a_joint_fixed_at_a_witness_value(twists, jo
     fixed = solve(mech, fix={joint: free.witness[joint]})
     assert fixed.assembles and fixed.residual < 1e-9, joint
     assert abs(math.remainder(fixed.witness[joint] - free.witness[joint], TAU)) < 1e-9
+
+
+LIMIT_AT_A_FOLD = """name: random Stephenson six-bar (sweep find)
+units: deg
+joints: {o1: {limits: [117.8468279841847, 224.80945359080397]}, a: {}, b: {}, o2: {}, c: {},
+         d: {limits: [324.36883555038276, 405.8318836029732]}, o4: {}}
+loops:
+  - name: four-bar
+    links: [{joint: o1, length: 1.027758324672403}, {joint: a, length: 0.8514334816245732},
+            {joint: b, length: 1.8956127008715815}, {joint: o2, length: 3.15436882540744}]
+  - name: five-bar
+    links: [{joint: -o2, angle: 125.74273764329351, length: 2.6576600676968267},
+            {joint: -b, angle: 22.700818627906173, length: 1.6977964722526355},
+            {joint: c, length: 3.2688750371989483}, {joint: d, length: 1.8824632938645085},
+            {joint: o4, length: 0.8977097279197274}]
+"""
+
+
+@pytest.mark.xfail(strict=True, reason="known: a projection narrower than 4*ATOL becomes its end "
+                   "point, and through a fold the loss grows to 1e-7 (see docs/method.md)")
+def test_an_end_where_a_limit_meets_a_fold_keeps_every_reachable_value():
+    """Found by benchmarks/sweep_cycles.py: d reaches its upper limit where o2 is
+    almost stationary in b.  Least squares closes the loops at a = 6.245953508 with
+    every limit held (checked to 40 digits with mpmath: d is 5.9e-12 inside its
+    limit), but a's enclosure starts 1.05e-7 above, b's ends 6.6e-8 below the
+    configuration's b.  The cause: with b in [1.1831228, 1.1831229] the four-bar's
+    projection onto o2, an arc 1.6e-9 wide, comes out as one end point (gaps under
+    4*ATOL are not kept), and the five-bar then pins b to a point."""
+    from .oracles.mechanism import closure_residual
+
+    mech = spec.loads(LIMIT_AT_A_FOLD)
+    rng = np.random.default_rng(0)
+    found = [c for _ in range(40)
+             for c in solutions(mech, rng, starts=1, fixed={"a": 6.245953508}, tol=1e-13)]
+    assert found and closure_residual(mech, found[0]) < 1e-14
+    sets = enclosures(solve(mech))
+    for q in ("a", "b", "o1"):
+        assert sets[q].contains(found[0][q], 1e-9), (q, found[0][q], sets[q])
