@@ -362,12 +362,26 @@ class Candidate:
 
     ``pending``: stratum ends at this angle not yet tried (``_try_pending``):
     the candidate is needed only if one of them extends within the limits.
-    Empty for a candidate that is kept as it is."""
+    Empty for a candidate that is kept as it is.
+
+    ``low``/``high``: where candidates within 4*ATOL were merged into this one
+    (``_dedupe``), the first and last of them (None: ``angle``).  What lies between
+    is not decided; a projection that holds the candidate holds all of it."""
 
     angle: float
     opens_after: bool = False
     opens_before: bool = False
     pending: list[tuple[Equation, Slot, float, int, bool]] = field(default_factory=list)
+    low: float | None = None
+    high: float | None = None
+
+    @property
+    def lowest(self) -> float:
+        return self.angle if self.low is None else self.low
+
+    @property
+    def highest(self) -> float:
+        return self.angle if self.high is None else self.high
 
 
 def _candidates(eq: Equation, limits: Limits) -> list[list[Candidate]]:
@@ -622,7 +636,9 @@ def _strictly_inside(eq: Equation, limits: Limits) -> bool:
 
 def _dedupe(cands: list[Candidate], circular: bool = True) -> list[Candidate]:
     """Sort (by angle, wrapped, when ``circular``) and merge candidates within 4*ATOL
-    (their gap knowledge too)."""
+    of the first of them (their gap knowledge too), keeping the span they cover
+    (``Candidate.low``/``high``): a projection that thin cannot be decided, and
+    collapsing it onto one end lost values (through a fold, 1e-7 of another joint)."""
     place = wrap_angle if circular else float
     ordered = sorted(cands, key=lambda c: place(c.angle))
     out: list[Candidate] = []
@@ -630,10 +646,13 @@ def _dedupe(cands: list[Candidate], circular: bool = True) -> list[Candidate]:
         a = place(c.angle)
         if out and a - out[-1].angle <= 4 * ATOL:
             _absorb(out[-1], c)
+            out[-1].high = a
         else:
             out.append(Candidate(a, c.opens_after, c.opens_before, list(c.pending)))
     if circular and len(out) > 1 and out[0].angle + TAU - out[-1].angle <= 4 * ATOL:
-        _absorb(out[0], out.pop())
+        last = out.pop()
+        _absorb(out[0], last)
+        out[0].low = last.angle - TAU
     return out
 
 
@@ -691,11 +710,11 @@ def project_slot(eq: Equation, limits: Limits, slot: Slot,
                     and (_known_in(c, after, nxt, box, known) or ok(0.5 * (c.angle + nxt))))
     pieces: list[tuple[float, float]] = []
     for idx, c in enumerate(cands):
-        _, nxt = _next_end(cands, idx)
-        if gaps[idx]:
-            pieces.append((c.angle, nxt))
-        elif not gaps[idx - 1] and ok(c.angle):
-            pieces.append((c.angle, c.angle))
+        after, nxt = _next_end(cands, idx)
+        if gaps[idx]:  # with the spans of merged candidates at both ends
+            pieces.append((c.lowest, nxt + (after.highest - after.angle)))
+        elif not gaps[idx - 1] and (ok(c.angle) or (c.high is not None and ok(c.high))):
+            pieces.append((c.lowest, c.highest))
     return ArcSet(pieces)
 
 
@@ -705,6 +724,7 @@ def _project_line(cands: list[Candidate], ok) -> IntervalSet:
     if not cands:
         return IntervalSet.real_line() if ok(0.0) else IntervalSet.empty()
     ends = [-math.inf] + [c.angle for c in cands] + [math.inf]
+    spans = [-math.inf] + [c.highest for c in cands] + [math.inf]  # merged candidates' spans
     width = max(1.0, ends[-2] - ends[1])
     gaps = []
     for lo, hi in zip(ends, ends[1:]):
@@ -716,11 +736,11 @@ def _project_line(cands: list[Candidate], ok) -> IntervalSet:
             probe = 0.5 * (lo + hi)
         gaps.append(hi - lo > 4 * ATOL and ok(probe))
     pieces = []
-    for idx, (lo, hi) in enumerate(zip(ends, ends[1:])):
+    for idx, lo in enumerate(ends[:-1]):
         if gaps[idx]:
-            pieces.append((lo, hi))
-        elif idx > 0 and not gaps[idx - 1] and ok(lo):
-            pieces.append((lo, lo))
+            pieces.append((lo, spans[idx + 1]))
+        elif idx > 0 and not gaps[idx - 1] and (ok(lo) or (spans[idx] > lo and ok(spans[idx]))):
+            pieces.append((lo, spans[idx]))
     return IntervalSet(pieces)
 
 

@@ -358,16 +358,15 @@ loops:
 """
 
 
-@pytest.mark.xfail(strict=True, reason="known: a projection narrower than 4*ATOL becomes its end "
-                   "point, and through a fold the loss grows to 1e-7 (see docs/method.md)")
 def test_an_end_where_a_limit_meets_a_fold_keeps_every_reachable_value():
     """Found by benchmarks/sweep_cycles.py: d reaches its upper limit where o2 is
     almost stationary in b.  Least squares closes the loops at a = 6.245953508 with
     every limit held (checked to 40 digits with mpmath: d is 5.9e-12 inside its
-    limit), but a's enclosure starts 1.05e-7 above, b's ends 6.6e-8 below the
+    limit), but a's enclosure started 1.05e-7 above, b's ended 6.6e-8 below the
     configuration's b.  The cause: with b in [1.1831228, 1.1831229] the four-bar's
-    projection onto o2, an arc 1.6e-9 wide, comes out as one end point (gaps under
-    4*ATOL are not kept), and the five-bar then pins b to a point."""
+    projection onto o2, an arc 1.6e-9 wide, came out as its low end (the merging
+    of candidates within 4*ATOL kept the first only), and the five-bar then pinned
+    b to a point.  Merged candidates now keep their span."""
     from .oracles.mechanism import closure_residual
 
     mech = spec.loads(LIMIT_AT_A_FOLD)
