@@ -599,7 +599,9 @@ def solve_triangle(eq: Equation) -> list[tuple[float, float, float]] | None:
     sides = eq.sides
     for k in range(3):  # _exterior_range with j1 = j2 = j, where inner = outer
         c = sides[(k + 1) % 3]
-        j = c if c <= math.pi / 2 else math.pi - (math.pi - c)  # closure_range((c,))
+        # closure_range((c,)) written out, with its rounding: it reduces c > pi/2 to
+        # pi - c and maps the range back through pi - phi (not always c to the last bit)
+        j = c if c <= math.pi / 2 else math.pi - (math.pi - c)
         m, p = _half_angle_bound(sides[k - 1], sides[k], j)
         if m < 0.0 or p < 0.0:
             return []
