@@ -301,6 +301,9 @@ def draw(file: str, output: str | None, fixes: tuple[str, ...], sweep_joint: str
         reachable = next(r.feasible for r in solution.joints if r.joint.name == sweep_joint)
         path = Path(output or f"{stem}-sweep-{sweep_joint}.gif")
         configurations = motion.sweep(mechanism, sweep_joint, solution.witness, reachable, frames)
+        if len(configurations) == 1:
+            click.echo(f"{file}: {sweep_joint} cannot move: its value in this assembly is "
+                       "isolated (one frame drawn)", err=True)
         written = pictures.draw_sweep(mechanism, sweep_joint, configurations, path)
     elif at_limits:
         path = Path(output or f"{stem}-limits.png")

@@ -6,7 +6,8 @@ the x axis round the loop).  A planar mechanism is drawn in its plane: links
 as bars, revolute joints as labelled pins, a slider's stretch as a dashed
 guide with its block.  A spatial loop is drawn in 3-D: the links as bars
 through the frame origins (offsets along the joint axes, lengths along the
-common normals), each joint axis as a short grey line through its joint.
+common normals), each joint axis as a short grey line through its joint, each
+slider as a dashed stroke over its bar, labels outwards of the drawing's centre.
 """
 
 from __future__ import annotations
@@ -171,9 +172,17 @@ def spatial_extent(mechanism: Mechanism, configurations) -> tuple[np.ndarray, fl
 def _draw_spatial(ax, mechanism: Mechanism, values: Mapping[str, float], labels: bool = True,
                   view: tuple[float, float] | None = None, axes_text: bool = True,
                   extent: tuple[np.ndarray, float] | None = None) -> None:
+    """Bars through the frame origins, revolute axes as grey strokes, sliders as
+    dashed strokes over their bars.  A label stands outwards of the drawing's centre
+    (``_label_place``); joints at one point (no offset or length between them) share
+    one label."""
     drawn: set[str] = set()
-    for i, loop in enumerate(mechanism.loops):
-        joints, path = spatial_points(loop, values)
+    layouts = [spatial_points(loop, values) for loop in mechanism.loops]
+    every = np.vstack([path for _, path, _ in layouts])
+    centre = every.mean(axis=0)
+    span = max(float(np.ptp(every, axis=0).max()), 1e-9)
+    places: list[tuple[np.ndarray, np.ndarray, list[str]]] = []  # (point, direction, texts)
+    for i, (loop, (joints, path, sliders)) in enumerate(zip(mechanism.loops, layouts)):
         colour = LINK_COLOURS[i % len(LINK_COLOURS)]
         ax.plot(path[:, 0], path[:, 1], path[:, 2], color=colour, linewidth=3, label=loop.name)
         size = 0.12 * max(float(np.ptp(path, axis=0).max()), 1e-9)
@@ -184,10 +193,18 @@ def _draw_spatial(ax, mechanism: Mechanism, values: Mapping[str, float], labels:
             ends = np.array([p - size * axis, p + size * axis])
             ax.plot(ends[:, 0], ends[:, 1], ends[:, 2], color="#555555", linewidth=1.2)
             ax.scatter(*p, color="black", s=22, depthshade=False)
-            if labels:
-                ax.text(*(p + 0.6 * size * axis), _value_text(mechanism, name, values[name]),
-                        fontsize=8, bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "none",
-                                          "pad": 1})
+            _add_label(places, p, axis, _value_text(mechanism, name, values[name]), span)
+        for name, a, b in sliders:
+            if name in drawn:
+                continue
+            drawn.add(name)
+            ax.plot(*np.array([a, b]).T, color="white", linewidth=1.5, linestyle="--")
+            _add_label(places, 0.5 * (a + b), b - a, _value_text(mechanism, name, values[name]),
+                       span)
+    for p, direction, texts in places if labels else ():
+        ax.text(*_label_place(p, direction, centre, span), ", ".join(texts), fontsize=8,
+                ha="center", va="center",
+                bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "none", "pad": 1})
     centre, half = extent or spatial_extent(mechanism, [values])
     for setter, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre):
         setter(c - half, c + half)
@@ -201,6 +218,27 @@ def _draw_spatial(ax, mechanism: Mechanism, values: Mapping[str, float], labels:
     else:
         for setter in (ax.set_xticklabels, ax.set_yticklabels, ax.set_zticklabels):
             setter([])
+
+
+def _add_label(places: list, p: np.ndarray, direction: np.ndarray, text: str,
+               span: float) -> None:
+    """Add ``text`` at point p, or to the label already at p (within 1e-6 of the span)."""
+    for q, _, texts in places:
+        if np.linalg.norm(q - p) <= 1e-6 * span:
+            texts.append(text)
+            return
+    places.append((p, direction, [text]))
+
+
+def _label_place(p: np.ndarray, direction: np.ndarray, centre: np.ndarray,
+                 span: float) -> np.ndarray:
+    """Where a label of point p goes: 0.12 of the span outwards from the drawing's
+    centre (along ``direction``, a joint's axis or a slider's stroke, when p is at
+    the centre)."""
+    out = p - centre
+    if np.linalg.norm(out) <= 1e-3 * span:
+        out = direction
+    return p + 0.12 * span * out / max(float(np.linalg.norm(out)), 1e-12)
 
 
 def _panel(fig, rows, cols, k, mechanism):

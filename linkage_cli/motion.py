@@ -14,6 +14,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from .arcs import TAU, ArcSet, angle_distance
+from .graph import ISOLATED
 from .model import Loop, Mechanism
 from .rotations import rx, rz
 from .solver import residual
@@ -77,21 +78,26 @@ def planar_points(loop: Loop, values: Mapping[str, float]
 
 
 def spatial_points(loop: Loop, values: Mapping[str, float]
-                   ) -> tuple[list[tuple[str, np.ndarray, np.ndarray]], np.ndarray]:
+                   ) -> tuple[list[tuple[str, np.ndarray, np.ndarray]], np.ndarray,
+                              list[tuple[str, np.ndarray, np.ndarray]]]:
     """A spatial loop in its base frame, from its 4x4 product: each revolute joint's
-    (name, position, axis direction), and the polyline of the frame origin (N x 3)."""
+    (name, position, axis direction), the polyline of the frame origin (N x 3), and
+    each prismatic joint's (name, start, end) of the translation it is part of."""
     from .solver import factor_matrix
 
     m = np.eye(4)
-    joints = []
+    joints, sliders = [], []
     path = [m[:3, 3].copy()]
     for f in loop.factors:
         if f.kind == "Rx" and f.joint:
             joints.append((f.joint, m[:3, 3].copy(), m[:3, 0].copy()))
+        start = m[:3, 3].copy()
         m = m @ factor_matrix(f, values)
         if f.kind in ("Tx", "Tz") and (f.joint or f.const != 0.0):
             path.append(m[:3, 3].copy())
-    return joints, np.array(path)
+            if f.joint:
+                sliders.append((f.joint, start, m[:3, 3].copy()))
+    return joints, np.array(path), sliders
 
 
 def planar_placements(mechanism: Mechanism, values: Mapping[str, float]
@@ -210,6 +216,8 @@ def sweep(mechanism: Mechanism, joint: str, start: Mapping[str, float], reachabl
     ``start[joint]``, continued along the branch of ``start``.
 
     Frames that leave a joint limit or fail to close end the sweep in that direction.
+    An arc narrower than ``graph.ISOLATED`` is an isolated value: the joint cannot
+    move there, and the sweep is ``start`` alone.
     """
     limits = {j.name: j.limits for j in mechanism.joints}
     value = start[joint]
@@ -224,6 +232,8 @@ def sweep(mechanism: Mechanism, joint: str, start: Mapping[str, float], reachabl
     else:  # a slider: the interval holding its value (bounded: one slider per loop)
         lo, hi = next(((a, b) for a, b in reachable if a - 1e-9 <= value <= b + 1e-9),
                       (value, value))
+    if hi - lo < ISOLATED:
+        return [dict(start)]
     margin = 1e-9 * (hi - lo)
     ahead = np.linspace(value, hi - margin, max(2, int(frames * (hi - value) / max(hi - lo, 1e-12))))
     behind = np.linspace(value, lo + margin, max(2, int(frames * (value - lo) / max(hi - lo, 1e-12))))

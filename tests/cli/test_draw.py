@@ -171,7 +171,7 @@ def test_a_spatial_loop_is_drawn_as_bars_and_axes(tmp_path):
     mech, solution = solved("cyclohexane")
     out = draw.draw_configuration(mech, solution.witness, tmp_path / "ring.png", "witness")
     assert_picture(out)
-    joints, path = motion.spatial_points(mech.loops[0], solution.witness)
+    joints, path, _ = motion.spatial_points(mech.loops[0], solution.witness)
     assert residual(mech, solution.witness) < 1e-9
     assert np.allclose(path[0], path[-1], atol=1e-9)  # the bars close
     bonds = np.linalg.norm(np.diff(path, axis=0), axis=1)
@@ -183,3 +183,48 @@ def test_draw_of_a_planar_file_from_the_command_line(tmp_path):
     result = run(EXAMPLES / "planar-slider-crank.yaml", "-o", out, "--fix", "crank=60")
     assert result.exit_code == 0 and result.output.strip() == str(out)
     assert_picture(out)
+
+
+def test_a_spatial_drawing_labels_sliders_and_shares_labels_of_coincident_joints():
+    """The sliders of the three-slider loop are strokes as long as their translation,
+    each labelled with its value; the six-bar's t7 and t1 (no offset or length between
+    them) share one label, and every other joint has its own."""
+    import matplotlib.pyplot as plt
+
+    from linkage_cli import draw
+
+    from ..examples import solved
+
+    mech, solution = solved("spatial-three-sliders")
+    loop = mech.loops[0]
+    _, _, sliders = motion.spatial_points(loop, solution.witness)
+    assert sorted(name for name, _, _ in sliders) == ["x", "y", "z"]
+    for name, a, b in sliders:
+        (f,) = [f for f in loop.factors if f.joint == name]
+        assert np.linalg.norm(b - a) == pytest.approx(abs(f.const + f.sign * solution.witness[name]))
+    ax = plt.figure().add_subplot(projection="3d")
+    draw._draw_spatial(ax, mech, solution.witness)
+    texts = [t.get_text() for t in ax.texts]
+    for name in "xyz":
+        assert sum(t.startswith(f"{name} = ") for t in texts) == 1, texts
+    plt.close("all")
+
+    mech, solution = solved("spatial-six-bar")
+    ax = plt.figure().add_subplot(projection="3d")
+    draw._draw_spatial(ax, mech, solution.witness)
+    texts = [t.get_text() for t in ax.texts]
+    plt.close("all")
+    assert len(texts) == 6 and any("t1 = " in t and "t7 = " in t for t in texts), texts
+
+
+def test_a_sweep_of_a_joint_that_cannot_move_is_one_frame_and_says_so(tmp_path):
+    """The limited gantry is rigid (mobility 0): sweeping its slider draws the one
+    configuration and tells the user why, instead of frames that do not move."""
+    pytest.importorskip("PIL")
+    out = tmp_path / "gantry.gif"
+    result = run(EXAMPLES / "spatial-gantry-stroke.yaml", "--sweep", "x", "-o", out)
+    assert result.exit_code == 0, result.output
+    assert "x cannot move" in result.stderr and "isolated" in result.stderr
+    from PIL import Image
+
+    assert Image.open(out).n_frames == 1
