@@ -22,6 +22,9 @@ from .arcs import TAU, ArcSet  # noqa: E402
 from .mappings import SampledMap  # noqa: E402
 
 SHADE = "#4c72b0"
+#: SHADE at 55 % over white, opaque: neighbouring columns of the shading overlap,
+#: and a translucent colour would draw their overlaps as dark stripes
+SHADE_FILL = "#9db1d3"
 FIXED = "#d62728"
 #: an arc narrower than this is drawn (and labelled) as one value
 POINT_WIDTH = 1e-6
@@ -52,7 +55,7 @@ def _shade(ax, sampled: SampledMap, k: float) -> None:
             else:
                 segments.append([(p * k, lo * k), (p * k, hi * k)])
     width = max(1.0, 400.0 / max(len(sampled.grid), 1))
-    ax.add_collection(LineCollection(segments, colors=SHADE, linewidths=width, alpha=0.55))
+    ax.add_collection(LineCollection(segments, colors=SHADE_FILL, linewidths=width))
     if px:
         ax.scatter(px, py, s=3, color=SHADE, linewidths=0, label=None)
 
@@ -136,7 +139,7 @@ def plot_map(name: str, units: str, sampled: SampledMap, s_a: ArcSet, s_b: ArcSe
         ax.plot([edge, edge], [lo * k, max(hi, lo + 0.004) * k], color="#2ca02c", linewidth=5,
                 solid_capstyle="butt")
     ax.plot([], [], color="#2ca02c", linewidth=5, label=f"S_{a}, S_{b}: solution sets (on the axes)")
-    ax.plot([], [], color=SHADE, linewidth=5, alpha=0.55, label=f"M_{a}{b}({a}): compatible {b}")
+    ax.plot([], [], color=SHADE_FILL, linewidth=5, label=f"M_{a}{b}({a}): compatible {b}")
     ax.set_title(f"{name}\nmapping M from {a} to {b}", fontsize=11)
     ax.legend(loc="upper right", fontsize=8, framealpha=0.9)
     fig.tight_layout()
