@@ -804,7 +804,9 @@ def witness(eq: Equation, limits: Limits) -> dict[str, float] | None:
     known to rounding.  Then a rough solution is built
     with those values widened by a growing room (POLISH_ROOMS, starting at ATOL,
     the membership tolerance of arc sets) and polished by Gauss-Newton onto the
-    exact values; it is accepted only when it closes within every limit.  With
+    exact values (for a narrow arc, its value nearest the rough one: hypothesis
+    found an end point whose 8e-9 band the rough solutions all left); it is
+    accepted only when it closes within every limit.  With
     no narrow limit, all limits are widened so (wider limits can still touch
     at an isolated configuration, where the construction meets rounding too).
     """
@@ -818,12 +820,18 @@ def witness(eq: Equation, limits: Limits) -> dict[str, float] | None:
         rough = _construct(eq, {**limits, **{q: lim.widened(room) for q, lim in widen.items()}})
         if rough is None:
             continue
-        targets = {q: min((lo for lo, _ in lim), key=lambda v: lim.distance(v, rough[q]))
-                   for q, lim in narrow.items() if lim.is_finite_points()}
+        targets = {q: _nearest(lim, rough[q]) for q, lim in narrow.items()}
         polished = polish([eq], rough, targets, limits)
         if polished is not None and all(lim.contains(polished[q]) for q, lim in limits.items()):
             return polished
     return None
+
+
+def _nearest(lim: ArcSet, value: float) -> float:
+    """The value of ``lim`` nearest ``value``: itself when inside, else an end point."""
+    if lim.contains(value, 0.0):
+        return value
+    return min(lim.endpoints(), key=lambda e: lim.distance(e, value))
 
 
 #: how far from asked-for values the rough configurations of the polishing fallback may be

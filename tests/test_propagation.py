@@ -64,11 +64,13 @@ def singular_slack(raw, config):
 
 
 def endpoint_slack(raw):
-    """How closely a witness must reach an end point: 1e-9 for ordinary
-    geometry; for sides below 1e-3, flat configurations fix angles only to
-    ~sqrt(eps / side) in floating point."""
+    """How closely a witness must reach an end point: 4e-9 for ordinary geometry,
+    the span of candidates merged within 4*ATOL, which a projection holds whole
+    (docs/method.md, Tolerances: hypothesis found an end 1.08e-9 short of where
+    another joint meets its limit, inside such a span); for sides below 1e-3, flat
+    configurations fix angles only to ~sqrt(eps / side) in floating point."""
     shortest = shortest_side(raw)
-    return 1e-9 if shortest >= 1e-3 else 10 * math.sqrt(1e-16 / shortest)
+    return 4e-9 if shortest >= 1e-3 else max(4e-9, 10 * math.sqrt(1e-16 / shortest))
 
 
 def assert_sound_and_tight(raw, limits, seed=0, samples=60):
