@@ -23,13 +23,14 @@ set of angles), a limit, and pinning; strata pin binding slides too.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from functools import lru_cache
 
 import numpy as np
 
 from . import equation as equation_module
+from . import strata
 from .arcs import ATOL, TAU, ArcSet, IntervalSet, wrap_angle
 from .equation import (
     SIDE_ATOL,
@@ -198,7 +199,17 @@ def feasible(eq: Equation, limits: Limits, descents: bool = True) -> bool:
             return True
     key = _key(eq, places[i])
     others = [_key(eq, places[k]) for k in binding if k != i]
-    for stratum in _strata(eq, limits, others):
+    walked: Iterable[Equation] = _strata(eq, limits, others)
+    if eq.n >= BATCH_VERTICES and strata.applies(eq):
+        batch = _batch(eq, limits, others)
+        for _, check in batch.ends(i, boxes[i][2]):
+            if check is None:  # a rigid triangle's configuration within every limit
+                return True
+            stratum, st, end, _, _ = check
+            if feasible(pin_slot(stratum, st, end), limits, False):
+                return True
+        walked = batch.walked
+    for stratum in walked:
         si = slot_named(stratum, key)
         if si is None:
             continue
@@ -325,6 +336,21 @@ def _greedy_proof(eq: Equation, limits: Limits, boxes) -> bool:
             return False
 
 
+#: fewest vertices for which the strata of the candidates, and of a feasibility
+#: search, are built at once (``strata.Batch``) instead of one at a time.  With
+#: fewer they are too few to pay for numpy (cyclohexane's solve takes 15 % more
+#: instructions when four-vertex equations batch theirs); a search gives up
+#: stopping at its first stratum that succeeds, which pays where strata are many
+#: (in (ii)'s proofs that a gap is out, 8 ms instead of 11)
+BATCH_VERTICES = 6
+
+
+def _batch(eq: Equation, limits: Limits, keys: list[str]) -> strata.Batch:
+    """``_strata`` at once (``strata.Batch``), the rows that leave the batch walked."""
+    return strata.Batch(eq, limits, keys, lambda parent, slot, value, rest: (
+        _pinned_strata(parent, limits, slot, value, rest)))
+
+
 def _strata(eq: Equation, limits: Limits, keys: list[str]) -> Iterator[Equation]:
     """``eq`` and every equation obtained by pinning a subset of the vertices named
     by ``keys`` at end points of their limits, skipping those with no solution
@@ -340,15 +366,20 @@ def _strata(eq: Equation, limits: Limits, keys: list[str]) -> Iterator[Equation]
             continue
         s = slot_set(eq, slot)
         for e in slot_limit(eq, slot, limits).endpoints():
-            if not s.contains(e):
-                continue
-            pinned = pin_slot(eq, slot, e)
-            if pinned.n == 0:
-                if rigid_feasible(pinned, limits):
-                    yield pinned
-                continue
-            if _may_hold(pinned, limits):
-                yield from _strata(pinned, limits, keys[idx + 1 :])
+            if s.contains(e):
+                yield from _pinned_strata(eq, limits, slot, e, keys[idx + 1 :])
+
+
+def _pinned_strata(eq: Equation, limits: Limits, slot: Slot, value: float,
+                   keys: list[str]) -> Iterator[Equation]:
+    """``_strata`` of ``eq`` pinned at ``value``, or none when it surely has no
+    solution within the limits."""
+    pinned = pin_slot(eq, slot, value)
+    if pinned.n == 0:
+        if rigid_feasible(pinned, limits):
+            yield pinned
+    elif _may_hold(pinned, limits):
+        yield from _strata(pinned, limits, keys)
 
 
 #: how far inside its other limits a stratum's configuration must be to open a gap
@@ -366,7 +397,10 @@ class Candidate:
 
     ``low``/``high``: where candidates within 4*ATOL were merged into this one
     (``_dedupe``), the first and last of them (None: ``angle``).  What lies between
-    is not decided; a projection that holds the candidate holds all of it."""
+    is not decided; a projection that holds the candidate holds all of it.
+
+    ``aimed_after``: descents were aimed at the gap after it once the pending
+    candidates were settled (``_open_settled_gaps``): its test need not try them."""
 
     angle: float
     opens_after: bool = False
@@ -374,6 +408,7 @@ class Candidate:
     pending: list[tuple[Equation, Slot, float, int, bool]] = field(default_factory=list)
     low: float | None = None
     high: float | None = None
+    aimed_after: bool = False
 
     @property
     def lowest(self) -> float:
@@ -405,7 +440,14 @@ def _candidates(eq: Equation, limits: Limits) -> list[list[Candidate]]:
     out = [[Candidate(e) for e in lim.endpoints()] for _, lim, _ in boxes]
     names = [_key(eq, slot) for slot in places]
     keys = [names[i] for i in _binding(boxes)]
-    for stratum in _strata(eq, limits, keys):
+    walked: Iterable[Equation] = _strata(eq, limits, keys)
+    if eq.n >= BATCH_VERTICES and strata.applies(eq):  # in numpy, but rows that leave it
+        batch = _batch(eq, limits, keys)
+        for k, (_, _, box) in enumerate(boxes):
+            out[k] += [Candidate(a, pending=[] if check is None else [check])
+                       for a, check in batch.ends(k, box)]
+        walked = batch.walked
+    for stratum in walked:
         configurations = stratum.triangle_configurations
         inside = None if configurations is None else _within_limits(stratum, configurations, limits)
         for k, slot in enumerate(places):
@@ -435,24 +477,38 @@ AIMED_STARTS = 1
 
 def _aimed_descents(eq: Equation, boxes: list[Box], found: list[list[Candidate]]) -> np.ndarray:
     """Verified solutions within the limits, AIMED_STARTS per gap of the candidates
-    not yet open: Gauss-Newton descents (``sampling.descend_within``) with the
-    gap's vertex pinned at the middle of the gap, all gaps in one batch."""
-    aims = []  # (vertex, middle of the gap)
-    for k, cands in enumerate(found):
-        box = boxes[k][2]
-        for idx, c in enumerate(cands):
-            after, nxt = _next_end(cands, idx)
-            mid = 0.5 * (c.angle + nxt)
-            if (nxt - c.angle > 4 * ATOL and box.contains(mid)
-                    and not _known_in(c, after, nxt, box, None)):
-                aims.append((k, mid))
+    not yet open (``_descents_at``)."""
+    aims = [(k, mid) for k, cands in enumerate(found)
+            for _, mid in _closed_gaps(cands, boxes[k][2], None)]
+    return _descents_at(eq, boxes, aims, AIMED_STARTS, 0)
+
+
+def _closed_gaps(cands: list[Candidate], box: PointSet, known: ArcSet | None
+                 ) -> list[tuple[int, float]]:
+    """(index of the candidate before, middle) of every gap of sorted circular
+    candidates that is inside the box and not known to be in."""
+    out = []
+    for idx, c in enumerate(cands):
+        after, nxt = _next_end(cands, idx)
+        mid = 0.5 * (c.angle + nxt)
+        if nxt - c.angle > 4 * ATOL and box.contains(mid) and not _known_in(
+                c, after, nxt, box, known):
+            out.append((idx, mid))
+    return out
+
+
+def _descents_at(eq: Equation, boxes: list[Box], aims: list[tuple[int, float]], starts: int,
+                 seed: int) -> np.ndarray:
+    """Verified solutions within the limits: Gauss-Newton descents
+    (``sampling.descend_within``), ``starts`` per aim (vertex, angle) with that vertex
+    pinned at that angle, all in one batch."""
     if not aims:
         return np.empty((0, eq.n))
-    rng = np.random.default_rng(0)
-    lo, hi = start_pieces([both for _, _, both in boxes], AIMED_STARTS * len(aims), rng)
+    rng = np.random.default_rng(seed)
+    lo, hi = start_pieces([both for _, _, both in boxes], starts * len(aims), rng)
     rows = np.arange(len(lo))
-    vertex = np.repeat([k for k, _ in aims], AIMED_STARTS)
-    lo[rows, vertex] = hi[rows, vertex] = np.repeat([mid for _, mid in aims], AIMED_STARTS)
+    vertex = np.repeat([k for k, _ in aims], starts)
+    lo[rows, vertex] = hi[rows, vertex] = np.repeat([mid for _, mid in aims], starts)
     return descend_within(eq.sides, lo, hi, [lim for _, lim, _ in boxes], rng)
 
 
@@ -692,8 +748,8 @@ def project_slot(eq: Equation, limits: Limits, slot: Slot,
         return box
     cands = (candidates or _candidates(eq, limits))[index]
 
-    def ok(t: float) -> bool:
-        return box.contains(t) and feasible(pin_slot(eq, slot, t), limits)
+    def ok(t: float, descents: bool = True) -> bool:
+        return box.contains(t) and feasible(pin_slot(eq, slot, t), limits, descents)
 
     if not circular:
         return _project_line(cands, ok)
@@ -707,7 +763,8 @@ def project_slot(eq: Equation, limits: Limits, slot: Slot,
     for idx, c in enumerate(cands):
         after, nxt = _next_end(cands, idx)
         gaps.append(nxt - c.angle > 4 * ATOL
-                    and (_known_in(c, after, nxt, box, known) or ok(0.5 * (c.angle + nxt))))
+                    and (_known_in(c, after, nxt, box, known)
+                         or ok(0.5 * (c.angle + nxt), descents=not c.aimed_after)))
     pieces: list[tuple[float, float]] = []
     for idx, c in enumerate(cands):
         after, nxt = _next_end(cands, idx)
@@ -764,8 +821,7 @@ def project(eq: Equation, limits: Limits, variable: str,
     k = eq.vertex_of(variable)
     vertex = eq.vertices[k]
     (sign,) = [s for q, s in vertex.terms if q == variable]
-    spare = known.affine(sign, vertex.const) if known is not None and len(vertex.terms) == 1 else None
-    angles = project_slot(eq, limits, ("v", k), candidates, spare)
+    angles = project_slot(eq, limits, ("v", k), candidates, _spare(eq, variable, known))
     own = limits.get(variable, ArcSet.full())
     rest = ArcSet.point(0.0)
     for q, s in vertex.terms:
@@ -774,6 +830,16 @@ def project(eq: Equation, limits: Limits, variable: str,
     # v = sign*q + rest + c  =>  q = sign*(v - c - rest)
     values = angles.shift(-vertex.const).minkowski_sum(rest.negate()).affine(sign, 0.0)
     return values & own
+
+
+def _spare(eq: Equation, variable: str, known: ArcSet | None) -> ArcSet | None:
+    """``known`` (values of a variable) as angles of its vertex, when the vertex holds
+    that variable only (``project_slot``'s ``known``)."""
+    vertex = eq.vertices[eq.vertex_of(variable)]
+    if known is None or len(vertex.terms) != 1:
+        return None
+    ((_, sign),) = vertex.terms
+    return known.affine(sign, vertex.const)
 
 
 def split_compound(terms, total: float, limits: Limits) -> dict[str, float]:
@@ -916,5 +982,30 @@ def solve_some(eq: Equation, limits: Limits, variables,
         return {q: ArcSet.empty() for q in variables}
     candidates = _candidates(eq, limits) if _binding(boxes) else None
     known = known or {}
+    if candidates is not None and _descends(eq) and eq.n >= AIMED_VERTICES:
+        _open_settled_gaps(eq, boxes, candidates, limits, {
+            eq.vertex_of(q): _spare(eq, q, known.get(q)) for q in variables})
     return {q: project(eq, limits, q, candidates, known.get(q)) for q in variables}
 
+
+#: descents aimed at each gap still closed once the pending candidates are settled
+#: (as many as a feasibility test's own, ``sampling.DESCENT_STARTS``)
+SETTLED_STARTS = 12
+
+
+def _open_settled_gaps(eq: Equation, boxes: list[Box], candidates: list[list[Candidate]],
+                       limits: Limits, spares: Mapping[int, ArcSet | None]) -> None:
+    """Settle the pending candidates of the vertices in ``spares`` (``_settle_pending``),
+    then open the gaps left closed that descents aimed at them (SETTLED_STARTS each,
+    in one batch) find a solution in: each would otherwise be a feasibility test of
+    its own, with its own descents first."""
+    aims = []
+    for k, spare in spares.items():
+        cands = candidates[k]
+        _settle_pending(cands, boxes[k][2], limits, spare)
+        for idx, mid in _closed_gaps(cands, boxes[k][2], spare):
+            aims.append((k, mid))
+            cands[idx].aimed_after = True
+    found = _descents_at(eq, boxes, aims, SETTLED_STARTS, 1)
+    for k, cands in enumerate(candidates):
+        _open_sampled_gaps(cands, found[:, k])
