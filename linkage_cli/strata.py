@@ -21,7 +21,10 @@ within SIDE_ATOL of pi leaves the batch, and its subtree is walked one stratum
 at a time (``subtree``).  The tests are a little more permissive than the
 scalar ones (tolerances doubled, rounding of products of sines allowed): a
 stratum kept that the scalar walk would drop adds candidates that are tested
-like any other, one dropped that it would keep could lose an end point.
+like any other, one dropped that it would keep could lose an end point.  So a
+rigid triangle's configuration counts as within a limit up to 2*ATOL outside
+it (the walk: ATOL); in a feasibility search that decides "feasible", at the
+scale of the tolerance policy (docs/method.md, Tolerances).
 """
 
 from __future__ import annotations
