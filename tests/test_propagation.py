@@ -199,6 +199,28 @@ def test_end_points_where_limits_touch_at_an_isolated_configuration_have_witness
     assert_sound_and_tight(raw, limits, samples=30)
 
 
+def test_an_end_where_another_limit_touches_has_a_witness_within_its_span():
+    """Found by hypothesis (the eighth session): q2's set ends at 5.4589 where q0
+    meets its limit.  With q2 limited to 4e-9 about that end, every rough solution
+    of the polishing fallback left the band, and a band (unlike a single value) had
+    no target to polish onto: the witness was None."""
+    def joint(name, sign, const=0.0):
+        return RawFactor("x", const, name, sign)
+
+    raw = [joint("q0", 1, math.pi), RawFactor("z", 0.5), joint("q1", 1, math.pi),
+           RawFactor("z", 0.0), joint("q2", 1), RawFactor("z", 4.654945225720604),
+           joint("q3", -1), RawFactor("z", 1.875168454780431), joint("q4", -1),
+           RawFactor("z", 1.875168454780431), joint("q5", -1), RawFactor("z", 2.9971399010825457)]
+    limits = {"q0": [(6.103515625e-05, 4.3446494461164695)],
+              "q1": [(4.501081396926099, 5.372005903164803)],
+              "q2": [(4.364095692257267, 8.826776153837692)],
+              "q3": [(1.0, 5.462680461580423)],
+              "q4": [(4.157343260361792e-149, 4.295854861429398)],
+              "q5": [(3.265104133097398, 7.39676079595992)]}
+    sets = assert_sound_and_tight(raw, limits, samples=30)
+    assert 5.4589157 <= sets["q2"].arcs[0][1] <= 5.4589158
+
+
 def test_dropping_a_candidate_merges_its_gaps_open_if_either_was():
     """Candidates at 1, 2, 3 (circular); the gap (2, 3) is open.  Dropping 2 leaves
     the gap (1, 3), which holds (2, 3) and so is open; dropping 1 and 2 leaves the
