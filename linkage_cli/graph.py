@@ -532,8 +532,10 @@ def _settle(equations, domains, x, a, b, ok_a, ok_b, precision, exact,
             kept.append((lo, hi))
             continue
         mid = 0.5 * (lo + hi)
-        ok_lo, ok_mid, ok_hi = (_decides(equations, domains, x, v, precision, exact, own, trace)
-                                for v in (lo, mid, hi))
+        # an end propagation did not move is one already decided
+        ok_lo, ok_mid, ok_hi = (known if v == end else _decides(
+            equations, domains, x, v, precision, exact, own, trace)
+            for v, end, known in ((lo, a, ok_a), (mid, None, None), (hi, b, ok_b)))
         kept += _settle(equations, domains, x, lo, mid, ok_lo, ok_mid, precision, exact, own,
                         trace)
         kept += _settle(equations, domains, x, mid, hi, ok_mid, ok_hi, precision, exact, own,
