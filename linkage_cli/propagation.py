@@ -42,7 +42,13 @@ from .equation import (
     vertex_set,
 )
 from .polish import polish
-from .sampling import descend, descend_within, sample_solutions, start_pieces
+from .sampling import (
+    DESCENT_STARTS,
+    descend,
+    descend_within,
+    sample_solutions,
+    start_pieces,
+)
 
 Limits = Mapping[str, ArcSet | IntervalSet]
 Slot = tuple[str, int]  # ("v", k): the angle of vertex k; ("s", k): the length of slide k
@@ -200,8 +206,8 @@ def feasible(eq: Equation, limits: Limits, descents: bool = True) -> bool:
     key = _key(eq, places[i])
     others = [_key(eq, places[k]) for k in binding if k != i]
     walked: Iterable[Equation] = _strata(eq, limits, others)
-    if eq.n >= BATCH_VERTICES and strata.applies(eq):
-        batch = _batch(eq, limits, others)
+    batch = _batch(eq, limits, others)
+    if batch is not None:
         for _, check in batch.ends(i, boxes[i][2]):
             if check is None:  # a rigid triangle's configuration within every limit
                 return True
@@ -345,8 +351,11 @@ def _greedy_proof(eq: Equation, limits: Limits, boxes) -> bool:
 BATCH_VERTICES = 6
 
 
-def _batch(eq: Equation, limits: Limits, keys: list[str]) -> strata.Batch:
-    """``_strata`` at once (``strata.Batch``), the rows that leave the batch walked."""
+def _batch(eq: Equation, limits: Limits, keys: list[str]) -> strata.Batch | None:
+    """``_strata`` at once (``strata.Batch``), the rows that leave the batch walked;
+    None below BATCH_VERTICES or where the batch does not apply."""
+    if eq.n < BATCH_VERTICES or not strata.applies(eq):
+        return None
     return strata.Batch(eq, limits, keys, lambda parent, slot, value, rest: (
         _pinned_strata(parent, limits, slot, value, rest)))
 
@@ -441,8 +450,8 @@ def _candidates(eq: Equation, limits: Limits) -> list[list[Candidate]]:
     names = [_key(eq, slot) for slot in places]
     keys = [names[i] for i in _binding(boxes)]
     walked: Iterable[Equation] = _strata(eq, limits, keys)
-    if eq.n >= BATCH_VERTICES and strata.applies(eq):  # in numpy, but rows that leave it
-        batch = _batch(eq, limits, keys)
+    batch = _batch(eq, limits, keys)
+    if batch is not None:  # in numpy, but the rows that leave the batch
         for k, (_, _, box) in enumerate(boxes):
             out[k] += [Candidate(a, pending=[] if check is None else [check])
                        for a, check in batch.ends(k, box)]
@@ -988,9 +997,9 @@ def solve_some(eq: Equation, limits: Limits, variables,
     return {q: project(eq, limits, q, candidates, known.get(q)) for q in variables}
 
 
-#: descents aimed at each gap still closed once the pending candidates are settled
-#: (as many as a feasibility test's own, ``sampling.DESCENT_STARTS``)
-SETTLED_STARTS = 12
+#: descents aimed at each gap still closed once the pending candidates are settled:
+#: as many as the feasibility test they spare would try
+SETTLED_STARTS = DESCENT_STARTS
 
 
 def _open_settled_gaps(eq: Equation, boxes: list[Box], candidates: list[list[Candidate]],
