@@ -21,6 +21,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
 
+from . import rigid_cut
 from .arcs import ATOL, TAU, ArcSet
 from .equation import Equation, Vertex
 from .errors import UnsupportedMechanism
@@ -562,8 +563,15 @@ def _union_over_blocks(equations, domains: Domains, x: str, precision: float,
         pieces += [ArcSet.closed(lo + (hi - lo) * k / count - PROOF_MARGIN,
                                  lo + (hi - lo) * (k + 1) / count + PROOF_MARGIN)
                    for k in range(count)]
-    narrowed_blocks = halves(
-        lambda part: _propagate_blocks(equations, domains, x, part, precision, own), pieces)
+    steps = rigid_cut.plan(equations, x)
+    if steps is not None:  # rigid once x is fixed: closed forms on intervals, thinner blocks
+        private = _private_variables(equations) if own is not None else set()
+        limits = {q: own[q] if q in private else d for q, d in domains.items()}
+        narrowed_blocks = rigid_cut.propagate_pieces(steps, x, domains, pieces,
+                                                     RIGID_BLOCKS, limits)
+    else:
+        narrowed_blocks = halves(
+            lambda part: _propagate_blocks(equations, domains, x, part, precision, own), pieces)
     union: dict[str, list[tuple[float, float]]] = {q: [] for q in domains}
     any_block = False
     for piece, narrowed in zip(pieces, narrowed_blocks):
@@ -577,6 +585,11 @@ def _union_over_blocks(equations, domains: Domains, x: str, precision: float,
     if not any_block:
         return None
     return {q: ArcSet(arcs) & domains[q] for q, arcs in union.items()}
+
+
+#: blocks of the cut per piece of the union where fixing it leaves the equations rigid
+#: (``rigid_cut``): a row is then a box about its curve as wide as the block
+RIGID_BLOCKS = 16
 
 
 def _propagate_blocks(equations, domains: Domains, x: str, pieces: Sequence[ArcSet],

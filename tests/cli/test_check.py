@@ -212,7 +212,7 @@ def test_covers_of_an_enclosure_is_judged_by_what_verified_configurations_reach(
     failed = [a for a in result.assertions if not a.passed]
     assert [a.name for a in failed] == ["joints.f.covers"]
     measured = failed[0].measured
-    assert measured.startswith("reached [214.4°, 292.") and "enclosure [210.1°" in measured
+    assert measured.startswith("reached [214.4°, 292.") and "enclosure [213.9°" in measured
     assert check_file(str(source)).passed
     mech = spec.load(source)
     rng = np.random.default_rng(7)

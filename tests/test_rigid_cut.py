@@ -1,0 +1,218 @@
+"""Closed forms on intervals (``rigid_cut``) against the functions at points inside
+them (numpy, rotation matrices) and against configurations built one value of the
+cut at a time, each checked by its equations' residuals."""
+
+import math
+
+import numpy as np
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+
+from linkage_cli import graph, rigid_cut, spec
+from linkage_cli.arcs import TAU, ArcSet
+from linkage_cli.equation import solve_triangle
+from linkage_cli.reduction import mechanism_equations
+from linkage_cli.rotations import decompose_xzx, rx, rz
+
+from .test_spatial import EXAMPLES, seven_r_loops
+
+
+def on_circle(value: float, lo: float, hi: float, tol: float = 1e-12) -> bool:
+    """Whether the angle lies in the circular interval [lo, hi]."""
+    if hi - lo >= TAU:
+        return True
+    d = (value - lo) % TAU
+    return d <= hi - lo + tol or d >= TAU - tol
+
+
+def pair(lo: float, hi: float):
+    return np.array([lo]), np.array([hi])
+
+
+intervals = st.tuples(st.floats(-10, 10), st.floats(0, 7))
+fractions = st.lists(st.floats(0, 1), min_size=1, max_size=8)
+sides = st.tuples(st.floats(0.01, math.pi - 0.01), st.floats(0, 0.3))
+
+
+@settings(max_examples=200, derandomize=True, deadline=None)
+@given(intervals, fractions)
+def test_cos_and_sin_of_an_interval_hold_every_value(interval, fracs):
+    lo, width = interval
+    c, s = rigid_cut._cos(pair(lo, lo + width)), rigid_cut._sin(pair(lo, lo + width))
+    for f in fracs:
+        t = lo + f * width
+        assert c[0][0] <= math.cos(t) <= c[1][0]
+        assert s[0][0] <= math.sin(t) <= s[1][0]
+
+
+@settings(max_examples=200, derandomize=True, deadline=None)
+@given(st.tuples(st.floats(-3, 3), st.floats(0, 2)), st.tuples(st.floats(-3, 3), st.floats(0, 2)),
+       fractions, fractions)
+def test_arithmetic_on_intervals_holds_every_result(a, b, fa, fb):
+    x, y = pair(a[0], a[0] + a[1]), pair(b[0], b[0] + b[1])
+    for f, g in zip(fa, fb):
+        p, q = a[0] + f * a[1], b[0] + g * b[1]
+        for (lo, hi), value in ((rigid_cut._add(x, y), p + q), (rigid_cut._sub(x, y), p - q),
+                                (rigid_cut._mul(x, y), p * q)):
+            assert lo[0] <= value <= hi[0]
+
+
+@settings(max_examples=300, derandomize=True, deadline=None)
+@given(st.tuples(st.floats(-2, 2), st.floats(0, 1.5)), st.tuples(st.floats(-2, 2), st.floats(0, 1.5)),
+       fractions, fractions)
+def test_atan2_of_a_box_holds_the_angle_of_every_point(x, y, fx, fy):
+    lo, hi = rigid_cut._atan2(pair(y[0], y[0] + y[1]), pair(x[0], x[0] + x[1]))
+    for f, g in zip(fx, fy):
+        px, py = x[0] + f * x[1], y[0] + g * y[1]
+        if px or py:
+            assert on_circle(math.atan2(py, px), lo[0], hi[0])
+
+
+@settings(max_examples=200, derandomize=True, deadline=None)
+@given(st.tuples(st.floats(-1.5, 1.5), st.floats(0, 1)), fractions)
+def test_acos_holds_every_angle_and_says_which_rows_have_one(c, fracs):
+    (lo, hi), closes = rigid_cut._acos(pair(c[0], c[0] + c[1]))
+    inside = [c[0] + f * c[1] for f in fracs if -1 <= c[0] + f * c[1] <= 1]
+    assert closes[0] or not inside
+    for v in inside:
+        assert lo[0] <= math.acos(v) <= hi[0]
+
+
+@settings(max_examples=300, derandomize=True, deadline=None)
+@given(sides, sides, intervals, fractions)
+def test_pinning_on_intervals_holds_the_matrix_decomposition_of_every_point(a, b, t, fracs):
+    """``Rz(a) Rx(t) Rz(b) = Rx(u) Rz(p) Rx(w)``: u, p, w read from the matrix
+    (``decompose_xzx``) lie in the intervals for every a, b, t inside theirs."""
+    p, u, w = rigid_cut._pin(pair(a[0], min(a[0] + a[1], math.pi)),
+                             pair(b[0], min(b[0] + b[1], math.pi)), pair(t[0], t[0] + t[1]))
+    for f in fracs:
+        sa, sb = min(a[0] + f * a[1], math.pi), min(b[0] + (1 - f) * b[1], math.pi)
+        uu, pp, ww = decompose_xzx(rz(sa) @ rx(t[0] + f * t[1]) @ rz(sb))
+        assert p[0][0] - 1e-12 <= pp <= p[1][0] + 1e-12
+        if 1e-6 < pp < math.pi - 1e-6:  # else the split of u and w is free
+            assert on_circle(uu, u[0][0], u[1][0], 1e-9)
+            assert on_circle(ww, w[0][0], w[1][0], 1e-9)
+
+
+@settings(max_examples=300, derandomize=True, deadline=None)
+@given(sides, sides, sides, fractions)
+def test_a_triangle_on_intervals_holds_both_configurations_of_every_point(x, y, z, fracs):
+    from linkage_cli.equation import Equation, Vertex
+
+    box = [pair(s[0], min(s[0] + s[1], math.pi)) for s in (x, y, z)]
+    angles, closes = rigid_cut._triangle(box)
+    for f in fracs:
+        point = tuple(min(s[0] + f * s[1], math.pi - 1e-9) for s in (x, y, z))
+        eq = Equation(tuple(Vertex(((q, 1),), 0.0) for q in "uvw"), point)
+        for config in solve_triangle(eq) or []:
+            rows = [r for r in (0, 1) if all(on_circle(v, lo[r], hi[r], 1e-9)
+                                              for v, (lo, hi) in zip(config, angles))]
+            assert rows and all(closes[r] for r in rows), (point, config)
+
+
+@settings(max_examples=200, derandomize=True, deadline=None)
+@given(intervals, st.lists(st.tuples(st.floats(0, TAU), st.floats(0, 3)), min_size=1, max_size=3),
+       fractions)
+def test_a_domain_cuts_an_interval_to_a_hull_of_what_it_keeps(interval, arcs, fracs):
+    lo, width = interval
+    domain = ArcSet((a, a + w) for a, w in arcs)
+    (clo, chi), meets = rigid_cut._clip(pair(lo, lo + width), domain)
+    for f in fracs:
+        t = lo + f * width
+        if domain.contains(t, 0.0):
+            assert meets[0] and on_circle(t, clo[0], chi[0], 1e-9)
+
+
+def chain_configurations(steps, cut: str, value: float) -> list[dict[str, float]]:
+    """Every configuration with the cut at ``value``, equation by equation: the inputs
+    pinned (``Equation.pin``), then the rigid triangle's configurations or the two-gon's
+    (both angles pi)."""
+    configs = [{cut: value}]
+    for step in steps:
+        out = []
+        for config in configs:
+            pinned = step.equation.pin({q: config[q] for q in step.inputs})
+            if pinned.n == 3:
+                angles = solve_triangle(pinned) or []
+            elif pinned.n == 2 and abs(pinned.sides[0] - pinned.sides[1]) < 1e-12:
+                angles = [(math.pi, math.pi)]
+            else:
+                angles = []
+            for config_angles in angles:
+                found = dict(config)
+                for vertex, angle in zip(pinned.vertices, config_angles):
+                    ((q, sign),) = vertex.terms
+                    found[q] = sign * (angle - vertex.const) % TAU
+                out.append(found)
+        configs = out
+    return configs
+
+
+def assert_rows_hold_every_configuration(mech, blocks: int, seed: int):
+    reduced = mechanism_equations(mech)
+    equations = list(reduced.equations)
+    (cut,) = graph.cut_variables(equations)
+    steps = rigid_cut.plan(equations, cut)
+    assert steps is not None
+    domains = {**{j.name: j.limits for j in mech.joints},
+               **{a: ArcSet.full() for a in reduced.auxiliary}}
+    edges = np.linspace(0.0, TAU, blocks + 1)
+    values, origin = rigid_cut.rows(steps, cut, (edges[:-1], edges[1:]), domains)
+    rng = np.random.default_rng(seed)
+    checked = 0
+    for x in rng.uniform(0, TAU, 200):
+        for config in chain_configurations(steps, cut, float(x)):
+            if max(eq.residual(config) for eq in equations) > 1e-9:
+                continue  # rounding at a flat triangle: not a configuration
+            if not all(domains[q].contains(v) for q, v in config.items()):
+                continue
+            checked += 1
+            block = min(int(x / TAU * blocks), blocks - 1)
+            assert any(all(on_circle(config[q], values[q][0][r], values[q][1][r], 1e-9)
+                           for q in config)
+                       for r in np.flatnonzero(origin == block)), (x, config)
+    return checked
+
+
+@settings(max_examples=12, derandomize=True, deadline=None)
+@given(seven_r_loops(), st.integers(0, 2**16))
+def test_rows_of_random_triangulated_loops_hold_every_configuration(text, seed):
+    """Configurations at random cut values (each checked by the equations' residuals)
+    lie in a row of their block, with blocks of 1/4 degree and of 10 degrees."""
+    mech = spec.loads(text)
+    assume(len(graph.cut_variables(mechanism_equations(mech).equations)) == 1)  # equal
+    # offsets can leave the loop a single equation
+    checked = [assert_rows_hold_every_configuration(mech, blocks, seed) for blocks in (1440, 36)]
+    assume(min(checked) > 0)  # a loop that does not assemble checks nothing: draw another
+
+
+@st.composite
+def two_spherical_loops(draw):
+    """Two spherical loops sharing a and b (a four-gon and a five-gon), random twists
+    and limits, as mechanisms/two-loops-sharing-two-joints.yaml."""
+    twists = [draw(st.floats(10, 120)) for _ in range(9)]
+    limits = {}
+    for q in "abcdefg":
+        if draw(st.integers(0, 3)) == 0:
+            lo = draw(st.floats(0, 360))
+            limits[q] = f"{{limits: [{lo:.6g}, {lo + draw(st.floats(20, 220)):.6g}]}}"
+    first = ", ".join(f"{{joint: {q}, twist: {t:.6g}}}" for q, t in zip("abcd", twists[:4]))
+    second = ", ".join(f"{{joint: {q}, twist: {t:.6g}}}" for q, t in zip("abefg", twists[4:]))
+    joints = ", ".join(f"{q}: {limits.get(q, '{}')}" for q in "abcdefg")
+    return (f"name: two spherical loops\nunits: deg\njoints: {{{joints}}}\nloops:\n"
+            f"  - name: one\n    links: [{first}]\n  - name: two\n    links: [{second}]\n")
+
+
+@settings(max_examples=12, derandomize=True, deadline=None)
+@given(two_spherical_loops(), st.integers(0, 2**16))
+def test_rows_of_random_spherical_cycles_within_limits_hold_every_configuration(text, seed):
+    mech = spec.loads(text)
+    assume(assert_rows_hold_every_configuration(mech, 720, seed) > 0)
+
+
+def test_cyclohexane_two_gon_closes_along_the_boat_family():
+    """Cyclohexane's third equation, both shared angles pinned, is a two-gon: its rows
+    survive on the boat family (the example's a-set) and its configurations there lie in
+    them."""
+    mech = spec.load(EXAMPLES / "cyclohexane.yaml")
+    assert assert_rows_hold_every_configuration(mech, 1440, 3) > 0
