@@ -20,11 +20,12 @@ from itertools import product
 
 import numpy as np
 
-from . import graph
+from . import graph, rigid_cut
 from .arcs import TAU, ArcSet
 from .equation import Equation
 from .forked import halves
 from .model import Mechanism
+from .polish import polish
 
 #: offsets of Succ closer than this to 0 are the diagonal itself (the family)
 ON_DIAGONAL = 1e-11
@@ -36,19 +37,35 @@ BRACKET = 1e-10
 NARROW = 1e-5
 
 
-def _offsets(split: list[Equation], copy: str, domains: Mapping[str, ArcSet], x: str, p: float,
-             precision: float) -> list[float] | None:
-    """``Succ(p) - p`` (wrapped to (-pi, pi]) as isolated values; None when Succ(p) is
-    not a finite set (fixing x leaves freedom: no crossing analysis)."""
-    doms = {**domains, x: ArcSet.point(p), copy: domains[x]}
-    narrowed = graph.propagate(split, doms, precision,
-                               only=graph.shared_variables(split) | {copy})
-    if narrowed is None:
-        return []
-    succ = narrowed[copy]
-    if not succ.is_finite_points():
-        return None
-    return [math.remainder(lo - p, TAU) for lo, _ in succ]
+def _offsets(split: list[Equation], copy: str, domains: Mapping[str, ArcSet], x: str,
+             points: Sequence[float], precision: float,
+             steps: list[rigid_cut.Step] | None = None) -> list[list[float] | None]:
+    """``Succ(p) - p`` (wrapped to (-pi, pi]) as isolated values, for each p of
+    ``points``; None where Succ(p) is not a finite set (fixing x leaves freedom: no
+    crossing analysis).  With ``steps`` (``rigid_cut.plan`` of the cut graph) Succ(p)
+    is the copy's values in the configurations at p (``rigid_cut.points``: the same
+    closed forms, every point at once, without propagation); where a pinning is
+    degenerate, and without ``steps``, propagation gives it."""
+    found = (rigid_cut.points(steps, x, points, {**domains, copy: domains[x]})
+             if steps is not None else None)
+    out = []
+    for i, p in enumerate(points):
+        configurations = found.at(i) if found is not None else None
+        if configurations is not None:
+            succ = ArcSet.points(c[copy] for c in configurations)
+        else:
+            doms = {**domains, x: ArcSet.point(p), copy: domains[x]}
+            narrowed = graph.propagate(split, doms, precision,
+                                       only=graph.shared_variables(split) | {copy})
+            if narrowed is None:
+                out.append([])
+                continue
+            succ = narrowed[copy]
+            if not succ.is_finite_points():
+                out.append(None)
+                continue
+        out.append([math.remainder(lo - p, TAU) for lo, _ in succ])
+    return out
 
 
 def _nearest(values: Sequence[float], target: float) -> float | None:
@@ -64,10 +81,12 @@ def crossings(equations: Sequence[Equation], domains: Mapping[str, ArcSet], x: s
     bisections, run in two halves at once (``forked.halves``)."""
     split, copy = graph.split_at(equations, x)
     step = TAU / samples
+    steps = rigid_cut.plan(split, x)
 
     def offsets(points):
-        return [_offsets(split, copy, domains, x, p, precision) for p in points]
+        return _offsets(split, copy, domains, x, points, precision, steps)
 
+    in_parts = halves if steps is None else (lambda work, items, least=1: work(items))
     brackets: list[tuple[float, float, float, float]] = []
     for lo, hi in domains[x].arcs:
         if hi - lo < step:
@@ -76,7 +95,7 @@ def crossings(equations: Sequence[Equation], domains: Mapping[str, ArcSet], x: s
         first = offsets(grid[:1])
         if first[0] is None:
             return []  # fixing x leaves freedom: no crossing analysis
-        scanned = first + halves(offsets, grid[1:])
+        scanned = first + in_parts(offsets, grid[1:])
         if any(current is None for current in scanned):
             return []
         for p0, p1, before, current in zip(grid, grid[1:], scanned, scanned[1:]):
@@ -86,25 +105,35 @@ def crossings(equations: Sequence[Equation], domains: Mapping[str, ArcSet], x: s
                 d1 = _nearest(current, d0)
                 if d1 is not None and abs(d1 - d0) < FOLLOW and d1 * d0 < 0:
                     brackets.append((p0, p1, d0, d1))
-    found = halves(lambda part: [_bisect(split, copy, domains, x, *b, precision) for b in part],
-                   brackets, least=2)
+    sections = 2 if steps is None else RIGID_SECTIONS
+    found = in_parts(lambda part: [_bisect(offsets, *b, sections) for b in part], brackets,
+                     least=2)
     return sorted(set(round(p, 9) for p in found))
 
 
-def _bisect(split, copy, domains, x, lo: float, hi: float, d_lo: float, d_hi: float,
-            precision) -> float:
-    """Bisect the bracket [lo, hi] of a crossing, following the branch whose offsets
-    are d_lo < 0 < d_hi (or the reverse) at its ends; ends when the bracket is
-    BRACKET wide or the branch can no longer be told from the family's offsets."""
+#: parts a bracket is cut into at each step where the offsets come in closed form
+#: (``rigid_cut.points``: a batch costs about as much as one point)
+RIGID_SECTIONS = 16
+
+
+def _bisect(offsets, lo: float, hi: float, d_lo: float, d_hi: float, sections: int) -> float:
+    """Narrow the bracket [lo, hi] of a crossing, following the branch whose offsets
+    are d_lo < 0 < d_hi (or the reverse) at its ends: each step takes the offsets at
+    ``sections - 1`` points inside (``offsets(points)``; 2 sections is bisection) and
+    keeps the part where the branch changes sign.  Ends when the bracket is BRACKET
+    wide or the branch can no longer be told from the family's offsets."""
     while hi - lo > BRACKET:
-        mid = 0.5 * (lo + hi)
-        d = _nearest(_offsets(split, copy, domains, x, mid, precision) or [], 0.5 * (d_lo + d_hi))
-        if d is None or abs(d - d_lo) > abs(d_hi - d_lo) + 1e-12:
-            return mid % TAU
-        if d * d_lo > 0:
-            lo, d_lo = mid, d
-        else:
-            hi, d_hi = mid, d
+        inner = [lo + (hi - lo) * k / sections for k in range(1, sections)]
+        targets = [d_lo + (d_hi - d_lo) * k / sections for k in range(1, sections)]
+        for p, target, found in zip(inner, targets, offsets(inner)):
+            d = _nearest(found or [], target)
+            if d is None or abs(d - d_lo) > abs(d_hi - d_lo) + 1e-12:
+                return p % TAU
+            if d * d_lo > 0:
+                lo, d_lo = p, d
+            else:
+                hi, d_hi = p, d
+                break
     return 0.5 * (lo + hi) % TAU
 
 
@@ -116,27 +145,67 @@ def isolated_configurations(mechanism: Mechanism, equations: Sequence[Equation],
     from .solver import closure_rank, residual
 
     joints = [j.name for j in mechanism.joints]
-    shared = sorted(graph.shared_variables(equations) - {x})
+    split, copy = graph.split_at(equations, x)
+    steps = rigid_cut.plan(split, x)
     out: list[dict[str, float]] = []
     for p in crossings(equations, domains, x, precision=precision):
-        near = {**domains, x: ArcSet.closed(p - 1e-7, p + 1e-7)}
-        narrowed = graph.propagate(equations, near, precision)
-        if narrowed is None:
-            continue
-        choices = [[0.5 * (lo + hi) for lo, hi in narrowed[q]]
-                   if all(hi - lo < NARROW for lo, hi in narrowed[q]) else [None]
-                   for q in shared]
-        for combo in product(*choices):
-            pins = {q: ArcSet.closed(v - 1e-7, v + 1e-7) for q, v in zip(shared, combo)
-                    if v is not None}
-            doms = graph.propagate(equations, {**narrowed, **pins}, precision)
-            config = graph.mechanism_witness(equations, doms, precision) if doms else None
-            if config is None:
-                continue
+        if steps is not None:
+            found = _polished_at(equations, steps, copy, domains, x, p, precision)
+        else:
+            found = _witnesses_at(equations, domains, x, p, precision)
+        for config in found:
             values = {q: config[q] for q in joints}
             if residual(mechanism, values) >= 1e-9 or closure_rank(mechanism, values) < len(joints):
                 continue
             if not any(max(abs(math.remainder(values[q] - o[q], TAU)) for q in joints) < 1e-6
                        for o in out):
                 out.append(values)
+    return out
+
+
+#: how far from x = p the copy may be in the configurations polished at a crossing
+CROSSING_ROOM = 1e-6
+
+
+def _polished_at(equations, steps, copy: str, domains: Mapping[str, ArcSet], x: str,
+                 p: float, precision: float) -> list[dict[str, float]]:
+    """The configurations of the cut graph at x = p (``rigid_cut.points``) whose
+    copy of x is within CROSSING_ROOM of p, polished onto the real equations (Gauss-Newton)
+    within the domains widened by ``graph.PROOF_MARGIN``: the family's and the crossing
+    branch's (only the latter is isolated).  Where a pinning at p is degenerate, the
+    witnesses of ``_witnesses_at``."""
+    room = {q: d.widened(graph.PROOF_MARGIN) for q, d in domains.items()}
+    found = rigid_cut.points(steps, x, [p], {**domains, copy: domains[x]}).at(0)
+    if found is None:
+        return _witnesses_at(equations, domains, x, p, precision)
+    out = []
+    for config in found:
+        if abs(math.remainder(config.pop(copy) - p, TAU)) > CROSSING_ROOM:
+            continue
+        polished = polish(list(equations), config, {}, room)
+        if polished is not None and all(room[q].contains(v) for q, v in polished.items()):
+            out.append(polished)
+    return out
+
+
+def _witnesses_at(equations, domains: Mapping[str, ArcSet], x: str, p: float,
+                  precision: float) -> list[dict[str, float]]:
+    """Whole-mechanism witnesses with x within 1e-7 of p, one per choice of the shared
+    variables' values where propagation leaves them narrower than NARROW."""
+    shared = sorted(graph.shared_variables(equations) - {x})
+    near = {**domains, x: ArcSet.closed(p - 1e-7, p + 1e-7)}
+    narrowed = graph.propagate(equations, near, precision)
+    if narrowed is None:
+        return []
+    choices = [[0.5 * (lo + hi) for lo, hi in narrowed[q]]
+               if all(hi - lo < NARROW for lo, hi in narrowed[q]) else [None]
+               for q in shared]
+    out = []
+    for combo in product(*choices):
+        pins = {q: ArcSet.closed(v - 1e-7, v + 1e-7) for q, v in zip(shared, combo)
+                if v is not None}
+        doms = graph.propagate(equations, {**narrowed, **pins}, precision)
+        config = graph.mechanism_witness(equations, doms, precision) if doms else None
+        if config is not None:
+            out.append(config)
     return out

@@ -427,6 +427,37 @@ def _decides(equations, domains, x: str, value: float, precision: float, exact: 
     return narrowed is not None
 
 
+def _shared_domains_at_each(equations, domains, x: str, values: Sequence[float],
+                            precision: float, own=None, steps=None) -> list[Domains | None]:
+    """``shared_domains_at`` of each value.  With ``steps`` (x leaves the equations
+    rigid) from the configurations there (``rigid_cut.points``, all at once): each
+    shared variable's values in them, the same closed forms without propagation;
+    where a pinning is degenerate, by propagation."""
+    if steps is None:
+        return [shared_domains_at(equations, domains, x, v, precision, own) for v in values]
+    limits = _with_own_limits(equations, domains, own)
+    found = rigid_cut.points(steps, x, values, limits)
+    shared = shared_variables(equations) - {x}
+    out: list[Domains | None] = []
+    for i, value in enumerate(values):
+        configurations = found.at(i)
+        if configurations is None:
+            out.append(shared_domains_at(equations, domains, x, value, precision, own))
+        elif not configurations:
+            out.append(None)
+        else:
+            out.append({**domains, x: ArcSet.point(value),
+                        **{q: ArcSet.points(c[q] for c in configurations) for q in shared}})
+    return out
+
+
+def _with_own_limits(equations, domains: Mapping[str, ArcSet], own=None) -> Domains:
+    """The domains, but the joints' own limits (``own``) for variables of one equation
+    only, as ``propagate`` takes them with ``own_limits``."""
+    private = _private_variables(equations) if own is not None else set()
+    return {q: own[q] if q in private else d for q, d in domains.items()}
+
+
 def shared_domains_at(equations, domains, x: str, value: float, precision: float,
                       own=None) -> Domains | None:
     """The shared variables' domains with x pinned at ``value`` (exact when x is the
@@ -460,10 +491,11 @@ def refine(equations: Sequence[Equation], domains: Domains, precision: float = 1
     result = dict(domains)
     cuts = cut_variables(equations)
     for x in cuts:
+        steps = rigid_cut.plan(equations, x) if len(cuts) == 1 else None
         kept: list[tuple[float, float]] = []
         for lo, hi in result[x].arcs:
             kept += _refine_arc(equations, result, x, lo, hi, precision, TAU / samples,
-                                len(cuts) == 1, own_limits, trace)
+                                len(cuts) == 1, own_limits, trace, steps)
         if not kept:
             return None
         result[x] = ArcSet(kept, tol=PROOF_MARGIN)
@@ -475,16 +507,24 @@ def refine(equations: Sequence[Equation], domains: Domains, precision: float = 1
 
 
 def _refine_arc(equations, domains: Domains, x: str, lo: float, hi: float, precision: float,
-                step: float, exact: bool, own=None,
-                trace: list[Domains] | None = None) -> list[tuple[float, float]]:
+                step: float, exact: bool, own=None, trace: list[Domains] | None = None,
+                steps=None) -> list[tuple[float, float]]:
     """``refine``'s scan of one arc of x: the grid's points decided, then each step
-    between them settled; both in two halves at once (``forked.halves``)."""
+    between them settled; both in two halves at once (``forked.halves``).  Where x
+    leaves the equations rigid (``steps``) the grid's points are decided by the
+    configurations there (all at once, ``_shared_domains_at_each``); the steps between
+    them are still settled by propagation (its proofs narrow x onto an isolated value
+    at once, where closed forms on intervals would need many thin blocks)."""
     if hi - lo <= precision:
         return [(lo, hi)]
     count = max(1, int(-(-(hi - lo) // step)))
     grid = [lo + (hi - lo) * i / count for i in range(count + 1)]
-    decided = halves(lambda part: _each_traced(part, lambda g, local: _decides(
-        equations, domains, x, g, precision, exact, own, local)), grid)
+    if steps is not None:
+        decided = [(d is not None, [d] if d is not None else []) for d in
+                   _shared_domains_at_each(equations, domains, x, grid, precision, own, steps)]
+    else:
+        decided = halves(lambda part: _each_traced(part, lambda g, local: _decides(
+            equations, domains, x, g, precision, exact, own, local)), grid)
     ok = [closes for closes, _ in decided]
     # steps between two closing points are kept whole; only the others cost work
     todo = [i for i in range(count) if not (ok[i] and ok[i + 1])]
@@ -564,14 +604,22 @@ def _union_over_blocks(equations, domains: Domains, x: str, precision: float,
                                  lo + (hi - lo) * (k + 1) / count + PROOF_MARGIN)
                    for k in range(count)]
     steps = rigid_cut.plan(equations, x)
-    if steps is not None:  # rigid once x is fixed: closed forms on intervals, thinner blocks
-        private = _private_variables(equations) if own is not None else set()
-        limits = {q: own[q] if q in private else d for q, d in domains.items()}
-        narrowed_blocks = rigid_cut.propagate_pieces(steps, x, domains, pieces,
-                                                     RIGID_BLOCKS, limits)
-    else:
-        narrowed_blocks = halves(
-            lambda part: _propagate_blocks(equations, domains, x, part, precision, own), pieces)
+    # rigid once x is fixed: closed forms on intervals over thinner blocks; but pieces
+    # about an isolated value, which propagation narrows at once onto it
+    wide = [steps is not None and piece.measure() > RIGID_THINNEST for piece in pieces]
+    narrowed_blocks: list[Domains | None] = [None] * len(pieces)
+    if any(wide):
+        found = rigid_cut.propagate_pieces(
+            steps, x, domains, [p for p, w in zip(pieces, wide) if w], RIGID_BLOCKS,
+            _with_own_limits(equations, domains, own), TINY)
+        for k in [k for k, w in enumerate(wide) if w]:
+            narrowed_blocks[k] = found.pop(0)
+    if not all(wide):
+        thin = [k for k, w in enumerate(wide) if not w]
+        found = halves(lambda part: _propagate_blocks(equations, domains, x, part, precision,
+                                                      own), [pieces[k] for k in thin])
+        for k, narrowed in zip(thin, found):
+            narrowed_blocks[k] = narrowed
     union: dict[str, list[tuple[float, float]]] = {q: [] for q in domains}
     any_block = False
     for piece, narrowed in zip(pieces, narrowed_blocks):
@@ -590,6 +638,9 @@ def _union_over_blocks(equations, domains: Domains, x: str, precision: float,
 #: blocks of the cut per piece of the union where fixing it leaves the equations rigid
 #: (``rigid_cut``): a row is then a box about its curve as wide as the block
 RIGID_BLOCKS = 16
+#: pieces of the union no wider than this (about an isolated value of the cut) are
+#: propagated: blocks of them would be thinner than TINY, where rows are widened
+RIGID_THINNEST = RIGID_BLOCKS * TINY
 
 
 def _propagate_blocks(equations, domains: Domains, x: str, pieces: Sequence[ArcSet],

@@ -24,6 +24,8 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from itertools import islice, product
 
+import numpy as np
+
 from .arcs import ATOL, TAU, ArcSet, IntervalSet
 from .equation import Equation, closes, vertex_set
 from .forked import halves
@@ -167,6 +169,19 @@ def place(s: ArcSet | IntervalSet, lo: float, hi: float, v: float) -> float | No
     if isinstance(s, ArcSet):
         v = lo + (v - lo + ISOLATED) % TAU - ISOLATED
     return v if lo - ISOLATED <= v <= hi + ISOLATED else None
+
+
+def nearest_ends(s: ArcSet, values: np.ndarray, count: int = TRIES) -> np.ndarray:
+    """Indices of the values that ``reached_ends`` may try in each arc of ``s``: the
+    ``count`` nearest each end among those inside it (placed as ``place`` places them),
+    the others cannot be the extreme verified ones while these close."""
+    chosen = []
+    for lo, hi in s:
+        placed = lo + np.remainder(values - lo + ISOLATED, TAU) - ISOLATED
+        inside = np.flatnonzero((lo - ISOLATED <= placed) & (placed <= hi + ISOLATED))
+        ordered = inside[np.argsort(placed[inside], kind="stable")]
+        chosen += [ordered[:count], ordered[-count:]]
+    return np.unique(np.concatenate(chosen)) if chosen else np.array([], dtype=int)
 
 
 Configuration = dict[str, float]

@@ -33,13 +33,14 @@ Circular intervals are ``(lo, hi)`` arrays with ``lo <= hi``; a width of
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from .arcs import ATOL, TAU, ArcSet
-from .equation import Equation
+from .equation import HALF_SUM_ATOL, SIDE_ATOL, Equation
 
 #: every interval result is widened by this much (times 1 + its magnitude): far
 #: above the rounding of one operation on numbers of order 1, far below ATOL
@@ -85,8 +86,110 @@ def plan(equations: Sequence[Equation], cut: str) -> list[Step] | None:
     return steps
 
 
-def _widen(lo: np.ndarray, hi: np.ndarray) -> Pair:
-    return lo - ROUNDING * (1.0 + np.abs(lo)), hi + ROUNDING * (1.0 + np.abs(hi))
+@dataclass(frozen=True)
+class Points:
+    """Configurations at values of the cut (``points``): per variable an array of
+    values, one per configuration; ``origin[i]`` is the index of configuration i's cut
+    value; ``degenerate`` marks the cut values where a pinning is degenerate (a side of
+    0 or pi), whose configurations are not these (left to propagation)."""
+
+    values: dict[str, np.ndarray]
+    origin: np.ndarray
+    degenerate: np.ndarray
+
+    def at(self, i: int) -> list[dict[str, float]] | None:
+        """The configurations at the i-th cut value (None where it is degenerate)."""
+        if self.degenerate[i]:
+            return None
+        return [{q: float(v[r]) for q, v in self.values.items()}
+                for r in np.flatnonzero(self.origin == i)]
+
+
+def points(steps: Sequence[Step], cut: str, xs, domains: Mapping[str, ArcSet]) -> Points:
+    """Every configuration with the cut at each value of ``xs`` and every variable in
+    its domain, equation by equation, all values at once in numpy: each step's inputs
+    pinned (``equation._pin_between_sides``' closed form), then the rigid triangle's
+    two configurations (the half-angle form of ``equation.solve_triangle``, exact at
+    flat ones) or the two-gon's (both angles pi, when its sides are equal within
+    CLOSING)."""
+    values = {cut: np.asarray(xs, dtype=float)}
+    origin = np.arange(len(xs))
+    degenerate = np.zeros(len(xs), dtype=bool)
+    for step in steps:
+        values, origin, bad = _points_through(step, values, origin, domains)
+        degenerate[bad] = True
+    keep = ~degenerate[origin] & _within(values[cut], domains[cut])
+    return Points({q: v[keep] for q, v in values.items()}, origin[keep], degenerate)
+
+
+def _points_through(step: Step, values: dict[str, np.ndarray], origin: np.ndarray,
+                    domains: Mapping[str, ArcSet]):
+    """``_through`` at points: the configurations after one step, and the cut values'
+    indices where a pinning was degenerate."""
+    rows = len(origin)
+    vertices = [[v.terms[0][0], v.terms[0][1], np.full(rows, v.const)]
+                for v in step.equation.vertices]
+    sides = [np.full(rows, s) for s in step.equation.sides]
+    bad = np.zeros(rows, dtype=bool)
+    for q in step.inputs:
+        k = next(i for i, v in enumerate(vertices) if v[0] == q)
+        before, after = (k - 1) % len(vertices), (k + 1) % len(vertices)
+        t = vertices[k][2] + vertices[k][1] * values[q]
+        a, b = sides[before], sides[k]
+        ca, sa, cb, sb, ct, st = np.cos(a), np.sin(a), np.cos(b), np.sin(b), np.cos(t), np.sin(t)
+        m10, m20 = sa * cb + ca * sb * ct, sb * st
+        sin_p = np.hypot(m10, m20)
+        sides[before] = np.arctan2(sin_p, ca * cb - sa * sb * ct)
+        bad |= sin_p <= 1e-12
+        vertices[before][2] = vertices[before][2] + np.arctan2(m20, m10)
+        vertices[after][2] = vertices[after][2] + np.arctan2(sa * st, ca * sb + sa * cb * ct)
+        del vertices[k], sides[k]
+    bad |= np.any(np.stack(sides) >= np.pi - SIDE_ATOL, axis=0)
+    if len(sides) == 3:
+        angles, closes = [], np.ones(rows, dtype=bool)
+        for k in range(3):
+            m, p = _half_angle_products(sides[k - 1], sides[k], sides[(k + 1) % 3])
+            closes &= (m >= 0.0) & (p >= 0.0)
+            v = np.where(p > 0.0, 2.0 * np.arctan2(np.sqrt(np.abs(m)), np.sqrt(np.abs(p))), np.pi)
+            angles.append(np.concatenate([v, -v]))
+        closes = np.concatenate([closes, closes])
+    else:
+        closes = np.abs(sides[0] - sides[1]) <= CLOSING
+        angles = [np.full(rows, np.pi), np.full(rows, np.pi)]
+    copies = len(closes) // max(rows, 1)
+    out = {q: np.tile(v, copies) for q, v in values.items()}
+    keep = closes
+    for (name, sign, const), angle in zip(vertices, angles):
+        out[name] = np.remainder(sign * (angle - np.tile(const, copies)), TAU)
+        keep &= _within(out[name], domains[name])
+    return ({q: v[keep] for q, v in out.items()}, np.tile(origin, copies)[keep],
+            origin[bad])
+
+
+def _half_angle_products(a: np.ndarray, b: np.ndarray, j: np.ndarray) -> Pair:
+    """``equation._half_angle_bound`` on arrays: ``(m, p)`` with
+    ``1 - cos v = 2m/(sin a sin b)`` for the exterior angle v opposite j; half-sums
+    within HALF_SUM_ATOL of 0 or pi have sine exactly 0."""
+    def sine(h):
+        snap = (np.abs(h) <= HALF_SUM_ATOL) | (np.abs(h - np.pi) <= HALF_SUM_ATOL)
+        return np.where(snap, 0.0, np.sin(h))
+    return (sine((a + b + j) / 2) * sine((a + b - j) / 2),
+            sine((j + a - b) / 2) * sine((j - a + b) / 2))
+
+
+def _within(v: np.ndarray, domain: ArcSet) -> np.ndarray:
+    """Which angles lie in the domain (within ATOL, as ``ArcSet.contains``)."""
+    if domain.is_full():
+        return np.ones(len(v), dtype=bool)
+    inside = np.zeros(len(v), dtype=bool)
+    for lo, hi in domain.arcs:
+        d = np.remainder(v - lo, TAU)
+        inside |= (d <= hi - lo + ATOL) | (d >= TAU - ATOL)
+    return inside
+
+
+def _widen(lo, hi) -> Pair:
+    return lo - ROUNDING * (1.0 + abs(lo)), hi + ROUNDING * (1.0 + abs(hi))
 
 
 def _add(a: Pair, b: Pair) -> Pair:
@@ -98,18 +201,36 @@ def _sub(a: Pair, b: Pair) -> Pair:
 
 
 def _mul(a: Pair, b: Pair) -> Pair:
-    products = np.stack([a[0] * b[0], a[0] * b[1], a[1] * b[0], a[1] * b[1]])
-    return _widen(products.min(axis=0), products.max(axis=0))
+    if isinstance(a[0], float) and a[0] == a[1]:  # a constant: a scaling
+        return _scaled(a[0], b)
+    if isinstance(b[0], float) and b[0] == b[1]:
+        return _scaled(b[0], a)
+    return _widen(*_hull(a[0] * b[0], a[0] * b[1], a[1] * b[0], a[1] * b[1]))
+
+
+def _scaled(c: float, b: Pair) -> Pair:
+    return _widen(c * b[0], c * b[1]) if c >= 0.0 else _widen(c * b[1], c * b[0])
+
+
+def _hull(*values) -> Pair:
+    """The least and the greatest of the values, element by element (floats stay floats:
+    a constant side's terms are computed once, not once per row)."""
+    if all(isinstance(v, float) for v in values):
+        return min(values), max(values)
+    return (np.minimum(np.minimum(values[0], values[1]), np.minimum(values[2], values[3])),
+            np.maximum(np.maximum(values[0], values[1]), np.maximum(values[2], values[3])))
 
 
 def _cos(a: Pair) -> Pair:
     """The exact image of the circular interval under cos (widened)."""
     lo, hi = a
-    ends = np.stack([np.cos(lo), np.cos(hi)])
+    if isinstance(lo, float) and lo == hi:  # a constant
+        return _widen(math.cos(lo), math.cos(lo))
+    first, last = np.cos(lo), np.cos(hi)
     has_max = np.floor(hi / TAU) >= np.ceil(lo / TAU)  # some 2*pi*k inside
     has_min = np.floor((hi - np.pi) / TAU) >= np.ceil((lo - np.pi) / TAU)
-    top = np.where(has_max, 1.0, ends.max(axis=0))
-    bottom = np.where(has_min, -1.0, ends.min(axis=0))
+    top = np.where(has_max, 1.0, np.maximum(first, last))
+    bottom = np.where(has_min, -1.0, np.minimum(first, last))
     return _widen(bottom, top)
 
 
@@ -129,18 +250,18 @@ def _div_positive(n: Pair, d: Pair) -> Pair:
     """``n / d`` for denominators d >= 0; unbounded where d may be 0."""
     safe = d[0] > ROUNDING
     dlo = np.where(safe, d[0], 1.0)
-    quotients = np.stack([n[0] / dlo, n[0] / d[1], n[1] / dlo, n[1] / d[1]])
-    lo, hi = _widen(quotients.min(axis=0), quotients.max(axis=0))
+    lo, hi = _widen(*_hull(n[0] / dlo, n[0] / d[1], n[1] / dlo, n[1] / d[1]))
     return np.where(safe, lo, -np.inf), np.where(safe, hi, np.inf)
 
 
 def _atan2(y: Pair, x: Pair) -> Pair:
     """The angles of the points of the box ``x * y`` (the whole circle when it holds the
     origin): spanned by its corners, which lie within half a turn of each other."""
-    corners = np.stack([np.arctan2(y[0], x[0]), np.arctan2(y[0], x[1]),
-                        np.arctan2(y[1], x[0]), np.arctan2(y[1], x[1])])
-    offsets = np.remainder(corners - corners[0] + np.pi, TAU) - np.pi
-    lo, hi = _widen(corners[0] + offsets.min(axis=0), corners[0] + offsets.max(axis=0))
+    first = np.arctan2(y[0], x[0])
+    offsets = [np.remainder(np.arctan2(yy, xx) - first + np.pi, TAU) - np.pi
+               for yy, xx in ((y[0], x[1]), (y[1], x[0]), (y[1], x[1]))]
+    low, high = _hull(0.0, *offsets)
+    lo, hi = _widen(first + low, first + high)
     origin = (x[0] <= ROUNDING) & (x[1] >= -ROUNDING) & (y[0] <= ROUNDING) & (y[1] >= -ROUNDING)
     return np.where(origin, 0.0, lo), np.where(origin, TAU, hi)
 
@@ -191,9 +312,9 @@ def _through(step: Step, values: dict[str, Pair], origin: np.ndarray,
     rows = len(origin)
     if not rows:
         return values, origin
-    vertices = [[v.terms[0][0], v.terms[0][1], (np.full(rows, v.const), np.full(rows, v.const))]
-                for v in step.equation.vertices]
-    sides = [(np.full(rows, s), np.full(rows, s)) for s in step.equation.sides]
+    # constants stay floats until a pinning mixes them with the rows' arrays
+    vertices = [[v.terms[0][0], v.terms[0][1], (v.const, v.const)] for v in step.equation.vertices]
+    sides = [(s, s) for s in step.equation.sides]
     for q in step.inputs:
         k = next(i for i, v in enumerate(vertices) if v[0] == q)
         _, sign, const = vertices[k]
@@ -204,17 +325,24 @@ def _through(step: Step, values: dict[str, Pair], origin: np.ndarray,
         vertices[after][2] = _add(vertices[after][2], w)
         sides[before] = p
         del vertices[k], sides[k]
+    sides = [(_each_row(lo, rows), _each_row(hi, rows)) for lo, hi in sides]
     angles, closes = _triangle(sides) if len(sides) == 3 else _two_gon(sides)
     copies = len(angles[0][0]) // rows
     out = {q: (np.tile(lo, copies), np.tile(hi, copies)) for q, (lo, hi) in values.items()}
     keep = closes
     for (name, sign, const), angle in zip(vertices, angles):
-        q = _sub(angle, (np.tile(const[0], copies), np.tile(const[1], copies)))
+        q = _sub(angle, (np.tile(_each_row(const[0], rows), copies),
+                         np.tile(_each_row(const[1], rows), copies)))
         if sign < 0:
             q = (-q[1], -q[0])
         out[name], meets = _clip(q, domains[name])
         keep &= meets
     return {q: (lo[keep], hi[keep]) for q, (lo, hi) in out.items()}, np.tile(origin, copies)[keep]
+
+
+def _each_row(value, rows: int) -> np.ndarray:
+    """A float or an array of the rows' values, as an array of the rows' values."""
+    return np.broadcast_to(np.asarray(value, dtype=float), (rows,))
 
 
 def _triangle(sides: list[Pair]) -> tuple[list[Pair], np.ndarray]:
@@ -240,14 +368,22 @@ def _two_gon(sides: list[Pair]) -> tuple[list[Pair], np.ndarray]:
     return [_widen(lo, hi), _widen(lo, hi)], closes
 
 
-def rows(steps: Sequence[Step], cut: str, blocks: Pair,
-         domains: Mapping[str, ArcSet]) -> tuple[dict[str, Pair], np.ndarray]:
+def rows(steps: Sequence[Step], cut: str, blocks: Pair, domains: Mapping[str, ArcSet],
+         thin: float = 0.0) -> tuple[dict[str, Pair], np.ndarray]:
     """Every row over the blocks of the cut (``(lo, hi)`` arrays): per variable its
-    intervals, and the index of each row's block."""
-    values = {cut: blocks}
-    origin = np.arange(len(blocks[0]))
+    intervals, and the index of each row's block.  A block narrower than ``thin`` is
+    evaluated widened by it on both sides, as ``graph._narrow`` widens domains thinner
+    than ``graph.TINY``: at isolated solutions the closed forms are known only to about
+    sqrt(eps), and a row over a thinner block is more precise than the model (Fig. 8's
+    isolated fixed points were lost in blocks of 1e-12).  A row's cut is still its
+    block: the blocks cover the cut."""
+    lo, hi = blocks
+    pad = np.where(hi - lo < thin, thin, 0.0)
+    values = {cut: (lo - pad, hi + pad)}
+    origin = np.arange(len(lo))
     for step in steps:
         values, origin = _through(step, values, origin, domains)
+    values[cut] = (lo[origin], hi[origin])
     return values, origin
 
 
@@ -255,39 +391,127 @@ def union_arcs(lo: np.ndarray, hi: np.ndarray) -> ArcSet:
     """The union of circular intervals as an arc set (merged in numpy first)."""
     if not len(lo):
         return ArcSet.empty()
-    if np.any(hi - lo >= TAU):
-        return ArcSet.full()
-    start = np.remainder(lo, TAU)
-    stop = start + (hi - lo)
-    order = np.argsort(start)
-    start, stop = start[order], np.maximum.accumulate(stop[order])
-    breaks = np.flatnonzero(start[1:] > stop[:-1] + ATOL) + 1
-    firsts = np.concatenate([[0], breaks])
-    lasts = np.concatenate([breaks - 1, [len(start) - 1]])
-    return ArcSet(zip(start[firsts].tolist(), stop[lasts].tolist()))
+    return ArcSet(_unions_by_piece(lo, hi, np.zeros(len(lo), dtype=int))[0])
+
+
+#: rounds in which the blocks of the rows at an end of a union are split (``_split_at_ends``)
+SPLIT_ROUNDS = 3
+#: parts such a block is split into
+SPLIT = 8
+
+
+def _blocks(lo: np.ndarray, hi: np.ndarray, parts: int) -> Pair:
+    """Each block [lo, hi] cut into ``parts`` equal blocks, in order."""
+    fractions = np.linspace(0.0, 1.0, parts + 1)
+    width = (hi - lo)[:, None]
+    return ((lo[:, None] + width * fractions[:-1]).ravel(),
+            (lo[:, None] + width * fractions[1:]).ravel())
+
+
+def _at_ends(values: dict[str, Pair], cut: str, limits: Mapping[str, ArcSet]) -> np.ndarray:
+    """Indices of the rows to split: per end of each variable's union (but the cut's, and
+    ends of its limit, where thinner blocks cannot help), the ENDS_SPLIT widest rows in
+    that variable that reach it (many rows can share an end that a domain's end sets
+    elsewhere in the chain: splitting them all would multiply them for nothing)."""
+    chosen: list[np.ndarray] = []
+    for q, (lo, hi) in values.items():
+        union = union_arcs(lo, hi)
+        if q == cut or union.is_full() or union.is_empty():
+            continue
+        limit = limits[q]
+        for v, ends in ((lo, [a for a, _ in union]), (hi, [b for _, b in union])):
+            for e in ends:
+                if not limit.is_full() and any(abs(math.remainder(e - f, TAU)) <= ATOL
+                                               for f in limit.endpoints()):
+                    continue
+                at = np.flatnonzero(np.abs(np.remainder(v - e + np.pi, TAU) - np.pi) <= ATOL)
+                chosen.append(at[np.argsort(lo[at] - hi[at])][:ENDS_SPLIT])
+    return np.concatenate(chosen) if chosen else np.array([], dtype=int)
+
+
+#: rows split per end of a union in a round (``_at_ends``)
+ENDS_SPLIT = 2
+
+
+def _split_at_ends(steps: Sequence[Step], cut: str, lo: np.ndarray, hi: np.ndarray,
+                   limits: Mapping[str, ArcSet], thin: float) -> tuple[dict[str, Pair], np.ndarray]:
+    """The rows over the blocks [lo, hi] and the index of each row's block, where the
+    blocks of the rows that reach an end of a variable's union are replaced, SPLIT_ROUNDS
+    times, by the rows of their SPLIT parts (branch and bound on the ends: a row
+    overestimates by about its block's width, much more at a fold, where an angle goes
+    as the square root of the cosine, and a row that a limit cuts keeps its other
+    variables' whole intervals).  ``thin``: see ``rows``."""
+    leaf_lo, leaf_hi, leaf_block = lo, hi, np.arange(len(lo))
+    values, origin = rows(steps, cut, (lo, hi), limits, thin)
+    for _ in range(SPLIT_ROUNDS):
+        if not len(origin):
+            break
+        split = np.unique(origin[_at_ends(values, cut, limits)])
+        if not len(split):
+            break
+        stay = ~np.isin(origin, split)
+        sub_lo, sub_hi = _blocks(leaf_lo[split], leaf_hi[split], SPLIT)
+        first = len(leaf_lo)
+        leaf_lo, leaf_hi = np.concatenate([leaf_lo, sub_lo]), np.concatenate([leaf_hi, sub_hi])
+        leaf_block = np.concatenate([leaf_block, np.repeat(leaf_block[split], SPLIT)])
+        more, more_origin = rows(steps, cut, (sub_lo, sub_hi), limits, thin)
+        values = {q: (np.concatenate([v[0][stay], more[q][0]]),
+                      np.concatenate([v[1][stay], more[q][1]])) for q, v in values.items()}
+        origin = np.concatenate([origin[stay], more_origin + first])
+    return values, leaf_block[origin]
 
 
 def propagate_pieces(steps: Sequence[Step], cut: str, domains: Mapping[str, ArcSet],
                      pieces: Sequence[ArcSet], blocks_per_piece: int,
-                     limits: Mapping[str, ArcSet]) -> list[dict[str, ArcSet] | None]:
+                     limits: Mapping[str, ArcSet], thin: float) -> list[dict[str, ArcSet] | None]:
     """Per piece of the cut (one arc each), the union of its rows over
-    ``blocks_per_piece`` blocks, each variable's intervals cut by ``limits`` (None where
-    no row is left): what ``graph._propagate_blocks`` gives, from thinner blocks."""
+    ``blocks_per_piece`` blocks (split further where they reach an end,
+    ``_split_at_ends``), each variable's intervals cut by ``limits`` (None where no
+    row is left): what ``graph._propagate_blocks`` gives, from thinner blocks (but not
+    thinner than ``thin``, see ``rows``)."""
     ends = np.array([piece.arcs[0] for piece in pieces])
-    steps_of = np.linspace(0.0, 1.0, blocks_per_piece + 1)
-    lo = ends[:, :1] + (ends[:, 1:] - ends[:, :1]) * steps_of[:-1]
-    hi = ends[:, :1] + (ends[:, 1:] - ends[:, :1]) * steps_of[1:]
-    values, origin = rows(steps, cut, (lo.ravel(), hi.ravel()), limits)
+    lo, hi = _blocks(ends[:, 0], ends[:, 1], blocks_per_piece)
+    values, origin = _split_at_ends(steps, cut, lo, hi, limits, thin)
     piece_of = origin // blocks_per_piece
-    order = np.argsort(piece_of, kind="stable")
-    bounds = np.searchsorted(piece_of[order], np.arange(len(pieces) + 1))
-    out: list[dict[str, ArcSet] | None] = []
-    for k in range(len(pieces)):
-        at = order[bounds[k]:bounds[k + 1]]
-        if not len(at):
-            out.append(None)
+    held = np.zeros(len(pieces), dtype=bool)
+    held[piece_of] = True
+    out: list[dict[str, ArcSet] | None] = [
+        {cut: piece & domains[cut]} if held[k] else None  # the cut: decided by the scan
+        for k, piece in enumerate(pieces)]
+    for q, (qlo, qhi) in values.items():
+        if q == cut:
             continue
-        found = {q: union_arcs(qlo[at], qhi[at]) & domains[q] for q, (qlo, qhi) in values.items()}
-        found.update({q: d for q, d in domains.items() if q not in found})
-        out.append(found)
+        for k, arcs in _unions_by_piece(qlo, qhi, piece_of).items():
+            out[k][q] = ArcSet(arcs) & domains[q]
+    for found in out:
+        if found is not None:
+            found.update({q: d for q, d in domains.items() if q not in found})
     return out
+
+
+def _unions_by_piece(lo: np.ndarray, hi: np.ndarray, piece: np.ndarray
+                     ) -> dict[int, list[tuple[float, float]]]:
+    """``union_arcs`` of the rows of each piece, all pieces in one pass: rows sorted by
+    piece, then by start, and a running maximum of the ends that cannot carry from one
+    piece into the next (each piece's ends raised by GROUP times its index: ends lie
+    below 4*pi; the rounding of that shift, below 1e-13, is given back outwards)."""
+    if not len(lo):
+        return {}
+    start = np.remainder(lo, TAU)
+    stop = start + np.minimum(hi - lo, TAU)
+    order = np.lexsort((start, piece))
+    piece, start, stop = piece[order], start[order], stop[order]
+    reach = np.maximum(np.maximum.accumulate(stop + GROUP * piece) - GROUP * piece + 1e-13, stop)
+    new = np.ones(len(start), dtype=bool)
+    new[1:] = (piece[1:] != piece[:-1]) | (start[1:] > reach[:-1] + ATOL)
+    firsts = np.flatnonzero(new)
+    lasts = np.concatenate([firsts[1:] - 1, [len(start) - 1]])
+    out: dict[int, list[tuple[float, float]]] = {}
+    for k, a, b in zip(piece[firsts].tolist(), start[firsts].tolist(),
+                       np.minimum(reach[lasts], start[firsts] + TAU).tolist()):
+        out.setdefault(k, []).append((a, b))
+    return out
+
+
+#: the shift between pieces in ``_unions_by_piece`` (above the 4*pi an end can reach)
+GROUP = 16.0

@@ -2,14 +2,15 @@
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from . import graph, reach
-from .arcs import ArcSet, IntervalSet
+from . import graph, reach, rigid_cut
+from .arcs import TAU, ArcSet, IntervalSet
 from .conformations import isolated_configurations
 from .equation import Equation
 from .errors import UnsupportedMechanism
@@ -244,15 +245,24 @@ def _reached(mechanism: Mechanism, equations: Sequence[Equation], sets, own, tra
     ``_drop_unreached`` and ``reach.join_slivers`` have run)."""
     joints = [j.name for j in mechanism.joints]
     configurations = list(configurations)
+    # a branch ends at a cut end, where values go as sqrt; an arc too thin for that
+    # (a fixed joint, an isolated value) is tried at its middle
+    near_ends = [p for lo, hi in (sets[cut] if cut is not None else ())
+                 for p in reach.approach(lo, hi) or [0.5 * (lo + hi)]]
+    steps = rigid_cut.plan(equations, cut) if cut is not None else None
+    found: list = []
     trace = list(trace)
-    for lo, hi in sets[cut] if cut is not None else ():
-        # a branch ends at a cut end, where values go as sqrt; an arc too thin for
-        # that (a fixed joint, an isolated value) is tried at its middle
-        for p in reach.approach(lo, hi) or [0.5 * (lo + hi)]:
-            exact = graph.shared_domains_at(equations, sets, cut, p, precision, own)
-            if exact is not None:
-                trace.append(exact)
-    found = reach.candidates(equations, trace, own)
+    if steps is not None:  # the configurations at the traced cut values, in closed form
+        dense = [lo + (hi - lo) * k / n for lo, hi in sets[cut]
+                 for n in [max(1, math.ceil((hi - lo) / REACH_STEP))] for k in range(n + 1)]
+        found, near_ends = _rigid_candidates(steps, cut, [d[cut].arcs[0][0] for d in trace]
+                                             + near_ends + dense, own, sets)
+        trace = []
+    for p in near_ends:
+        exact = graph.shared_domains_at(equations, sets, cut, p, precision, own)
+        if exact is not None:
+            trace.append(exact)
+    found += reach.candidates(equations, trace, own)
     for lo, hi in sets[cut] if cut is not None else ():
         arc = ArcSet.closed(lo, hi)
         if any(q == cut and arc.contains(v) for q, v, _ in found) or any(
@@ -264,6 +274,11 @@ def _reached(mechanism: Mechanism, equations: Sequence[Equation], sets, own, tra
     found += [(q, v, c) for c in configurations for q, v in c.items() if q in sets]
 
     def verify(q: str, value: float, how) -> dict[str, float] | None:
+        if isinstance(how, _Built):  # strictly within the limits, as a witness is
+            values = how.values
+            closes = _loops_close(mechanism, values) and max(
+                eq.residual(values) for eq in equations) < reach.RESIDUAL
+            return values if closes and all(own[j].contains(values[j], 0.0) for j in joints) else None
         if not isinstance(how, Trajectory):  # a configuration verified already
             return how
         private = q not in how.shared
@@ -276,6 +291,37 @@ def _reached(mechanism: Mechanism, equations: Sequence[Equation], sets, own, tra
         return values
 
     return reach.reached_ends(sets, found, verify)
+
+
+#: where the cut leaves the equations rigid, reached values are also sought at cut
+#: values this far apart (closed forms at 1/8 degree cost less than the scan's 2 degrees
+#: by propagation, and miss less of an extreme between them)
+REACH_STEP = TAU / 2880
+
+
+@dataclass(frozen=True)
+class _Built:
+    """A configuration built in closed form (``rigid_cut.points``), to be verified."""
+
+    values: dict[str, float]
+
+
+def _rigid_candidates(steps, cut: str, values: Sequence[float], own, sets):
+    """``reach`` candidates (variable, value, ``_Built``) of the configurations at the cut
+    values, where the cut leaves the equations rigid: per variable, those nearest the ends
+    of each arc of its enclosure in ``sets`` (``reach.nearest_ends``: the ones
+    ``reach.reached_ends`` may try); and the values where a pinning is degenerate, left
+    to trace by propagation."""
+    found = rigid_cut.points(steps, cut, values, own)
+    degenerate = [v for i, v in enumerate(values) if found.degenerate[i]]
+    built: dict[int, _Built] = {}
+    candidates = []
+    for q, column in found.values.items():
+        for r in reach.nearest_ends(sets[q], column).tolist():
+            if r not in built:
+                built[r] = _Built({p: float(c[r]) for p, c in found.values.items()})
+            candidates.append((q, float(column[r]), built[r]))
+    return candidates, degenerate
 
 
 def _loops_close(mechanism: Mechanism, values: Mapping[str, float]) -> bool:

@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 
 from linkage_cli import spec
 from linkage_cli.arcs import ArcSet, IntervalSet
-from linkage_cli.reach import JOIN, approach, join_slivers, place, tightness
+from linkage_cli.reach import JOIN, TRIES, approach, join_slivers, nearest_ends, place, tightness
 from linkage_cli.solver import solve
 
 from .examples import solved
@@ -63,7 +63,8 @@ def test_every_arc_of_every_enclosure_holds_its_reached_ends(name):
 
 def test_six_bar_cut_angle_ends_are_tight_and_t6_ends_are_not():
     """The cut angle a is found to 1e-8, so its ends are reached; t6's enclosure is
-    a union over 4-degree blocks of a, loose by up to a block's motion."""
+    a union of boxes over thin blocks of a (``rigid_cut``), loose by what the boxes
+    overestimate at its ends (0.018 rad; 0.088 with 4-degree blocks of propagation)."""
     _, solution = solved("spatial-six-bar")
     sets = enclosures(solution)
     assert tightness(sets["a"], solution.reached["a"]) < 1e-6
@@ -72,7 +73,7 @@ def test_six_bar_cut_angle_ends_are_tight_and_t6_ends_are_not():
 
 def test_six_bar_t6_reached_end_is_near_the_least_squares_minimum():
     """Least squares cannot close with t6 0.01 below its lowest reached value:
-    the reached end is within 0.01 of the truth (the enclosure's end is 0.09 below)."""
+    the reached end is within 0.01 of the truth (the enclosure's end is 0.018 below)."""
     mech, solution = solved("spatial-six-bar")
     (low, _), = solution.reached["t6"]
     rng = np.random.default_rng(3)
@@ -255,7 +256,10 @@ def test_a_sliver_at_a_fold_of_the_cut_is_joined_and_every_arc_is_reached():
     """Found by a random sweep: a's enclosure had a sliver 1.6e-7 wide, 7e-7 below its
     arc, where its branch ends (b, c and d had one each beside theirs).  Least squares
     cannot close there; propagation cannot exclude it.  Joined, every arc holds
-    verified values, and what least squares finds is still inside."""
+    verified values, and what least squares finds is still inside.  (Since the loops
+    are rigid once a is fixed, the scan's proofs come from closed forms on intervals
+    (``rigid_cut``) and leave no sliver: a's end is its verified value, least squares
+    closes from 1e-8 above it and not 1e-7 below.)"""
     mech = two_loops(FOLD, (19.0, 87.0))
     solution = solve(mech)
     sets = enclosures(solution)
@@ -267,7 +271,7 @@ def test_a_sliver_at_a_fold_of_the_cut_is_joined_and_every_arc_is_reached():
     lo = sets["a"].arcs[0][0]
     assert solution.reached["a"][0][0] - lo <= JOIN
     rng = np.random.default_rng(2)
-    assert not any(solutions(mech, rng, starts=1, fixed={"a": lo + 1e-7}, tol=1e-9)
+    assert not any(solutions(mech, rng, starts=1, fixed={"a": lo - 1e-7}, tol=1e-9)
                    for _ in range(10))
     for config in solutions(mech, rng, starts=10):
         for q, s in sets.items():
@@ -283,7 +287,10 @@ FOLD_FARTHER = [15.568244491610198, 67.11934868396094, 92.25235575280581, 78.179
 def test_slivers_up_to_join_from_the_last_verified_value_are_joined():
     """Found by a random sweep: slivers of a and b 1.5e-6 past their last verified
     values, where least squares cannot close.  Joined, every arc is reached, and the
-    report says how far past the truth the ends may be."""
+    report says how far past the truth the ends may be.  (The loops are rigid once a
+    is fixed: the scan's proofs now come from closed forms on intervals, ``rigid_cut``,
+    and leave no sliver; a's end lies within 1e-7 of its verified value, least
+    squares closes 5e-8 inside it and not 5e-8 outside.)"""
     mech = two_loops(FOLD_FARTHER)
     solution = solve(mech)
     sets = enclosures(solution)
@@ -291,9 +298,9 @@ def test_slivers_up_to_join_from_the_last_verified_value_are_joined():
     for q, ends in solution.reached.items():
         assert None not in ends, q
     lo, hi = sets["a"].arcs[0]
-    assert 1e-6 < tightness(sets["a"], solution.reached["a"]) < JOIN
+    assert tightness(sets["a"], solution.reached["a"]) < JOIN
     rng = np.random.default_rng(3)
-    assert not any(solutions(mech, rng, starts=1, fixed={"a": hi - 5e-8}, tol=1e-9)
+    assert not any(solutions(mech, rng, starts=1, fixed={"a": hi + 5e-8}, tol=1e-9)
                    for _ in range(10))
 
 
@@ -377,3 +384,17 @@ def test_an_end_where_a_limit_meets_a_fold_keeps_every_reachable_value():
     sets = enclosures(solve(mech))
     for q in ("a", "b", "o1"):
         assert sets[q].contains(found[0][q], 1e-9), (q, found[0][q], sets[q])
+
+
+@settings(max_examples=200, derandomize=True, deadline=None)
+@given(st.lists(st.tuples(st.floats(0, 2 * math.pi), st.floats(0, 3)), min_size=1, max_size=3),
+       st.lists(st.floats(-7, 14), min_size=0, max_size=30))
+def test_nearest_ends_keeps_the_values_reached_ends_would_try(arcs, values):
+    """Per arc, the TRIES values nearest each end among those ``place`` puts inside it."""
+    s = ArcSet((a, a + w) for a, w in arcs)
+    kept = set(nearest_ends(s, np.array(values, dtype=float)).tolist())
+    for lo, hi in s:
+        inside = sorted((at, i) for i, v in enumerate(values)
+                        if (at := place(s, lo, hi, v)) is not None)
+        for _, i in inside[:TRIES] + inside[-TRIES:]:
+            assert i in kept

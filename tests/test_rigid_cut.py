@@ -123,31 +123,6 @@ def test_a_domain_cuts_an_interval_to_a_hull_of_what_it_keeps(interval, arcs, fr
             assert meets[0] and on_circle(t, clo[0], chi[0], 1e-9)
 
 
-def chain_configurations(steps, cut: str, value: float) -> list[dict[str, float]]:
-    """Every configuration with the cut at ``value``, equation by equation: the inputs
-    pinned (``Equation.pin``), then the rigid triangle's configurations or the two-gon's
-    (both angles pi)."""
-    configs = [{cut: value}]
-    for step in steps:
-        out = []
-        for config in configs:
-            pinned = step.equation.pin({q: config[q] for q in step.inputs})
-            if pinned.n == 3:
-                angles = solve_triangle(pinned) or []
-            elif pinned.n == 2 and abs(pinned.sides[0] - pinned.sides[1]) < 1e-12:
-                angles = [(math.pi, math.pi)]
-            else:
-                angles = []
-            for config_angles in angles:
-                found = dict(config)
-                for vertex, angle in zip(pinned.vertices, config_angles):
-                    ((q, sign),) = vertex.terms
-                    found[q] = sign * (angle - vertex.const) % TAU
-                out.append(found)
-        configs = out
-    return configs
-
-
 def assert_rows_hold_every_configuration(mech, blocks: int, seed: int):
     reduced = mechanism_equations(mech)
     equations = list(reduced.equations)
@@ -161,11 +136,9 @@ def assert_rows_hold_every_configuration(mech, blocks: int, seed: int):
     rng = np.random.default_rng(seed)
     checked = 0
     for x in rng.uniform(0, TAU, 200):
-        for config in chain_configurations(steps, cut, float(x)):
+        for config in rigid_cut.points(steps, cut, [float(x)], domains).at(0) or []:
             if max(eq.residual(config) for eq in equations) > 1e-9:
                 continue  # rounding at a flat triangle: not a configuration
-            if not all(domains[q].contains(v) for q, v in config.items()):
-                continue
             checked += 1
             block = min(int(x / TAU * blocks), blocks - 1)
             assert any(all(on_circle(config[q], values[q][0][r], values[q][1][r], 1e-9)
@@ -177,8 +150,9 @@ def assert_rows_hold_every_configuration(mech, blocks: int, seed: int):
 @settings(max_examples=12, derandomize=True, deadline=None)
 @given(seven_r_loops(), st.integers(0, 2**16))
 def test_rows_of_random_triangulated_loops_hold_every_configuration(text, seed):
-    """Configurations at random cut values (each checked by the equations' residuals)
-    lie in a row of their block, with blocks of 1/4 degree and of 10 degrees."""
+    """Configurations at random cut values (``rigid_cut.points``, each checked
+    by the equations' residuals) lie in a row of their block, with blocks of 1/4 degree
+    and of 10 degrees."""
     mech = spec.loads(text)
     assume(len(graph.cut_variables(mechanism_equations(mech).equations)) == 1)  # equal
     # offsets can leave the loop a single equation
@@ -216,3 +190,90 @@ def test_cyclohexane_two_gon_closes_along_the_boat_family():
     them."""
     mech = spec.load(EXAMPLES / "cyclohexane.yaml")
     assert assert_rows_hold_every_configuration(mech, 1440, 3) > 0
+
+
+@settings(max_examples=12, derandomize=True, deadline=None)
+@given(two_spherical_loops())
+def test_configurations_at_a_cut_value_close_and_are_what_propagation_decides(text):
+    """``rigid_cut.points`` at 36 values of the cut (those within its limit): every one
+    closes every equation, and their shared values are those propagation decides exactly
+    there."""
+    mech = spec.loads(text)
+    reduced = mechanism_equations(mech)
+    equations = list(reduced.equations)
+    (cut,) = graph.cut_variables(equations)
+    steps = rigid_cut.plan(equations, cut)
+    domains = {**{j.name: j.limits for j in mech.joints},
+               **{a: ArcSet.full() for a in reduced.auxiliary}}
+    for x in np.linspace(0.0, TAU, 36, endpoint=False):
+        if not domains[cut].contains(float(x)):
+            continue  # the scan asks only within the cut's domain
+        found = rigid_cut.points(steps, cut, [float(x)], domains).at(0)
+        if found is None:
+            continue  # a degenerate pinning: left to propagation
+        for config in found:
+            assert max(eq.residual(config) for eq in equations) < 1e-9
+        exact = graph.shared_domains_at(equations, domains, cut, float(x), 1e-9)
+        for q in graph.shared_variables(equations) - {cut}:
+            ours = ArcSet.points(c[q] for c in found)
+            theirs = exact[q] if exact else ArcSet.empty()
+            assert len(ours) == len(theirs) and all(
+                theirs.contains(lo, 1e-12) for lo, _ in ours), (x, q, ours, theirs)
+
+
+@settings(max_examples=200, derandomize=True, deadline=None)
+@given(st.lists(st.tuples(st.floats(-10, 10), st.sampled_from([0.0, 1e-10, 0.01, 0.5, 3.0, 7.0]),
+                          st.integers(0, 4)), min_size=1, max_size=40))
+def test_unions_by_piece_hold_each_pieces_intervals_and_nothing_else(rows):
+    lo = np.array([r[0] for r in rows])
+    hi = lo + np.array([r[1] for r in rows])
+    piece = np.array([r[2] for r in rows])
+    found = rigid_cut._unions_by_piece(lo, hi, piece)
+    for k in set(piece.tolist()):
+        union = ArcSet(found[k])
+        mine = [(a, b) for a, b, p in zip(lo, hi, piece) if p == k]
+        for a, b in mine:
+            assert all(union.contains(v, 1e-12) for v in (a, 0.5 * (a + b), b))
+        assert len(union) == len(ArcSet(mine))
+        for (a, b), (c, d) in zip(union.arcs, ArcSet(mine).arcs):
+            assert abs(a - c) < 1e-12 and abs(b - d) < 1e-12
+
+
+def assert_pieces_hold_every_configuration(mech, seed: int) -> int:
+    """``propagate_pieces`` over 4-degree pieces of the whole circle (its rows split at
+    the unions' ends): every configuration at a random cut value lies in the domains
+    of a piece holding that value."""
+    reduced = mechanism_equations(mech)
+    equations = list(reduced.equations)
+    (cut,) = graph.cut_variables(equations)
+    steps = rigid_cut.plan(equations, cut)
+    domains = {**{j.name: j.limits for j in mech.joints},
+               **{a: ArcSet.full() for a in reduced.auxiliary}}
+    edges = np.linspace(0.0, TAU, 91)
+    pieces = [ArcSet.closed(a - 1e-8, b + 1e-8) for a, b in zip(edges[:-1], edges[1:])]
+    found = rigid_cut.propagate_pieces(steps, cut, domains, pieces, 16, domains, graph.TINY)
+    checked = 0
+    for x in np.random.default_rng(seed).uniform(0, TAU, 200):
+        k = min(int(x / TAU * 90), 89)
+        for config in rigid_cut.points(steps, cut, [float(x)], domains).at(0) or []:
+            if max(eq.residual(config) for eq in equations) > 1e-9:
+                continue
+            checked += 1
+            assert found[k] is not None, (x, config)
+            for q, v in config.items():
+                assert found[k][q].contains(v, 1e-9), (x, q, v, found[k][q])
+    return checked
+
+
+@settings(max_examples=10, derandomize=True, deadline=None)
+@given(seven_r_loops(), st.integers(0, 2**16))
+def test_pieces_of_random_triangulated_loops_hold_every_configuration(text, seed):
+    mech = spec.loads(text)
+    assume(len(graph.cut_variables(mechanism_equations(mech).equations)) == 1)
+    assume(assert_pieces_hold_every_configuration(mech, seed) > 0)
+
+
+@settings(max_examples=10, derandomize=True, deadline=None)
+@given(two_spherical_loops(), st.integers(0, 2**16))
+def test_pieces_of_random_spherical_cycles_within_limits_hold_every_configuration(text, seed):
+    assume(assert_pieces_hold_every_configuration(spec.loads(text), seed) > 0)
