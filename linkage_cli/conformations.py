@@ -27,8 +27,10 @@ from .forked import halves
 from .model import Mechanism
 from .polish import polish
 
-#: offsets of Succ closer than this to 0 are the diagonal itself (the family)
-ON_DIAGONAL = 1e-11
+#: offsets of Succ closer than this to 0 are the diagonal itself (the family): the
+#: closed forms at points (``rigid_cut.points``) put cyclohexane's family up to 4e-11 off it
+#: near a chair, and a crossing found to 1e-9 is polished exactly anyway
+ON_DIAGONAL = 1e-9
 #: a branch is followed from one scan point to the next when its offset moves less
 FOLLOW = 0.5
 #: bisection ends when the bracket of p* is this narrow
@@ -106,8 +108,7 @@ def crossings(equations: Sequence[Equation], domains: Mapping[str, ArcSet], x: s
                 if d1 is not None and abs(d1 - d0) < FOLLOW and d1 * d0 < 0:
                     brackets.append((p0, p1, d0, d1))
     sections = 2 if steps is None else RIGID_SECTIONS
-    found = in_parts(lambda part: [_bisect(offsets, *b, sections) for b in part], brackets,
-                     least=2)
+    found = in_parts(lambda part: _bisect(offsets, part, sections), brackets, least=2)
     return sorted(set(round(p, 9) for p in found))
 
 
@@ -116,25 +117,40 @@ def crossings(equations: Sequence[Equation], domains: Mapping[str, ArcSet], x: s
 RIGID_SECTIONS = 16
 
 
-def _bisect(offsets, lo: float, hi: float, d_lo: float, d_hi: float, sections: int) -> float:
-    """Narrow the bracket [lo, hi] of a crossing, following the branch whose offsets
-    are d_lo < 0 < d_hi (or the reverse) at its ends: each step takes the offsets at
-    ``sections - 1`` points inside (``offsets(points)``; 2 sections is bisection) and
-    keeps the part where the branch changes sign.  Ends when the bracket is BRACKET
-    wide or the branch can no longer be told from the family's offsets."""
-    while hi - lo > BRACKET:
-        inner = [lo + (hi - lo) * k / sections for k in range(1, sections)]
-        targets = [d_lo + (d_hi - d_lo) * k / sections for k in range(1, sections)]
-        for p, target, found in zip(inner, targets, offsets(inner)):
-            d = _nearest(found or [], target)
-            if d is None or abs(d - d_lo) > abs(d_hi - d_lo) + 1e-12:
-                return p % TAU
-            if d * d_lo > 0:
-                lo, d_lo = p, d
-            else:
-                hi, d_hi = p, d
-                break
-    return 0.5 * (lo + hi) % TAU
+def _bisect(offsets, brackets: Sequence[tuple[float, float, float, float]],
+            sections: int) -> list[float]:
+    """Narrow each bracket ``(lo, hi, d_lo, d_hi)`` of a crossing, following the branch
+    whose offsets are d_lo < 0 < d_hi (or the reverse) at its ends: each step takes the
+    offsets at ``sections - 1`` points inside every bracket still open (one call of
+    ``offsets(points)`` for all; 2 sections is bisection) and keeps the part where the
+    branch changes sign.  A bracket ends when it is BRACKET wide or the branch can no
+    longer be told from the family's offsets."""
+    open_ = [list(b) for b in brackets]
+    found: list[float | None] = [None] * len(open_)
+    while True:
+        active = [k for k, b in enumerate(open_) if found[k] is None and b[1] - b[0] > BRACKET]
+        for k, b in enumerate(open_):
+            if found[k] is None and k not in active:
+                found[k] = 0.5 * (b[0] + b[1]) % TAU
+        if not active:
+            return [p for p in found if p is not None]
+        inner = {k: [open_[k][0] + (open_[k][1] - open_[k][0]) * i / sections
+                     for i in range(1, sections)] for k in active}
+        values = offsets([p for k in active for p in inner[k]])
+        for n, k in enumerate(active):
+            lo, hi, d_lo, d_hi = open_[k]
+            part = values[n * (sections - 1):(n + 1) * (sections - 1)]
+            for i, (p, got) in enumerate(zip(inner[k], part), start=1):
+                d = _nearest(got or [], d_lo + (d_hi - d_lo) * i / sections)
+                if d is None or abs(d - d_lo) > abs(d_hi - d_lo) + 1e-12:
+                    found[k] = p % TAU
+                    break
+                if d * d_lo > 0:
+                    lo, d_lo = p, d
+                else:
+                    hi, d_hi = p, d
+                    break
+            open_[k] = [lo, hi, d_lo, d_hi]
 
 
 def isolated_configurations(mechanism: Mechanism, equations: Sequence[Equation],
@@ -178,14 +194,22 @@ def _polished_at(equations, steps, copy: str, domains: Mapping[str, ArcSet], x: 
     found = rigid_cut.points(steps, x, [p], {**domains, copy: domains[x]}).at(0)
     if found is None:
         return _witnesses_at(equations, domains, x, p, precision)
-    out = []
+    out: list[dict[str, float]] = []
+    tried: list[dict[str, float]] = []
     for config in found:
-        if abs(math.remainder(config.pop(copy) - p, TAU)) > CROSSING_ROOM:
-            continue
+        if abs(math.remainder(config.pop(copy) - p, TAU)) > CROSSING_ROOM or any(
+                _same(config, other) for other in tried):
+            continue  # off the diagonal, or a configuration met already (a flat triangle's)
+        tried.append(config)
         polished = polish(list(equations), config, {}, room)
         if polished is not None and all(room[q].contains(v) for q, v in polished.items()):
             out.append(polished)
     return out
+
+
+def _same(one: Mapping[str, float], other: Mapping[str, float], tol: float = 1e-9) -> bool:
+    """Whether two configurations agree in every variable to ``tol`` (on the circle)."""
+    return all(abs(math.remainder(v - other[q], TAU)) <= tol for q, v in one.items())
 
 
 def _witnesses_at(equations, domains: Mapping[str, ArcSet], x: str, p: float,
