@@ -144,7 +144,9 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
     if sets is not None:
         domains.update({q: sets[q] for loop, _ in reduced.indicatrix_loops
                         if _binding_strokes(loop, domains) for q in loop.joints})
-    values = graph.mechanism_witness(equations, sets, precision, limits=domains) if sets is not None else None
+    values = None if sets is None or exact else _rigid_witness(equations, sets, domains)
+    if values is None and sets is not None:
+        values = graph.mechanism_witness(equations, sets, precision, limits=domains)
     for loop, spans in reduced.indicatrix_loops:  # §9.1: prismatic values by a linear system
         slid = prismatic_complete(loop, values) if values is not None else None
         if values is not None and slid is None and not spans:
@@ -200,6 +202,25 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
     return Solution(mechanism, assembles, mobility, results, values, res,
                     precision, time.perf_counter() - start, fix, blocked_by, four_bars, auxiliary,
                     isolated, not exact, reached, reached_at)
+
+
+def _rigid_witness(equations, sets, limits) -> dict[str, float] | None:
+    """Where a single cut leaves the equations rigid, a configuration in closed form
+    (``rigid_cut.points``) at the middle of the cut's longest arc, or of another,
+    closing every equation to 1e-12 strictly within the limits; else None."""
+    cuts = graph.cut_variables(equations)
+    steps = rigid_cut.plan(equations, cuts[0]) if len(cuts) == 1 else None
+    if steps is None:
+        return None
+    cut = cuts[0]
+    middles = [0.5 * (lo + hi) for lo, hi in sorted(sets[cut], key=lambda a: a[0] - a[1])]
+    found = rigid_cut.points(steps, cut, middles, limits)
+    for i in range(len(middles)):
+        for config in found.at(i) or []:
+            if max(eq.residual(config) for eq in equations) < 1e-12 and all(
+                    limits[q].contains(v, 0.0) for q, v in config.items()):
+                return config
+    return None
 
 
 def _drop_unreached(equations, sets, cut: str, blocks, reached, reached_at, precision: float):
