@@ -5,8 +5,8 @@
 (iii) the same questions numerically: for each joint, a grid of values, each
      tried by least squares on the full 4x4 loop equation from random starts.
 
-The exact solve is timed cold (the solver's caches emptied) in one process
-(LINKAGE_JOBS=1) and on two CPUs (its default where there are two).
+The exact solve is timed cold (the solver's caches emptied), best of three, in one
+process (LINKAGE_JOBS=1) and on two CPUs (its default where there are two).
 
 Run:  python benchmarks/bench_spatial.py [grid] [restarts]
 """
@@ -49,16 +49,22 @@ def scan(mechanism, grid: int, restarts: int, rng) -> int:
     return hits
 
 
-def cold_solve(mech, jobs: str):
-    """(solution, seconds) of a solve with the solver's caches emptied, as in a fresh
-    process, with LINKAGE_JOBS set to ``jobs`` ("1": one process; "": the default)."""
-    propagation.clear_caches()
-    os.environ[forked.JOBS_VARIABLE] = jobs
-    start = time.perf_counter()
-    solution = solve(mech)
-    seconds = time.perf_counter() - start
-    os.environ.pop(forked.JOBS_VARIABLE)
-    return solution, seconds
+def cold_solve(mech, jobs: str, runs: int = 3):
+    """(solution, seconds) of the best of ``runs`` solves, each with the solver's caches
+    emptied, as in a fresh process, with LINKAGE_JOBS set to ``jobs`` ("1": one
+    process; "": the default).  The best of a few: one run of 0.1 s varies by half
+    with the machine's minute."""
+    best = None
+    for _ in range(runs):
+        propagation.clear_caches()
+        os.environ[forked.JOBS_VARIABLE] = jobs
+        start = time.perf_counter()
+        solution = solve(mech)
+        seconds = time.perf_counter() - start
+        os.environ.pop(forked.JOBS_VARIABLE)
+        if best is None or seconds < best[1]:
+            best = solution, seconds
+    return best
 
 
 def main() -> None:

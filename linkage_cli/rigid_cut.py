@@ -482,7 +482,7 @@ def propagate_pieces(steps: Sequence[Step], cut: str, domains: Mapping[str, ArcS
         if q == cut:
             continue
         for k, arcs in _unions_by_piece(qlo, qhi, piece_of).items():
-            out[k][q] = ArcSet(arcs) & domains[q]
+            out[k][q] = ArcSet(arcs)  # the union cuts it by domains[q] (``_union_over_blocks``)
     for found in out:
         if found is not None:
             found.update({q: d for q, d in domains.items() if q not in found})
