@@ -80,7 +80,8 @@ def crossings(equations: Sequence[Equation], domains: Mapping[str, ArcSet], x: s
     """Values p* where a branch of Succ off the diagonal crosses it, inside the arcs
     of x's domain wider than a scan step (isolated fixed points elsewhere are
     already the domain's isolated values).  The scan's points, then the brackets'
-    bisections, run in two halves at once (``forked.halves``)."""
+    bisections, run in two halves at once (``forked.halves``); where the cut graph is
+    rigid, in one process, each a batch of closed forms (``_offsets``)."""
     split, copy = graph.split_at(equations, x)
     step = TAU / samples
     steps = rigid_cut.plan(split, x)

@@ -428,13 +428,11 @@ def _decides(equations, domains, x: str, value: float, precision: float, exact: 
 
 
 def _shared_domains_at_each(equations, domains, x: str, values: Sequence[float],
-                            precision: float, own=None, steps=None) -> list[Domains | None]:
-    """``shared_domains_at`` of each value.  With ``steps`` (x leaves the equations
-    rigid) from the configurations there (``rigid_cut.points``, all at once): each
-    shared variable's values in them, the same closed forms without propagation;
-    where a pinning is degenerate, by propagation."""
-    if steps is None:
-        return [shared_domains_at(equations, domains, x, v, precision, own) for v in values]
+                            precision: float, own, steps) -> list[Domains | None]:
+    """``shared_domains_at`` of each value, where x leaves the equations rigid
+    (``steps``): from the configurations there (``rigid_cut.points``, all at once),
+    each shared variable's values in them, the same closed forms without
+    propagation; where a pinning is degenerate, by propagation."""
     limits = _with_own_limits(equations, domains, own)
     found = rigid_cut.points(steps, x, values, limits)
     shared = shared_variables(equations) - {x}
@@ -500,7 +498,7 @@ def refine(equations: Sequence[Equation], domains: Domains, precision: float = 1
             return None
         result[x] = ArcSet(kept, tol=PROOF_MARGIN)
         result = _union_over_blocks(equations, result, x, precision, block, own_limits,
-                                    blocks if len(cuts) == 1 else None)
+                                    blocks if len(cuts) == 1 else None, steps)
         if result is None:
             return None
     return result
@@ -592,18 +590,20 @@ PROOF_MARGIN = 1e-8
 
 def _union_over_blocks(equations, domains: Domains, x: str, precision: float,
                        block: float, own=None,
-                       blocks: list[tuple[ArcSet, Domains]] | None = None) -> Domains | None:
+                       blocks: list[tuple[ArcSet, Domains]] | None = None,
+                       steps=None) -> Domains | None:
     """Each variable's domain: the union, over blocks of x's arcs no wider than
     ``block`` (widened by PROOF_MARGIN, as in ``_settle``), of the propagation
     with x in the block (``_propagate_blocks``; the two halves of the blocks at
-    once, ``forked.halves``)."""
+    once, ``forked.halves``).  ``steps``: x leaves the equations rigid
+    (``rigid_cut.plan``): the pieces but those about an isolated value are given by
+    ``rigid_cut.propagate_pieces`` instead."""
     pieces = []
     for lo, hi in domains[x].arcs:
         count = max(1, int(-(-(hi - lo) // block)))
         pieces += [ArcSet.closed(lo + (hi - lo) * k / count - PROOF_MARGIN,
                                  lo + (hi - lo) * (k + 1) / count + PROOF_MARGIN)
                    for k in range(count)]
-    steps = rigid_cut.plan(equations, x)
     # rigid once x is fixed: closed forms on intervals over thinner blocks; but pieces
     # about an isolated value, which propagation narrows at once onto it
     wide = [steps is not None and piece.measure() > RIGID_THINNEST for piece in pieces]

@@ -1,10 +1,11 @@
-"""Cycles that fixing the cut makes rigid: enclosures from closed forms on intervals.
+"""Cycles that fixing the cut makes rigid: configurations, and boxes on intervals.
 
-In the paper's triangulated loops (the spatial six-bar, cyclohexane) the cut
-x fixed, the equations can be taken in an order where each, once the
-vertices of variables already fixed are pinned, is a rigid triangle (§3):
-pinning vertex t between sides a and b leaves the side p and turns its
-neighbours by u and w,
+In the paper's triangulated loops (the spatial six-bar, cyclohexane), Figs. 8
+and 9 and two spherical loops sharing two joints, the cut x fixed, the
+equations can be taken in an order where each, once the vertices of
+variables already fixed are pinned, is a rigid triangle or a two-gon
+(``plan``).  Pinning vertex t between sides a and b leaves the side p and
+turns its neighbours by u and w,
 
     cos p = ca cb - sa sb ct,   u = atan2(sb st, sa cb + ca sb ct),
     w = atan2(sa st, ca sb + sa cb ct)
@@ -15,20 +16,26 @@ the exterior angle ``|v|`` between a and b opposite j with
     cos v = (ca cb - cj) / (sa sb)
 
 in two configurations, ``+|v|`` at every vertex or ``-|v|`` at every vertex
-(``equation.solve_triangle``).  A value of x gives at most two configurations
-per equation, so the mechanism is a few curves over x.
+(``equation.solve_triangle``); a two-gon ``Rx(v1) Rz(s1) Rx(v2) Rz(s2)``
+closes only with ``s1 = s2`` and both angles pi.  A value of x gives at most
+two configurations per equation, so the mechanism is a few curves over x.
 
-Over a block of x the same formulas evaluated on intervals (``_Interval``
-arithmetic, each result widened by ROUNDING) give, for each choice of
-configuration per equation, a box holding every configuration with x in the
-block: a *row*.  A row whose triangle cannot close, or whose variable misses
-its domain, is dropped.  The union of the rows over thin blocks is an outer
-enclosure like the union of exact propagations over wider blocks
-(``graph._union_over_blocks``), and tighter: a row follows its curve, where a
-block's propagation holds the box of every variable's range over the block.
+- ``points``: every configuration at many values of x at once, in numpy
+  (the half-angle form of the cosine law, exact at flat triangles, as
+  ``equation._half_angle_bound``; these are that module's formulas on arrays).
+- ``rows``: over a block of x the same formulas on intervals, each result
+  widened by ROUNDING, give for each choice of configuration per equation a
+  box holding every configuration with x in the block: a *row*.  A row
+  whose triangle cannot close, or whose variable misses its domain, is
+  dropped.  ``propagate_pieces``: the union of the rows over thin blocks,
+  split further at the unions' ends, is an outer enclosure like the union
+  of exact propagations over wider blocks (``graph._union_over_blocks``),
+  and tighter: a row follows its curve, where a block's propagation holds
+  the box of every variable's range over the block.
 
 Circular intervals are ``(lo, hi)`` arrays with ``lo <= hi``; a width of
-2*pi or more is the whole circle.
+2*pi or more is the whole circle.  Constants stay floats (a constant side's
+cosine is computed once, not once per row).
 """
 
 from __future__ import annotations
