@@ -21,8 +21,9 @@ closes only with ``s1 = s2`` and both angles pi.  A value of x gives at most
 two configurations per equation, so the mechanism is a few curves over x.
 
 - ``points``: every configuration at many values of x at once, in numpy
-  (the half-angle form of the cosine law, exact at flat triangles, as
-  ``equation._half_angle_bound``; these are that module's formulas on arrays).
+  (the half-angle form of the cosine law, exact at flat triangles:
+  ``strata.half_angle_bound``, ``equation._half_angle_bound`` on arrays; the
+  pinning is ``equation._pin_between_sides`` on arrays).
 - ``rows``: over a block of x the same formulas on intervals, each result
   widened by ROUNDING, give for each choice of configuration per equation a
   box holding every configuration with x in the block: a *row*.  A row
@@ -47,7 +48,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .arcs import ATOL, TAU, ArcSet
-from .equation import HALF_SUM_ATOL, SIDE_ATOL, Equation
+from .equation import SIDE_ATOL, Equation
+from .strata import half_angle_bound
 
 #: every interval result is widened by this much (times 1 + its magnitude): far
 #: above the rounding of one operation on numbers of order 1, far below ATOL
@@ -155,7 +157,7 @@ def _points_through(step: Step, values: dict[str, np.ndarray], origin: np.ndarra
     if len(sides) == 3:
         angles, closes = [], np.ones(rows, dtype=bool)
         for k in range(3):
-            m, p = _half_angle_products(sides[k - 1], sides[k], sides[(k + 1) % 3])
+            m, p = half_angle_bound(sides[k - 1], sides[k], sides[(k + 1) % 3])
             closes &= (m >= 0.0) & (p >= 0.0)
             v = np.where(p > 0.0, 2.0 * np.arctan2(np.sqrt(np.abs(m)), np.sqrt(np.abs(p))), np.pi)
             angles.append(np.concatenate([v, -v]))
@@ -171,17 +173,6 @@ def _points_through(step: Step, values: dict[str, np.ndarray], origin: np.ndarra
         keep &= _within(out[name], domains[name])
     return ({q: v[keep] for q, v in out.items()}, np.tile(origin, copies)[keep],
             origin[bad])
-
-
-def _half_angle_products(a: np.ndarray, b: np.ndarray, j: np.ndarray) -> Pair:
-    """``equation._half_angle_bound`` on arrays: ``(m, p)`` with
-    ``1 - cos v = 2m/(sin a sin b)`` for the exterior angle v opposite j; half-sums
-    within HALF_SUM_ATOL of 0 or pi have sine exactly 0."""
-    def sine(h):
-        snap = (np.abs(h) <= HALF_SUM_ATOL) | (np.abs(h - np.pi) <= HALF_SUM_ATOL)
-        return np.where(snap, 0.0, np.sin(h))
-    return (sine((a + b + j) / 2) * sine((a + b - j) / 2),
-            sine((j + a - b) / 2) * sine((j - a + b) / 2))
 
 
 def _within(v: np.ndarray, domain: ArcSet) -> np.ndarray:

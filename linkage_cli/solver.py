@@ -135,6 +135,9 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
     exact = graph.is_acyclic(equations)
     # a cycle's fixed point is approached linearly; ``refine`` makes the sets tight
     sets = graph.propagate(equations, domains, precision if exact else graph.CYCLE_PROGRESS)
+    cuts = graph.cut_variables(equations) if sets is not None and not exact else []
+    cut = cuts[0] if len(cuts) == 1 else None
+    steps = rigid_cut.plan(equations, cut) if cut is not None else None  # rigid once cut
     trace: list[dict[str, ArcSet]] = []  # exact domains at cut values that close
     blocks: list = []  # the union's blocks of the cut, with their propagated domains
     if sets is not None and not exact:
@@ -144,7 +147,8 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
     if sets is not None:
         domains.update({q: sets[q] for loop, _ in reduced.indicatrix_loops
                         if _binding_strokes(loop, domains) for q in loop.joints})
-    values = None if sets is None or exact else _rigid_witness(equations, sets, domains)
+    values = None if sets is None or steps is None else _rigid_witness(
+        equations, steps, cut, sets, domains)
     if values is None and sets is not None:
         values = graph.mechanism_witness(equations, sets, precision, limits=domains)
     for loop, spans in reduced.indicatrix_loops:  # §9.1: prismatic values by a linear system
@@ -182,17 +186,15 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
     four_bars = tuple(fb for loop, (lo, hi) in zip(mechanism.loops, reduced.loops)
                       if hi - lo == 1 and (fb := four_bar(loop.name, equations[lo])) is not None)
     auxiliary = tuple((a, sets[a]) for a in reduced.auxiliary)
-    cuts = graph.cut_variables(equations) if assembles and not exact else []
-    isolated = tuple(isolated_configurations(mechanism, equations, sets, cuts[0], precision)
-                     if len(cuts) == 1 else ())
+    isolated = tuple(isolated_configurations(mechanism, equations, sets, cut, precision)
+                     if assembles and cut is not None else ())
     reached, reached_at = (_reached(mechanism, equations, sets, domains, trace,
                                     [configuration, *isolated] if res < reach.RESIDUAL
-                                    else list(isolated),
-                                    cuts[0] if len(cuts) == 1 else None, precision)
+                                    else list(isolated), cut, steps, precision)
                            if assembles and not exact else ({}, {}))
     if any(None in ends for ends in reached.values()):
         if blocks:  # a single cut
-            sets, reached, reached_at = _drop_unreached(equations, sets, cuts[0], blocks,
+            sets, reached, reached_at = _drop_unreached(equations, sets, cut, blocks,
                                                         reached, reached_at, precision)
         sets, reached, reached_at = reach.join_slivers(sets, reached, reached_at)
         reached, reached_at = _witness_unreached(mechanism, equations, sets, domains, reached,
@@ -204,15 +206,10 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
                     isolated, not exact, reached, reached_at)
 
 
-def _rigid_witness(equations, sets, limits) -> dict[str, float] | None:
-    """Where a single cut leaves the equations rigid, a configuration in closed form
-    (``rigid_cut.points``) at the middle of the cut's longest arc, or of another,
+def _rigid_witness(equations, steps, cut: str, sets, limits) -> dict[str, float] | None:
+    """Where the cut leaves the equations rigid (``steps``), a configuration in closed
+    form (``rigid_cut.points``) at the middle of the cut's longest arc, or of another,
     closing every equation to 1e-12 strictly within the limits; else None."""
-    cuts = graph.cut_variables(equations)
-    steps = rigid_cut.plan(equations, cuts[0]) if len(cuts) == 1 else None
-    if steps is None:
-        return None
-    cut = cuts[0]
     middles = [0.5 * (lo + hi) for lo, hi in sorted(sets[cut], key=lambda a: a[0] - a[1])]
     found = rigid_cut.points(steps, cut, middles, limits)
     for i in range(len(middles)):
@@ -256,21 +253,21 @@ def _witness_in(equations, sets, own, q: str, arc: ArcSet, precision: float):
 
 
 def _reached(mechanism: Mechanism, equations: Sequence[Equation], sets, own, trace,
-             configurations, cut: str | None, precision: float):
+             configurations, cut: str | None, steps, precision: float):
     """``reach.reached_ends`` of an enclosure: candidates along the traced trajectories
     and the values of verified ``configurations``; a trajectory's candidate counts
     once its configuration closes every loop's 4x4 product and every equation.
     An arc of the ``cut`` that no traced value fell in (an isolated fixed point,
     narrower than the scan's step) gets a whole-mechanism witness of its own
     (``_witness_unreached`` gives one to any arc still without a reached value, once
-    ``_drop_unreached`` and ``reach.join_slivers`` have run)."""
+    ``_drop_unreached`` and ``reach.join_slivers`` have run).  ``steps``: the cut's
+    plan where it leaves the equations rigid (``rigid_cut.plan``), else None."""
     joints = [j.name for j in mechanism.joints]
     configurations = list(configurations)
     # a branch ends at a cut end, where values go as sqrt; an arc too thin for that
     # (a fixed joint, an isolated value) is tried at its middle
     near_ends = [p for lo, hi in (sets[cut] if cut is not None else ())
                  for p in reach.approach(lo, hi) or [0.5 * (lo + hi)]]
-    steps = rigid_cut.plan(equations, cut) if cut is not None else None
     found: list = []
     trace = list(trace)
     if steps is not None:  # the configurations at the traced cut values, in closed form

@@ -63,7 +63,7 @@ def _sines(h: np.ndarray) -> np.ndarray:
     return np.where(flat, 0.0, np.sin(h))
 
 
-def _bound(a, b, j):
+def half_angle_bound(a, b, j):
     """``_half_angle_bound`` of arrays: (m, p)."""
     m = _sines((a + b + j) / 2) * _sines((a + b - j) / 2)
     p = _sines((j + a - b) / 2) * _sines((j - a + b) / 2)
@@ -94,11 +94,11 @@ def exterior_ranges(sides: np.ndarray):
     others[k, (k - 1) % n] = False
     j1, j2 = _closure_ranges(sides, others)
     a, b = sides[:, (k - 1) % n], sides
-    m, p = _bound(a, b, j1)
+    m, p = half_angle_bound(a, b, j1)
     ok = m >= -PRODUCT_SLACK
     m = np.maximum(m, 0.0)
     outer = np.where(p > 0.0, 2.0 * np.arctan2(np.sqrt(m), np.sqrt(np.maximum(p, 0.0))), math.pi)
-    m, p = _bound(a, b, j2)
+    m, p = half_angle_bound(a, b, j2)
     ok &= p >= -PRODUCT_SLACK
     p = np.maximum(p, 0.0)
     inner = np.where(m > 0.0, 2.0 * np.arctan2(np.sqrt(np.maximum(m, 0.0)), np.sqrt(p)), 0.0)
