@@ -49,6 +49,20 @@ def tz4(a: float) -> np.ndarray:
     return _homogeneous(translation=(0.0, 0.0, a))
 
 
+def transforms(kind: str, x: np.ndarray) -> np.ndarray:
+    """The 4x4 transforms ``rx4``, ``rz4``, ``tx4`` or ``tz4`` (``kind`` "Rx", "Rz", "Tx"
+    or "Tz") at each value of the array x, shape (len(x), 4, 4)."""
+    m = np.zeros((len(x), 4, 4))
+    m[:, [0, 1, 2, 3], [0, 1, 2, 3]] = 1.0
+    if kind in ("Rx", "Rz"):
+        c, s = np.cos(x), np.sin(x)
+        i, j = (1, 2) if kind == "Rx" else (0, 1)
+        m[:, i, i], m[:, i, j], m[:, j, i], m[:, j, j] = c, -s, s, c
+    else:
+        m[:, 0 if kind == "Tx" else 2, 3] = x
+    return m
+
+
 def decompose_xzx(m: np.ndarray) -> tuple[float, float, float]:
     """Angles ``(u, p, w)`` with ``m = rx(u) @ rz(p) @ rx(w)`` and ``p`` in ``[0, pi]``.
 

@@ -23,7 +23,7 @@ from .prismatic import prismatic_joints, stroke_bounds
 from .propagation import sampled_solutions
 from .reach import Trajectory
 from .reduction import mechanism_equations
-from .rotations import rx4, rz4, tx4, tz4
+from .rotations import rx4, rz4, transforms, tx4, tz4
 
 _MATRIX = {"Rx": rx4, "Rz": rz4, "Tx": tx4, "Tz": tz4}
 
@@ -78,6 +78,16 @@ def loop_matrix(loop: Loop, values: Mapping[str, float]) -> np.ndarray:
     m = np.eye(4)
     for f in loop.factors:
         m = m @ factor_matrix(f, values)
+    return m
+
+
+def loop_matrices(loop: Loop, values: Mapping[str, np.ndarray]) -> np.ndarray:
+    """``loop_matrix`` at many configurations at once: each joint's values an array of
+    length n, the products of shape (n, 4, 4)."""
+    n = len(next(iter(values.values())))
+    m = np.broadcast_to(np.eye(4), (n, 4, 4))
+    for f in loop.factors:
+        m = m @ transforms(f.kind, f.const + (f.sign * values[f.joint] if f.joint else np.zeros(n)))
     return m
 
 
@@ -273,8 +283,9 @@ def _reached(mechanism: Mechanism, equations: Sequence[Equation], sets, own, tra
     if steps is not None:  # the configurations at the traced cut values, in closed form
         dense = [lo + (hi - lo) * k / n for lo, hi in sets[cut]
                  for n in [max(1, math.ceil((hi - lo) / REACH_STEP))] for k in range(n + 1)]
-        found, near_ends = _rigid_candidates(steps, cut, [d[cut].arcs[0][0] for d in trace]
-                                             + near_ends + dense, own, sets)
+        found, near_ends = _rigid_candidates(mechanism, equations, steps, cut,
+                                             [d[cut].arcs[0][0] for d in trace] + near_ends
+                                             + dense, own, sets)
         trace = []
     for p in near_ends:
         exact = graph.shared_domains_at(equations, sets, cut, p, precision, own)
@@ -293,10 +304,7 @@ def _reached(mechanism: Mechanism, equations: Sequence[Equation], sets, own, tra
 
     def verify(q: str, value: float, how) -> dict[str, float] | None:
         if isinstance(how, _Built):  # strictly within the limits, as a witness is
-            values = how.values
-            closes = _loops_close(mechanism, values) and max(
-                eq.residual(values) for eq in equations) < reach.RESIDUAL
-            return values if closes and all(own[j].contains(values[j], 0.0) for j in joints) else None
+            return how.values if how.closes else None
         if not isinstance(how, Trajectory):  # a configuration verified already
             return how
         private = q not in how.shared
@@ -319,27 +327,56 @@ REACH_STEP = TAU / 2880
 
 @dataclass(frozen=True)
 class _Built:
-    """A configuration built in closed form (``rigid_cut.points``), to be verified."""
+    """A configuration built in closed form (``rigid_cut.points``), and whether it closes
+    every loop's 4x4 product and every equation strictly within the joints' limits
+    (``_closing_each``)."""
 
     values: dict[str, float]
+    closes: bool
 
 
-def _rigid_candidates(steps, cut: str, values: Sequence[float], own, sets):
+def _rigid_candidates(mechanism: Mechanism, equations, steps, cut: str,
+                      values: Sequence[float], own, sets):
     """``reach`` candidates (variable, value, ``_Built``) of the configurations at the cut
     values, where the cut leaves the equations rigid: per variable, those nearest the ends
     of each arc of its enclosure in ``sets`` (``reach.nearest_ends``: the ones
-    ``reach.reached_ends`` may try); and the values where a pinning is degenerate, left
-    to trace by propagation."""
+    ``reach.reached_ends`` may try), verified all at once; and the values where a
+    pinning is degenerate, left to trace by propagation."""
     found = rigid_cut.points(steps, cut, values, own)
     degenerate = [v for i, v in enumerate(values) if found.degenerate[i]]
-    built: dict[int, _Built] = {}
-    candidates = []
-    for q, column in found.values.items():
-        for r in reach.nearest_ends(sets[q], column).tolist():
-            if r not in built:
-                built[r] = _Built({p: float(c[r]) for p, c in found.values.items()})
-            candidates.append((q, float(column[r]), built[r]))
+    nearest = {q: reach.nearest_ends(sets[q], column) for q, column in found.values.items()}
+    chosen = np.unique(np.concatenate([np.array([], dtype=int), *nearest.values()]))
+    configurations = {q: column[chosen] for q, column in found.values.items()}
+    closes = _closing_each(mechanism, equations, configurations, own)
+    built = {r: _Built({q: float(c[k]) for q, c in configurations.items()}, bool(closes[k]))
+             for k, r in enumerate(chosen.tolist())}
+    candidates = [(q, float(found.values[q][r]), built[r])
+                  for q, rows in nearest.items() for r in rows.tolist()]
     return candidates, degenerate
+
+
+def _closing_each(mechanism: Mechanism, equations, configurations: Mapping[str, np.ndarray],
+                  own) -> np.ndarray:
+    """Which of n configurations (each variable's values an array of length n) close every
+    loop's 4x4 product and every equation (spherical: a rigid plan's) to
+    ``reach.RESIDUAL``, each joint strictly within its limits: the test of a witness,
+    all at once.  None close when a joint has no values (a slider of a §9.1 loop)."""
+    n = len(next(iter(configurations.values())))
+    if any(j.name not in configurations for j in mechanism.joints):
+        return np.zeros(n, dtype=bool)
+    closes = np.ones(n, dtype=bool)
+    for j in mechanism.joints:
+        closes &= np.array([own[j.name].contains(v, 0.0) for v in configurations[j.name].tolist()],
+                           dtype=bool)
+    for loop in mechanism.loops:
+        m = loop_matrices(loop, configurations)
+        closes &= np.max(np.abs(m - np.eye(4)), axis=(1, 2)) < reach.RESIDUAL
+    for eq in equations:
+        m = np.broadcast_to(np.eye(4), (n, 4, 4))
+        for vertex, side in zip(eq.vertices, eq.sides):
+            m = m @ transforms("Rx", vertex.angle(configurations)) @ transforms("Rz", np.full(n, side))
+        closes &= np.max(np.abs(m - np.eye(4)), axis=(1, 2)) < reach.RESIDUAL
+    return closes
 
 
 def _loops_close(mechanism: Mechanism, values: Mapping[str, float]) -> bool:
@@ -494,15 +531,12 @@ def closure_rank(mechanism: Mechanism, values: Mapping[str, float],
     """Rank of the loop-closure Jacobian (central differences of every loop's 4x4
     product) with respect to the ``free`` joints (default: all)."""
     free = free if free is not None else [j.name for j in mechanism.joints]
-    h = 1e-6
-    columns = []
-    for q in free:
-        plus, minus = dict(values), dict(values)
-        plus[q] += h
-        minus[q] -= h
-        columns.append(np.concatenate([
-            (loop_matrix(loop, plus) - loop_matrix(loop, minus))[:3, :].ravel() / (2 * h)
-            for loop in mechanism.loops
-        ]))
-    return int(np.linalg.matrix_rank(np.array(columns).T, tol=1e-6))
-
+    h, n = 1e-6, len(free)
+    shifted = {q: np.full(2 * n, float(v)) for q, v in values.items()}  # + h, then - h
+    for k, q in enumerate(free):
+        shifted[q][k] += h
+        shifted[q][n + k] -= h
+    columns = np.concatenate([(m[:n] - m[n:])[:, :3, :].reshape(n, 12) / (2 * h)
+                              for m in (loop_matrices(loop, shifted) for loop in mechanism.loops)],
+                             axis=1)
+    return int(np.linalg.matrix_rank(columns.T, tol=1e-6))

@@ -12,8 +12,8 @@ from hypothesis import strategies as st
 from linkage_cli import graph, spec
 from linkage_cli.arcs import ArcSet, IntervalSet
 from linkage_cli.reduction import mechanism_equations
-from linkage_cli.rotations import rz4, tx4
-from linkage_cli.solver import solve
+from linkage_cli.rotations import rx4, rz4, transforms, tx4, tz4
+from linkage_cli.solver import _closing_each, loop_matrices, loop_matrix, solve
 from linkage_cli.triangulation import merge_pair
 
 from .examples import solved
@@ -34,6 +34,35 @@ def sets_of(solution):
 def test_eq20_merges_two_translations(d1, f1, d2):
     f2, d3, f3 = merge_pair(d1, f1, d2)
     assert np.allclose(tx4(d1) @ rz4(f1) @ tx4(d2), rz4(f2) @ tx4(d3) @ rz4(f3), atol=1e-12)
+
+
+@settings(max_examples=40, derandomize=True, deadline=None)
+@given(st.lists(st.floats(-10, 10), min_size=1, max_size=6))
+def test_transforms_at_many_values_are_the_4x4_factors(xs):
+    for kind, one in (("Rx", rx4), ("Rz", rz4), ("Tx", tx4), ("Tz", tz4)):
+        assert np.allclose(transforms(kind, np.array(xs)), [one(x) for x in xs], atol=1e-15)
+
+
+def test_loop_products_and_closure_at_many_configurations_are_those_one_by_one():
+    """``loop_matrices`` against ``loop_matrix`` at random joint values; ``_closing_each``
+    on a witness (closes), the witness nudged off the loop (does not), and the witness
+    turned a whole turn (closes), and the witness under a limit that excludes it."""
+    mech, solution = solved("two-loops-sharing-two-joints")
+    rng = np.random.default_rng(5)
+    random = {j.name: rng.uniform(0, 2 * math.pi, 7) for j in mech.joints}
+    for loop in mech.loops:
+        batch = loop_matrices(loop, random)
+        for k in range(7):
+            assert np.allclose(batch[k], loop_matrix(loop, {q: v[k] for q, v in random.items()}),
+                               atol=1e-13)
+    equations = mechanism_equations(mech).equations
+    limits = {j.name: j.limits for j in mech.joints}
+    config = solution.witness
+    nudged = [{**config, "b": config["b"] + 1e-6}, {q: v + 2 * math.pi for q, v in config.items()}]
+    many = {q: np.array([c[q] for c in [config, *nudged]]) for q in config}
+    assert _closing_each(mech, equations, many, limits).tolist() == [True, False, True]
+    elsewhere = {**limits, "a": ArcSet.closed(config["a"] + 0.1, config["a"] + 0.2)}
+    assert _closing_each(mech, equations, many, elsewhere).tolist() == [False, False, False]
 
 
 def test_six_bar_triangle_and_equations_are_the_papers():
