@@ -165,14 +165,17 @@ def _points_through(step: Step, values: dict[str, np.ndarray], origin: np.ndarra
     else:
         closes = np.abs(sides[0] - sides[1]) <= CLOSING
         angles = [np.full(rows, np.pi), np.full(rows, np.pi)]
-    copies = len(closes) // max(rows, 1)
-    out = {q: np.tile(v, copies) for q, v in values.items()}
+    copies = 2 if len(sides) == 3 else 1  # both configurations of a triangle
     keep = closes
+    found = {}
     for (name, sign, const), angle in zip(vertices, angles):
-        out[name] = np.remainder(sign * (angle - np.tile(const, copies)), TAU)
-        keep &= _within(out[name], domains[name])
-    return ({q: v[keep] for q, v in out.items()}, np.tile(origin, copies)[keep],
-            origin[bad])
+        found[name] = np.remainder(sign * (angle - np.concatenate([const] * copies)), TAU)
+        keep &= _within(found[name], domains[name])
+    kept = np.flatnonzero(keep)
+    source = kept % max(rows, 1)  # the configuration each kept one was copied from
+    out = {q: v[source] for q, v in values.items()}
+    out.update({q: v[kept] for q, v in found.items()})
+    return out, origin[source], origin[bad]
 
 
 def _within(v: np.ndarray, domain: ArcSet) -> np.ndarray:
@@ -219,29 +222,41 @@ def _hull(*values) -> Pair:
             np.maximum(np.maximum(values[0], values[1]), np.maximum(values[2], values[3])))
 
 
-def _cos(a: Pair) -> Pair:
-    """The exact image of the circular interval under cos (widened)."""
+def _cos_sin(a: Pair) -> tuple[Pair, Pair]:
+    """The exact images of the circular interval under cos and under sin (widened by
+    2*ROUNDING: they lie in [-1, 1]).  Each is its ends' hull, or reaches +-1 where the
+    interval holds a multiple k*pi/2 at which it peaks (k = 0, 1, 2, 3 mod 4 for cos's
+    1, sin's 1, cos's -1, sin's -1): those in [lo, hi] run from ceil(lo / (pi/2)) to
+    floor(hi / (pi/2)).  A constant gives floats."""
     lo, hi = a
-    if isinstance(lo, float) and lo == hi:  # a constant
-        return _widen(math.cos(lo), math.cos(lo))
-    first, last = np.cos(lo), np.cos(hi)
-    has_max = np.floor(hi / TAU) >= np.ceil(lo / TAU)  # some 2*pi*k inside
-    has_min = np.floor((hi - np.pi) / TAU) >= np.ceil((lo - np.pi) / TAU)
-    top = np.where(has_max, 1.0, np.maximum(first, last))
-    bottom = np.where(has_min, -1.0, np.minimum(first, last))
-    return _widen(bottom, top)
+    if isinstance(lo, float) and lo == hi:
+        c, s = math.cos(lo), math.sin(lo)
+        return (c - 2 * ROUNDING, c + 2 * ROUNDING), (s - 2 * ROUNDING, s + 2 * ROUNDING)
+    first = np.ceil(lo / QUARTER)
+    span = np.floor(hi / QUARTER) - first
+
+    def peaks(k: float) -> np.ndarray:
+        return np.remainder(k - first, 4.0) <= span
+
+    pairs = []
+    for f, top, bottom in ((np.cos, 0.0, 2.0), (np.sin, 1.0, 3.0)):
+        at_lo, at_hi = f(lo), f(hi)
+        pairs.append((np.where(peaks(bottom), -1.0, np.minimum(at_lo, at_hi)) - 2 * ROUNDING,
+                      np.where(peaks(top), 1.0, np.maximum(at_lo, at_hi)) + 2 * ROUNDING))
+    return pairs[0], pairs[1]
 
 
-def _sin(a: Pair) -> Pair:
-    return _cos((a[0] - np.pi / 2, a[1] - np.pi / 2))
+#: a quarter turn
+QUARTER = 0.5 * np.pi
 
 
 def _acos(c: Pair) -> tuple[Pair, np.ndarray]:
-    """``acos`` of the cosines in [-1, 1] (an interval of [0, pi]), and which rows have
-    any (within CLOSING)."""
+    """``acos`` of the cosines in [-1, 1] (an interval of [0, pi], widened by 5*ROUNDING:
+    ``_widen`` of such angles), and which rows have any (within CLOSING)."""
     lo, hi = c
     closes = (lo <= 1.0 + CLOSING) & (hi >= -1.0 - CLOSING)
-    return _widen(np.arccos(np.clip(hi, -1.0, 1.0)), np.arccos(np.clip(lo, -1.0, 1.0))), closes
+    return (np.arccos(np.clip(hi, -1.0, 1.0)) - 5 * ROUNDING,
+            np.arccos(np.clip(lo, -1.0, 1.0)) + 5 * ROUNDING), closes
 
 
 def _div_positive(n: Pair, d: Pair) -> Pair:
@@ -254,12 +269,13 @@ def _div_positive(n: Pair, d: Pair) -> Pair:
 
 def _atan2(y: Pair, x: Pair) -> Pair:
     """The angles of the points of the box ``x * y`` (the whole circle when it holds the
-    origin): spanned by its corners, which lie within half a turn of each other."""
+    origin): spanned by its corners, which lie within half a turn of each other (within
+    2*pi of 0, widened by 8*ROUNDING: ``_widen`` of such angles)."""
     first = np.arctan2(y[0], x[0])
     offsets = [np.remainder(np.arctan2(yy, xx) - first + np.pi, TAU) - np.pi
                for yy, xx in ((y[0], x[1]), (y[1], x[0]), (y[1], x[1]))]
     low, high = _hull(0.0, *offsets)
-    lo, hi = _widen(first + low, first + high)
+    lo, hi = first + low - 8 * ROUNDING, first + high + 8 * ROUNDING
     origin = (x[0] <= ROUNDING) & (x[1] >= -ROUNDING) & (y[0] <= ROUNDING) & (y[1] >= -ROUNDING)
     return np.where(origin, 0.0, lo), np.where(origin, TAU, hi)
 
@@ -267,18 +283,17 @@ def _atan2(y: Pair, x: Pair) -> Pair:
 def _pin(a: Pair, b: Pair, t: Pair) -> tuple[Pair, Pair, Pair]:
     """``(p, u, w)`` of pinning a vertex at angles t between sides a and b (the module
     docstring's formulas, on intervals)."""
-    ca, sa, cb, sb, ct, st = _cos(a), _sin(a), _cos(b), _sin(b), _cos(t), _sin(t)
+    (ca, sa), (cb, sb), (ct, st) = _cos_sin(a), _cos_sin(b), _cos_sin(t)
     p, _ = _acos(_sub(_mul(ca, cb), _mul(_mul(sa, sb), ct)))
     u = _atan2(_mul(sb, st), _add(_mul(sa, cb), _mul(_mul(ca, sb), ct)))
     w = _atan2(_mul(sa, st), _add(_mul(ca, sb), _mul(_mul(sa, cb), ct)))
     return p, u, w
 
 
-def _exterior(a: Pair, b: Pair, j: Pair) -> tuple[Pair, np.ndarray]:
+def _exterior(ca: Pair, sa: Pair, cb: Pair, sb: Pair, cj: Pair) -> tuple[Pair, np.ndarray]:
     """``|v|`` of a triangle between sides a and b opposite j (the cosine law on
-    intervals), and which rows close."""
-    ca, sa, cb, sb = _cos(a), _sin(a), _cos(b), _sin(b)
-    return _acos(_div_positive(_sub(_mul(ca, cb), _cos(j)), _mul(sa, sb)))
+    intervals, from the sides' cosines and sines), and which rows close."""
+    return _acos(_div_positive(_sub(_mul(ca, cb), cj), _mul(sa, sb)))
 
 
 def _clip(q: Pair, domain: ArcSet) -> tuple[Pair, np.ndarray]:
@@ -326,16 +341,20 @@ def _through(step: Step, values: dict[str, Pair], origin: np.ndarray,
     sides = [(_each_row(lo, rows), _each_row(hi, rows)) for lo, hi in sides]
     angles, closes = _triangle(sides) if len(sides) == 3 else _two_gon(sides)
     copies = len(angles[0][0]) // rows
-    out = {q: (np.tile(lo, copies), np.tile(hi, copies)) for q, (lo, hi) in values.items()}
     keep = closes
+    found = {}
     for (name, sign, const), angle in zip(vertices, angles):
-        q = _sub(angle, (np.tile(_each_row(const[0], rows), copies),
-                         np.tile(_each_row(const[1], rows), copies)))
+        q = _sub(angle, tuple(c if isinstance(c, float) else np.concatenate([c] * copies)
+                              for c in const))
         if sign < 0:
             q = (-q[1], -q[0])
-        out[name], meets = _clip(q, domains[name])
+        found[name], meets = _clip(q, domains[name])
         keep &= meets
-    return {q: (lo[keep], hi[keep]) for q, (lo, hi) in out.items()}, np.tile(origin, copies)[keep]
+    kept = np.flatnonzero(keep)
+    source = kept % rows  # the row each kept one was copied from
+    out = {q: (lo[source], hi[source]) for q, (lo, hi) in values.items()}
+    out.update({q: (lo[kept], hi[kept]) for q, (lo, hi) in found.items()})
+    return out, origin[source]
 
 
 def _each_row(value, rows: int) -> np.ndarray:
@@ -348,8 +367,9 @@ def _triangle(sides: list[Pair]) -> tuple[list[Pair], np.ndarray]:
     twice: ``+|v|`` at every vertex, then ``-|v|``), and which rows close."""
     closes = np.ones(len(sides[0][0]), dtype=bool)
     angles = []
+    trig = [_cos_sin(side) for side in sides]
     for k in range(3):
-        (lo, hi), ok = _exterior(sides[k - 1], sides[k], sides[(k + 1) % 3])
+        (lo, hi), ok = _exterior(*trig[k - 1], *trig[k], trig[(k + 1) % 3][0])
         angles.append((np.concatenate([lo, -hi]), np.concatenate([hi, -lo])))
         closes &= ok
     return angles, np.concatenate([closes, closes])

@@ -36,13 +36,27 @@ sides = st.tuples(st.floats(0.01, math.pi - 0.01), st.floats(0, 0.3))
 
 @settings(max_examples=200, derandomize=True, deadline=None)
 @given(intervals, fractions)
-def test_cos_and_sin_of_an_interval_hold_every_value(interval, fracs):
+def test_cos_and_sin_of_an_interval_hold_every_value_and_no_more(interval, fracs):
     lo, width = interval
-    c, s = rigid_cut._cos(pair(lo, lo + width)), rigid_cut._sin(pair(lo, lo + width))
+    c, s = rigid_cut._cos_sin(pair(lo, lo + width))
     for f in fracs:
         t = lo + f * width
         assert c[0][0] <= math.cos(t) <= c[1][0]
         assert s[0][0] <= math.sin(t) <= s[1][0]
+    # the image, not more: within a grid step (both are 1-Lipschitz) of a dense sample
+    grid = np.linspace(lo, lo + width, 20001)
+    for (low, high), values in ((c, np.cos(grid)), (s, np.sin(grid))):
+        assert values.min() - width / 20000 - 1e-12 <= low[0] <= values.min()
+        assert values.max() <= high[0] <= values.max() + width / 20000 + 1e-12
+
+
+@settings(max_examples=100, derandomize=True, deadline=None)
+@given(st.floats(-10, 10))
+def test_cos_and_sin_of_a_constant_are_floats_about_it(t):
+    (clo, chi), (slo, shi) = rigid_cut._cos_sin((t, t))
+    assert all(isinstance(v, float) for v in (clo, chi, slo, shi))
+    assert clo <= math.cos(t) <= chi and chi - clo < 1e-12
+    assert slo <= math.sin(t) <= shi and shi - slo < 1e-12
 
 
 @settings(max_examples=200, derandomize=True, deadline=None)
