@@ -431,11 +431,13 @@ def _at_ends(values: dict[str, Pair], cut: str, limits: Mapping[str, ArcSet]) ->
     ends of its limit, where thinner blocks cannot help), the ENDS_SPLIT widest rows in
     that variable that reach it (many rows can share an end that a domain's end sets
     elsewhere in the chain: splitting them all would multiply them for nothing)."""
+    names = [q for q in values if q != cut]
+    unions = _unions_of_each(values, names)
     chosen: list[np.ndarray] = []
-    for q, (lo, hi) in values.items():
-        union = union_arcs(lo, hi)
-        if q == cut or union.is_full() or union.is_empty():
+    for q, union in zip(names, unions):
+        if union.is_full() or union.is_empty():
             continue
+        lo, hi = values[q]
         limit = limits[q]
         for v, ends in ((lo, [a for a, _ in union]), (hi, [b for _, b in union])):
             for e in ends:
@@ -445,6 +447,17 @@ def _at_ends(values: dict[str, Pair], cut: str, limits: Mapping[str, ArcSet]) ->
                 at = np.flatnonzero(np.abs(np.remainder(v - e + np.pi, TAU) - np.pi) <= ATOL)
                 chosen.append(at[np.argsort(lo[at] - hi[at])][:ENDS_SPLIT])
     return np.concatenate(chosen) if chosen else np.array([], dtype=int)
+
+
+def _unions_of_each(values: dict[str, Pair], names: Sequence[str]) -> list[ArcSet]:
+    """``union_arcs`` of each named variable's rows, all in one ``_unions_by_piece``."""
+    if not names or not len(values[names[0]][0]):
+        return [ArcSet.empty() for _ in names]
+    rows = len(values[names[0]][0])
+    merged = _unions_by_piece(np.concatenate([values[q][0] for q in names]),
+                              np.concatenate([values[q][1] for q in names]),
+                              np.repeat(np.arange(len(names)), rows))
+    return [ArcSet(merged[k]) for k in range(len(names))]
 
 
 #: rows split per end of a union in a round (``_at_ends``)
@@ -496,11 +509,15 @@ def propagate_pieces(steps: Sequence[Step], cut: str, domains: Mapping[str, ArcS
     out: list[dict[str, ArcSet] | None] = [
         {cut: piece & domains[cut]} if held[k] else None  # the cut: decided by the scan
         for k, piece in enumerate(pieces)]
-    for q, (qlo, qhi) in values.items():
-        if q == cut:
-            continue
-        for k, arcs in _unions_by_piece(qlo, qhi, piece_of).items():
-            out[k][q] = ArcSet(arcs)  # the union cuts it by domains[q] (``_union_over_blocks``)
+    names = [q for q in values if q != cut]
+    rows = len(piece_of)
+    merged = _unions_by_piece(np.concatenate([values[q][0] for q in names]),
+                              np.concatenate([values[q][1] for q in names]),
+                              (np.repeat(np.arange(len(names)), rows) * len(pieces)
+                               + np.tile(piece_of, len(names))))
+    for label, arcs in merged.items():
+        # the union cuts it by domains[q] (``_union_over_blocks``)
+        out[label % len(pieces)][names[label // len(pieces)]] = ArcSet(arcs)
     for found in out:
         if found is not None:
             found.update({q: d for q, d in domains.items() if q not in found})
@@ -512,14 +529,16 @@ def _unions_by_piece(lo: np.ndarray, hi: np.ndarray, piece: np.ndarray
     """``union_arcs`` of the rows of each piece, all pieces in one pass: rows sorted by
     piece, then by start, and a running maximum of the ends that cannot carry from one
     piece into the next (each piece's ends raised by GROUP times its index: ends lie
-    below 4*pi; the rounding of that shift, below 1e-13, is given back outwards)."""
+    below 4*pi; the rounding of that shift and back, two spacings of the largest shifted
+    end, is given back outwards with 1e-13 more)."""
     if not len(lo):
         return {}
     start = np.remainder(lo, TAU)
     stop = start + np.minimum(hi - lo, TAU)
     order = np.lexsort((start, piece))
     piece, start, stop = piece[order], start[order], stop[order]
-    reach = np.maximum(np.maximum.accumulate(stop + GROUP * piece) - GROUP * piece + 1e-13, stop)
+    slack = 1e-13 + 2.0 * float(np.spacing(GROUP * (float(piece[-1]) + 1.0)))
+    reach = np.maximum(np.maximum.accumulate(stop + GROUP * piece) - GROUP * piece + slack, stop)
     new = np.ones(len(start), dtype=bool)
     new[1:] = (piece[1:] != piece[:-1]) | (start[1:] > reach[:-1] + ATOL)
     firsts = np.flatnonzero(new)
