@@ -21,7 +21,7 @@ from itertools import product
 import numpy as np
 
 from . import graph, rigid_cut
-from .arcs import TAU, ArcSet
+from .arcs import ATOL, TAU, ArcSet
 from .equation import Equation
 from .forked import halves
 from .model import Mechanism
@@ -42,32 +42,41 @@ NARROW = 1e-5
 def _offsets(split: list[Equation], copy: str, domains: Mapping[str, ArcSet], x: str,
              points: Sequence[float], precision: float,
              steps: list[rigid_cut.Step] | None = None) -> list[list[float] | None]:
-    """``Succ(p) - p`` (wrapped to (-pi, pi]) as isolated values, for each p of
+    """``Succ(p) - p`` (wrapped to [-pi, pi]) as isolated values, for each p of
     ``points``; None where Succ(p) is not a finite set (fixing x leaves freedom: no
     crossing analysis).  With ``steps`` (``rigid_cut.plan`` of the cut graph) Succ(p)
     is the copy's values in the configurations at p (``rigid_cut.points``: the same
     closed forms, every point at once, without propagation); where a pinning is
     degenerate, and without ``steps``, propagation gives it."""
-    found = (rigid_cut.points(steps, x, points, {**domains, copy: domains[x]})
-             if steps is not None else None)
+    succs = (rigid_cut.points(steps, x, points, {**domains, copy: domains[x]}).each(copy)
+             if steps is not None else [None] * len(points))
     out = []
-    for i, p in enumerate(points):
-        configurations = found.at(i) if found is not None else None
-        if configurations is not None:
-            succ = ArcSet.points(c[copy] for c in configurations)
-        else:
-            doms = {**domains, x: ArcSet.point(p), copy: domains[x]}
-            narrowed = graph.propagate(split, doms, precision,
-                                       only=graph.shared_variables(split) | {copy})
-            if narrowed is None:
-                out.append([])
-                continue
-            succ = narrowed[copy]
-            if not succ.is_finite_points():
-                out.append(None)
-                continue
+    for p, succ_values in zip(points, succs):
+        if succ_values is not None:
+            out.append(_distinct_offsets(succ_values, p))
+            continue
+        doms = {**domains, x: ArcSet.point(p), copy: domains[x]}
+        narrowed = graph.propagate(split, doms, precision,
+                                   only=graph.shared_variables(split) | {copy})
+        if narrowed is None:
+            out.append([])
+            continue
+        succ = narrowed[copy]
+        if not succ.is_finite_points():
+            out.append(None)
+            continue
         out.append([math.remainder(lo - p, TAU) for lo, _ in succ])
     return out
+
+
+def _distinct_offsets(values: np.ndarray, p: float) -> list[float]:
+    """The offsets ``v - p`` of the values, wrapped to [-pi, pi), ascending, those within
+    ATOL of the one before dropped (the values as a set of angles, as
+    ``ArcSet.points`` takes them)."""
+    offsets = np.sort(np.remainder(values - p + math.pi, TAU) - math.pi)
+    keep = np.ones(len(offsets), dtype=bool)
+    keep[1:] = np.diff(offsets) > ATOL
+    return offsets[keep].tolist()
 
 
 def _nearest(values: Sequence[float], target: float) -> float | None:

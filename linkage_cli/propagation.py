@@ -549,8 +549,8 @@ def _open_sampled_gaps(cands: list[Candidate], values: np.ndarray) -> None:
     nxt = np.where(idx + 1 < len(angles), angles[np.minimum(idx + 1, len(angles) - 1)],
                    angles[0] + TAU)
     inside = (lo + 4 * ATOL < t) & (t < nxt - 4 * ATOL)
-    for i in np.unique(idx[inside]):
-        cands[int(i)].opens_after = True
+    for i in set(idx[inside].tolist()):
+        cands[i].opens_after = True
 
 
 def _stratum_ends(eq: Equation, slot: Slot, stratum: Equation, st: Slot, limits: Limits,

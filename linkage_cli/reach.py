@@ -181,7 +181,8 @@ def nearest_ends(s: ArcSet, values: np.ndarray, count: int = TRIES) -> np.ndarra
         inside = np.flatnonzero((lo - ISOLATED <= placed) & (placed <= hi + ISOLATED))
         ordered = inside[np.argsort(placed[inside], kind="stable")]
         chosen += [ordered[:count], ordered[-count:]]
-    return np.unique(np.concatenate(chosen)) if chosen else np.array([], dtype=int)
+    # distinct, sorted (np.unique would import numpy.ma: 17 ms in a fresh process)
+    return np.flatnonzero(np.bincount(np.concatenate(chosen))) if chosen else np.array([], dtype=int)
 
 
 Configuration = dict[str, float]

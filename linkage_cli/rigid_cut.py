@@ -113,6 +113,15 @@ class Points:
         return [{q: float(v[r]) for q, v in self.values.items()}
                 for r in np.flatnonzero(self.origin == i)]
 
+    def each(self, q: str) -> list[np.ndarray | None]:
+        """Per cut value, q's values in its configurations (None where it is
+        degenerate): ``at`` of every cut value, for one variable."""
+        order = np.argsort(self.origin, kind="stable")
+        bounds = np.searchsorted(self.origin[order], np.arange(len(self.degenerate) + 1))
+        column = self.values[q][order]
+        return [None if bad else column[bounds[i]:bounds[i + 1]]
+                for i, bad in enumerate(self.degenerate.tolist())]
+
 
 def points(steps: Sequence[Step], cut: str, xs, domains: Mapping[str, ArcSet]) -> Points:
     """Every configuration with the cut at each value of ``xs`` and every variable in
@@ -477,7 +486,8 @@ def _split_at_ends(steps: Sequence[Step], cut: str, lo: np.ndarray, hi: np.ndarr
     for _ in range(SPLIT_ROUNDS):
         if not len(origin):
             break
-        split = np.unique(origin[_at_ends(values, cut, limits)])
+        # distinct blocks, sorted (np.unique would import numpy.ma: 17 ms in a fresh process)
+        split = np.flatnonzero(np.bincount(origin[_at_ends(values, cut, limits)]))
         if not len(split):
             break
         stay = ~np.isin(origin, split)

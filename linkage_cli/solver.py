@@ -345,7 +345,8 @@ def _rigid_candidates(mechanism: Mechanism, equations, steps, cut: str,
     found = rigid_cut.points(steps, cut, values, own)
     degenerate = [v for i, v in enumerate(values) if found.degenerate[i]]
     nearest = {q: reach.nearest_ends(sets[q], column) for q, column in found.values.items()}
-    chosen = np.unique(np.concatenate([np.array([], dtype=int), *nearest.values()]))
+    # distinct, sorted (np.unique would import numpy.ma: 17 ms in a fresh process)
+    chosen = np.flatnonzero(np.bincount(np.concatenate([np.array([], dtype=int), *nearest.values()])))
     configurations = {q: column[chosen] for q, column in found.values.items()}
     closes = _closing_each(mechanism, equations, configurations, own)
     built = {r: _Built({q: float(c[k]) for q, c in configurations.items()}, bool(closes[k]))

@@ -237,12 +237,16 @@ def test_configurations_at_a_cut_value_close_and_are_what_propagation_decides(te
 
 @settings(max_examples=200, derandomize=True, deadline=None)
 @given(st.lists(st.tuples(st.floats(-10, 10), st.sampled_from([0.0, 1e-10, 0.01, 0.5, 3.0, 7.0]),
-                          st.integers(0, 4)), min_size=1, max_size=40))
+                          st.sampled_from([0, 1, 2, 3, 4, 300, 1000])), min_size=1, max_size=40))
 def test_unions_by_piece_hold_each_pieces_intervals_and_nothing_else(rows):
+    """Each piece's union holds its intervals and is their union to 1e-12, and to the
+    rounding of the shift by the piece's label past that (large labels: every variable's
+    pieces of ``propagate_pieces`` in one pass)."""
     lo = np.array([r[0] for r in rows])
     hi = lo + np.array([r[1] for r in rows])
     piece = np.array([r[2] for r in rows])
     found = rigid_cut._unions_by_piece(lo, hi, piece)
+    tol = 1e-12 + 3 * float(np.spacing(rigid_cut.GROUP * (piece.max() + 1.0)))  # slack + shift
     for k in set(piece.tolist()):
         union = ArcSet(found[k])
         mine = [(a, b) for a, b, p in zip(lo, hi, piece) if p == k]
@@ -250,7 +254,23 @@ def test_unions_by_piece_hold_each_pieces_intervals_and_nothing_else(rows):
             assert all(union.contains(v, 1e-12) for v in (a, 0.5 * (a + b), b))
         assert len(union) == len(ArcSet(mine))
         for (a, b), (c, d) in zip(union.arcs, ArcSet(mine).arcs):
-            assert abs(a - c) < 1e-12 and abs(b - d) < 1e-12
+            assert abs(a - c) < tol and abs(b - d) < tol
+
+
+def test_each_variables_values_by_cut_value_are_those_of_its_configurations():
+    """``Points.each`` against ``Points.at``, on the six-bar at 200 values of its cut."""
+    mech = spec.load(EXAMPLES / "spatial-six-bar.yaml")
+    equations = list(mechanism_equations(mech).equations)
+    (cut,) = graph.cut_variables(equations)
+    steps = rigid_cut.plan(equations, cut)
+    domains = {q: ArcSet.full() for eq in equations for q in eq.variables}
+    found = rigid_cut.points(steps, cut, np.linspace(0.0, TAU, 200), domains)
+    for q in found.values:
+        for i, values in enumerate(found.each(q)):
+            configurations = found.at(i)
+            assert (values is None) == (configurations is None)
+            if values is not None:
+                assert sorted(values.tolist()) == sorted(c[q] for c in configurations)
 
 
 def assert_pieces_hold_every_configuration(mech, seed: int) -> int:

@@ -6,11 +6,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from linkage_cli import graph, spec
-from linkage_cli.arcs import ArcSet, IntervalSet
+from linkage_cli.arcs import TAU, ArcSet, IntervalSet
+from linkage_cli.conformations import _distinct_offsets
 from linkage_cli.reduction import mechanism_equations
 from linkage_cli.rotations import rx4, rz4, transforms, tx4, tz4
 from linkage_cli.solver import _closing_each, loop_matrices, loop_matrix, solve
@@ -210,6 +211,21 @@ def test_cyclohexane_chairs_are_found_isolated_beside_the_boat_family():
         assert all(torsions[k] * torsions[k + 1] < 0 for k in range(5))
         signs.add(torsions[0] > 0)
     assert signs == {True, False}
+
+
+@settings(max_examples=150, derandomize=True, deadline=None)
+@given(st.lists(st.tuples(st.floats(0, 2 * math.pi), st.sampled_from([0.0, 1e-10, 5e-10, 1e-3])),
+                min_size=1, max_size=12), st.floats(0, 2 * math.pi))
+def test_offsets_of_configurations_are_those_of_their_values_as_a_set_of_angles(pairs, p):
+    """``conformations._distinct_offsets`` against ``ArcSet.points`` of the same values
+    (values near p + pi, where the offsets wrap, left out: there the two split a run
+    of values within ATOL differently)."""
+    values = np.array([v + d for v, d in pairs for v in (v, v)])  # twice each: a flat triangle
+    assume(all(abs(abs(math.remainder(v - p, TAU)) - math.pi) > 1e-6 for v in values))
+    offsets = _distinct_offsets(values, p)
+    as_set = ArcSet.points(values.tolist())
+    assert offsets == sorted(offsets) and len(offsets) == len(as_set)
+    assert all(as_set.contains(p + d, 1e-12) for d in offsets)
 
 
 def test_cyclohexane_boat_family_against_least_squares():
