@@ -537,25 +537,29 @@ def propagate_pieces(steps: Sequence[Step], cut: str, domains: Mapping[str, ArcS
 def _unions_by_piece(lo: np.ndarray, hi: np.ndarray, piece: np.ndarray
                      ) -> dict[int, list[tuple[float, float]]]:
     """``union_arcs`` of the rows of each piece, all pieces in one pass: rows sorted by
-    piece, then by start, and a running maximum of the ends that cannot carry from one
-    piece into the next (each piece's ends raised by GROUP times its index: ends lie
-    below 4*pi; the rounding of that shift and back, two spacings of the largest shifted
-    end, is given back outwards with 1e-13 more)."""
+    piece, then by start (one key: each piece's starts raised by GROUP times its index;
+    starts below 2*pi), and a running maximum of the ends that cannot carry from one
+    piece into the next (the ends raised alike: below 4*pi).  The rounding of the
+    shift and back, two spacings of the largest shifted end, is given back outwards
+    with 1e-13 more; an arc starts at the least start of its rows (rounding may swap
+    two rows whose starts differ by less than a spacing)."""
     if not len(lo):
         return {}
     start = np.remainder(lo, TAU)
     stop = start + np.minimum(hi - lo, TAU)
-    order = np.lexsort((start, piece))
-    piece, start, stop = piece[order], start[order], stop[order]
-    slack = 1e-13 + 2.0 * float(np.spacing(GROUP * (float(piece[-1]) + 1.0)))
-    reach = np.maximum(np.maximum.accumulate(stop + GROUP * piece) - GROUP * piece + slack, stop)
+    shift = GROUP * piece
+    order = np.argsort(start + shift)
+    piece, start, stop, shift = piece[order], start[order], stop[order], shift[order]
+    slack = 1e-13 + 2.0 * float(np.spacing(GROUP * (float(piece.max()) + 1.0)))
+    reach = np.maximum(np.maximum.accumulate(stop + shift) - shift + slack, stop)
     new = np.ones(len(start), dtype=bool)
     new[1:] = (piece[1:] != piece[:-1]) | (start[1:] > reach[:-1] + ATOL)
     firsts = np.flatnonzero(new)
     lasts = np.concatenate([firsts[1:] - 1, [len(start) - 1]])
+    lows = np.minimum.reduceat(start, firsts)
     out: dict[int, list[tuple[float, float]]] = {}
-    for k, a, b in zip(piece[firsts].tolist(), start[firsts].tolist(),
-                       np.minimum(reach[lasts], start[firsts] + TAU).tolist()):
+    for k, a, b in zip(piece[firsts].tolist(), lows.tolist(),
+                       np.minimum(reach[lasts], lows + TAU).tolist()):
         out.setdefault(k, []).append((a, b))
     return out
 
