@@ -86,8 +86,9 @@ def loop_matrices(loop: Loop, values: Mapping[str, np.ndarray]) -> np.ndarray:
     length n, the products of shape (n, 4, 4)."""
     n = len(next(iter(values.values())))
     m = np.broadcast_to(np.eye(4), (n, 4, 4))
-    for f in loop.factors:
-        m = m @ transforms(f.kind, f.const + (f.sign * values[f.joint] if f.joint else np.zeros(n)))
+    for f in loop.factors:  # a constant factor is one 4x4 for all
+        m = m @ (transforms(f.kind, f.const + f.sign * values[f.joint]) if f.joint
+                 else factor_matrix(f, values))
     return m
 
 
