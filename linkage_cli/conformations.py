@@ -117,24 +117,42 @@ def crossings(equations: Sequence[Equation], domains: Mapping[str, ArcSet], x: s
                 d1 = _nearest(current, d0)
                 if d1 is not None and abs(d1 - d0) < FOLLOW and d1 * d0 < 0:
                     brackets.append((p0, p1, d0, d1))
-    sections = 2 if steps is None else RIGID_SECTIONS
-    found = in_parts(lambda part: _bisect(offsets, part, sections), brackets, least=2)
+    inner = _middle if steps is None else _about_secant
+    found = in_parts(lambda part: _bisect(offsets, part, inner), brackets, least=2)
     return sorted(set(round(p, 9) for p in found))
 
 
-#: parts a bracket is cut into at each step where the offsets come in closed form
-#: (``rigid_cut.points``: a batch costs about as much as one point)
-RIGID_SECTIONS = 16
+def _middle(lo: float, hi: float, d_lo: float, d_hi: float) -> list[float]:
+    """Bisection's one point inside a bracket (each costs a propagation)."""
+    return [0.5 * (lo + hi)]
+
+
+#: where the offsets come in closed form (``rigid_cut.points``: a batch costs about as
+#: much as one point), a bracket of width w is cut at its quarters and at the secant's
+#: root r and r +- w * 10**-k for these k: the bracket shrinks four times at least, and
+#: to about the secant's error (quadratic) where the branch is smooth
+SECANT_STEPS = range(1, 7)
+
+
+def _about_secant(lo: float, hi: float, d_lo: float, d_hi: float) -> list[float]:
+    """The points inside a bracket where the offsets come in closed form: its quarters,
+    the secant's root and points about it (SECANT_STEPS), ascending."""
+    width = hi - lo
+    root = lo + width * d_lo / (d_lo - d_hi)
+    near = [root + sign * width * 10.0 ** -k for k in SECANT_STEPS for sign in (-1.0, 1.0)]
+    quarters = [lo + width * i / 4 for i in (1, 2, 3)]
+    return sorted({p for p in [root, *near, *quarters] if lo < p < hi})
 
 
 def _bisect(offsets, brackets: Sequence[tuple[float, float, float, float]],
-            sections: int) -> list[float]:
+            inner_points) -> list[float]:
     """Narrow each bracket ``(lo, hi, d_lo, d_hi)`` of a crossing, following the branch
     whose offsets are d_lo < 0 < d_hi (or the reverse) at its ends: each step takes the
-    offsets at ``sections - 1`` points inside every bracket still open (one call of
-    ``offsets(points)`` for all; 2 sections is bisection) and keeps the part where the
-    branch changes sign.  A bracket ends when it is BRACKET wide or the branch can no
-    longer be told from the family's offsets."""
+    offsets at the points ``inner_points(lo, hi, d_lo, d_hi)`` inside every bracket still
+    open (one call of ``offsets(points)`` for all) and keeps the part between two
+    neighbouring points where the branch changes sign; at each point the branch's offset
+    is the one nearest the line through the bracket's.  A bracket ends when it is
+    BRACKET wide or the branch can no longer be told from the family's offsets."""
     open_ = [list(b) for b in brackets]
     found: list[float | None] = [None] * len(open_)
     while True:
@@ -144,14 +162,15 @@ def _bisect(offsets, brackets: Sequence[tuple[float, float, float, float]],
                 found[k] = 0.5 * (b[0] + b[1]) % TAU
         if not active:
             return [p for p in found if p is not None]
-        inner = {k: [open_[k][0] + (open_[k][1] - open_[k][0]) * i / sections
-                     for i in range(1, sections)] for k in active}
+        inner = {k: inner_points(*open_[k]) for k in active}
         values = offsets([p for k in active for p in inner[k]])
-        for n, k in enumerate(active):
+        start = 0
+        for k in active:
             lo, hi, d_lo, d_hi = open_[k]
-            part = values[n * (sections - 1):(n + 1) * (sections - 1)]
-            for i, (p, got) in enumerate(zip(inner[k], part), start=1):
-                d = _nearest(got or [], d_lo + (d_hi - d_lo) * i / sections)
+            part = values[start:start + len(inner[k])]
+            start += len(inner[k])
+            for p, got in zip(inner[k], part):
+                d = _nearest(got or [], d_lo + (d_hi - d_lo) * (p - lo) / (hi - lo))
                 if d is None or abs(d - d_lo) > abs(d_hi - d_lo) + 1e-12:
                     found[k] = p % TAU
                     break
