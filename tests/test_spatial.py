@@ -228,6 +228,29 @@ def test_offsets_of_configurations_are_those_of_their_values_as_a_set_of_angles(
     assert all(as_set.contains(p + d, 1e-12) for d in offsets)
 
 
+@settings(max_examples=60, derandomize=True, deadline=None)
+@given(st.floats(0.1, 0.9), st.floats(0.2, 3.0), st.floats(-2.0, 2.0))
+def test_a_crossing_is_narrowed_onto_the_root_of_its_branch(frac, slope, bend):
+    """``conformations._bisect`` on a synthetic Succ: the family on the diagonal (offset
+    0) and a branch whose offset ``slope * (p - r) + bend * (p - r)**2`` crosses it at
+    r; by halving and about the secant's root, each to within BRACKET of r, or where its
+    offset is within ON_DIAGONAL, the family's (then polished onto the equations)."""
+    from linkage_cli.conformations import BRACKET, ON_DIAGONAL, _about_secant, _bisect, _middle
+
+    lo, hi = 1.0, 1.1
+    root = lo + frac * (hi - lo)
+
+    def offset(p):
+        return slope * (p - root) + bend * (p - root) ** 2
+
+    def offsets(points):
+        return [[0.0, offset(p)] for p in points]
+
+    for inner in (_middle, _about_secant):
+        (found,) = _bisect(offsets, [(lo, hi, offset(lo), offset(hi))], inner)
+        assert abs(found - root) <= BRACKET + 2 * ON_DIAGONAL / slope
+
+
 def test_cyclohexane_boat_family_against_least_squares():
     mech, solution = solved("cyclohexane")
     sets = sets_of(solution)
