@@ -21,6 +21,8 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
 
+import numpy as np
+
 from . import rigid_cut
 from .arcs import ATOL, TAU, ArcSet
 from .equation import Equation, Vertex
@@ -435,17 +437,18 @@ def _shared_domains_at_each(equations, domains, x: str, values: Sequence[float],
     propagation; where a pinning is degenerate, by propagation."""
     limits = _with_own_limits(equations, domains, own)
     found = rigid_cut.points(steps, x, values, limits)
-    shared = shared_variables(equations) - {x}
+    shared = sorted(shared_variables(equations) - {x})
+    columns = {q: found.each(q) for q in shared}
+    configurations = np.bincount(found.origin, minlength=len(values))  # at each value
     out: list[Domains | None] = []
     for i, value in enumerate(values):
-        configurations = found.at(i)
-        if configurations is None:
+        if found.degenerate[i]:
             out.append(shared_domains_at(equations, domains, x, value, precision, own))
-        elif not configurations:
+        elif not configurations[i]:
             out.append(None)
         else:
             out.append({**domains, x: ArcSet.point(value),
-                        **{q: ArcSet.points(c[q] for c in configurations) for q in shared}})
+                        **{q: ArcSet.points(columns[q][i].tolist()) for q in shared}})
     return out
 
 
