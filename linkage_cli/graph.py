@@ -429,27 +429,20 @@ def _decides(equations, domains, x: str, value: float, precision: float, exact: 
     return narrowed is not None
 
 
-def _shared_domains_at_each(equations, domains, x: str, values: Sequence[float],
-                            precision: float, own, steps) -> list[Domains | None]:
-    """``shared_domains_at`` of each value, where x leaves the equations rigid
-    (``steps``): from the configurations there (``rigid_cut.points``, all at once),
-    each shared variable's values in them, the same closed forms without
-    propagation; where a pinning is degenerate, by propagation."""
-    limits = _with_own_limits(equations, domains, own)
-    found = rigid_cut.points(steps, x, values, limits)
-    shared = sorted(shared_variables(equations) - {x})
-    columns = {q: found.each(q) for q in shared}
+def _cut_values_closing(equations, domains, x: str, values: Sequence[float], precision: float,
+                        own, steps) -> list[Domains | None]:
+    """Per value, whether the mechanism closes there, where x leaves the equations rigid
+    (``steps``): the configurations there in closed form (``rigid_cut.points``, all at
+    once) decide, and give only x's value to trace (``reach`` builds configurations in
+    the same closed forms); where a pinning is degenerate, propagation decides and
+    gives the shared variables' exact domains (``shared_domains_at``).  None where it
+    does not close."""
+    found = rigid_cut.points(steps, x, values, _with_own_limits(equations, domains, own))
     configurations = np.bincount(found.origin, minlength=len(values))  # at each value
-    out: list[Domains | None] = []
-    for i, value in enumerate(values):
-        if found.degenerate[i]:
-            out.append(shared_domains_at(equations, domains, x, value, precision, own))
-        elif not configurations[i]:
-            out.append(None)
-        else:
-            out.append({**domains, x: ArcSet.point(value),
-                        **{q: ArcSet.points(columns[q][i].tolist()) for q in shared}})
-    return out
+    return [shared_domains_at(equations, domains, x, value, precision, own) if bad
+            else {x: ArcSet.point(value)} if closes else None
+            for value, bad, closes in zip(values, found.degenerate.tolist(),
+                                          configurations.tolist())]
 
 
 def _with_own_limits(equations, domains: Mapping[str, ArcSet], own=None) -> Domains:
@@ -486,7 +479,9 @@ def refine(equations: Sequence[Equation], domains: Domains, precision: float = 1
     ``own_limits``: the joints' own limits (see ``propagate``), when ``domains``
     is a propagation of these equations.  ``trace``: with a single cut, the
     exact domains at every value of it found to close are appended to it
-    (``reach`` builds configurations from them); ``blocks``: the blocks of the
+    (``reach`` builds configurations from them; where fixing the cut leaves the
+    equations rigid, most hold the cut's value only, as the configurations come in
+    closed form, ``_cut_values_closing``); ``blocks``: the blocks of the
     union and their propagated domains (``excluded`` revisits them).
     """
     result = dict(domains)
@@ -513,7 +508,7 @@ def _refine_arc(equations, domains: Domains, x: str, lo: float, hi: float, preci
     """``refine``'s scan of one arc of x: the grid's points decided, then each step
     between them settled; both in two halves at once (``forked.halves``).  Where x
     leaves the equations rigid (``steps``) the grid's points are decided by the
-    configurations there (all at once, ``_shared_domains_at_each``); the steps between
+    configurations there (all at once, ``_cut_values_closing``); the steps between
     them are still settled by propagation (its proofs narrow x onto an isolated value
     at once, where closed forms on intervals would need many thin blocks)."""
     if hi - lo <= precision:
@@ -522,7 +517,7 @@ def _refine_arc(equations, domains: Domains, x: str, lo: float, hi: float, preci
     grid = [lo + (hi - lo) * i / count for i in range(count + 1)]
     if steps is not None:
         decided = [(d is not None, [d] if d is not None else []) for d in
-                   _shared_domains_at_each(equations, domains, x, grid, precision, own, steps)]
+                   _cut_values_closing(equations, domains, x, grid, precision, own, steps)]
     else:
         decided = halves(lambda part: _each_traced(part, lambda g, local: _decides(
             equations, domains, x, g, precision, exact, own, local)), grid)

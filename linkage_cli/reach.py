@@ -179,6 +179,10 @@ def nearest_ends(s: ArcSet, values: np.ndarray, count: int = TRIES) -> np.ndarra
     for lo, hi in s:
         placed = lo + np.remainder(values - lo + ISOLATED, TAU) - ISOLATED
         inside = np.flatnonzero((lo - ISOLATED <= placed) & (placed <= hi + ISOLATED))
+        if len(inside) > 2 * count:  # only those at or beyond the count-th from an end
+            at = placed[inside]
+            bounds = np.partition(at, [count - 1, len(at) - count])
+            inside = inside[(at <= bounds[count - 1]) | (at >= bounds[len(at) - count])]
         ordered = inside[np.argsort(placed[inside], kind="stable")]
         chosen += [ordered[:count], ordered[-count:]]
     # distinct, sorted (np.unique would import numpy.ma: 17 ms in a fresh process)

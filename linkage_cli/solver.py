@@ -149,7 +149,7 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
     cuts = graph.cut_variables(equations) if sets is not None and not exact else []
     cut = cuts[0] if len(cuts) == 1 else None
     steps = rigid_cut.plan(equations, cut) if cut is not None else None  # rigid once cut
-    trace: list[dict[str, ArcSet]] = []  # exact domains at cut values that close
+    trace: list[dict[str, ArcSet]] = []  # domains at cut values that close (``graph.refine``)
     blocks: list = []  # the union's blocks of the cut, with their propagated domains
     if sets is not None and not exact:
         sets = graph.refine(equations, sets, precision, own_limits=domains, trace=trace,
