@@ -435,13 +435,17 @@ def _blocks(lo: np.ndarray, hi: np.ndarray, parts: int) -> Pair:
             (lo[:, None] + width * fractions[1:]).ravel())
 
 
-def _at_ends(values: dict[str, Pair], cut: str, limits: Mapping[str, ArcSet]) -> np.ndarray:
+def _at_ends(values: dict[str, Pair], cut: str, limits: Mapping[str, ArcSet],
+             before: list[ArcSet] | None) -> tuple[np.ndarray, list[ArcSet]]:
     """Indices of the rows to split: per end of each variable's union (but the cut's, and
     ends of its limit, where thinner blocks cannot help), the ENDS_SPLIT widest rows in
     that variable that reach it (many rows can share an end that a domain's end sets
-    elsewhere in the chain: splitting them all would multiply them for nothing)."""
+    elsewhere in the chain: splitting them all would multiply them for nothing); and
+    the unions.  ``before``: the unions of the round before, whose arcs the rows now
+    narrow (``_narrowed``), or None to merge the rows afresh."""
     names = [q for q in values if q != cut]
-    unions = _unions_of_each(values, names)
+    unions = (_unions_of_each(values, names) if before is None else
+              [_narrowed(values[q], union) for q, union in zip(names, before)])
     chosen: list[np.ndarray] = []
     for q, union in zip(names, unions):
         if union.is_full() or union.is_empty():
@@ -455,7 +459,24 @@ def _at_ends(values: dict[str, Pair], cut: str, limits: Mapping[str, ArcSet]) ->
                     continue
                 at = np.flatnonzero(np.abs(np.remainder(v - e + np.pi, TAU) - np.pi) <= ATOL)
                 chosen.append(at[np.argsort(lo[at] - hi[at])][:ENDS_SPLIT])
-    return np.concatenate(chosen) if chosen else np.array([], dtype=int)
+    return np.concatenate(chosen) if chosen else np.array([], dtype=int), unions
+
+
+def _narrowed(rows_of_q: Pair, union: ArcSet) -> ArcSet:
+    """Each arc of a union of rows narrowed to the hull of the rows now inside it, once
+    some rows were replaced by those of parts of their blocks (which lie inside theirs):
+    the new union's ends, but for a gap that would open inside an arc (not looked for:
+    this only chooses rows to split)."""
+    if union.is_full() or union.is_empty():
+        return union
+    lo, hi = rows_of_q
+    arcs = []
+    for a, b in union:
+        placed = a + np.remainder(lo - a + ATOL, TAU) - ATOL
+        inside = placed <= b + ATOL
+        if inside.any():
+            arcs.append((float(placed[inside].min()), float((placed + (hi - lo))[inside].max())))
+    return ArcSet(arcs)
 
 
 def _unions_of_each(values: dict[str, Pair], names: Sequence[str]) -> list[ArcSet]:
@@ -483,11 +504,13 @@ def _split_at_ends(steps: Sequence[Step], cut: str, lo: np.ndarray, hi: np.ndarr
     variables' whole intervals).  ``thin``: see ``rows``."""
     leaf_lo, leaf_hi, leaf_block = lo, hi, np.arange(len(lo))
     values, origin = rows(steps, cut, (lo, hi), limits, thin)
+    unions = None
     for _ in range(SPLIT_ROUNDS):
         if not len(origin):
             break
+        at, unions = _at_ends(values, cut, limits, unions)
         # distinct blocks, sorted (np.unique would import numpy.ma: 17 ms in a fresh process)
-        split = np.flatnonzero(np.bincount(origin[_at_ends(values, cut, limits)]))
+        split = np.flatnonzero(np.bincount(origin[at]))
         if not len(split):
             break
         stay = ~np.isin(origin, split)

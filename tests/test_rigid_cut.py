@@ -257,6 +257,26 @@ def test_unions_by_piece_hold_each_pieces_intervals_and_nothing_else(rows):
             assert abs(a - c) < tol and abs(b - d) < tol
 
 
+@settings(max_examples=150, derandomize=True, deadline=None)
+@given(st.lists(st.tuples(st.floats(-10, 10), st.floats(0, 0.5), st.floats(0, 1), st.floats(0, 1)),
+                min_size=1, max_size=30))
+def test_a_union_narrowed_to_shrunk_rows_holds_them_and_ends_at_theirs(rows):
+    """``_narrowed``: rows shrunk inside themselves (as a split block's rows lie inside
+    its row) stay inside the narrowed arcs, and each arc's ends are a shrunk row's."""
+    lo = np.array([r[0] for r in rows])
+    hi = lo + np.array([r[1] for r in rows])
+    before = rigid_cut.union_arcs(lo, hi)
+    width = hi - lo
+    new_lo = lo + width * np.array([min(r[2], r[3]) for r in rows])
+    new_hi = lo + width * np.array([max(r[2], r[3]) for r in rows])
+    narrowed = rigid_cut._narrowed((new_lo, new_hi), before)
+    for a, b in zip(new_lo, new_hi):
+        assert all(narrowed.contains(v, 1e-9) for v in (a, 0.5 * (a + b), b))
+    for a, b in narrowed.arcs:
+        assert any(abs(math.remainder(a - v, TAU)) < 1e-9 for v in new_lo)
+        assert any(abs(math.remainder(b - v, TAU)) < 1e-9 for v in new_hi)
+
+
 def test_each_variables_values_by_cut_value_are_those_of_its_configurations():
     """``Points.each`` against ``Points.at``, on the six-bar at 200 values of its cut."""
     mech = spec.load(EXAMPLES / "spatial-six-bar.yaml")
