@@ -31,6 +31,7 @@ from .equation import Equation, closes, vertex_set
 from .forked import halves
 from .graph import ISOLATED, shared_variables
 from .propagation import rigid_feasible, solve_all, witness
+from .rigid_cut import distinct
 
 Domains = Mapping[str, ArcSet | IntervalSet]
 #: a reached value's configuration must close every loop to this (as witnesses do)
@@ -185,8 +186,7 @@ def nearest_ends(s: ArcSet, values: np.ndarray, count: int = TRIES) -> np.ndarra
             inside = inside[(at <= bounds[count - 1]) | (at >= bounds[len(at) - count])]
         ordered = inside[np.argsort(placed[inside], kind="stable")]
         chosen += [ordered[:count], ordered[-count:]]
-    # distinct, sorted (np.unique would import numpy.ma: 17 ms in a fresh process)
-    return np.flatnonzero(np.bincount(np.concatenate(chosen))) if chosen else np.array([], dtype=int)
+    return distinct(np.concatenate(chosen)) if chosen else np.array([], dtype=int)
 
 
 Configuration = dict[str, float]

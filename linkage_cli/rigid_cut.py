@@ -414,6 +414,12 @@ def rows(steps: Sequence[Step], cut: str, blocks: Pair, domains: Mapping[str, Ar
     return values, origin
 
 
+def distinct(indices: np.ndarray) -> np.ndarray:
+    """The distinct non-negative integers, ascending (``np.unique`` would import
+    ``numpy.ma``: 17 ms in a fresh process)."""
+    return np.flatnonzero(np.bincount(indices))
+
+
 def union_arcs(lo: np.ndarray, hi: np.ndarray) -> ArcSet:
     """The union of circular intervals as an arc set (merged in numpy first)."""
     if not len(lo):
@@ -509,8 +515,7 @@ def _split_at_ends(steps: Sequence[Step], cut: str, lo: np.ndarray, hi: np.ndarr
         if not len(origin):
             break
         at, unions = _at_ends(values, cut, limits, unions)
-        # distinct blocks, sorted (np.unique would import numpy.ma: 17 ms in a fresh process)
-        split = np.flatnonzero(np.bincount(origin[at]))
+        split = distinct(origin[at])
         if not len(split):
             break
         stay = ~np.isin(origin, split)

@@ -346,8 +346,7 @@ def _rigid_candidates(mechanism: Mechanism, equations, steps, cut: str,
     found = rigid_cut.points(steps, cut, values, own)
     degenerate = [v for i, v in enumerate(values) if found.degenerate[i]]
     nearest = {q: reach.nearest_ends(sets[q], column) for q, column in found.values.items()}
-    # distinct, sorted (np.unique would import numpy.ma: 17 ms in a fresh process)
-    chosen = np.flatnonzero(np.bincount(np.concatenate([np.array([], dtype=int), *nearest.values()])))
+    chosen = rigid_cut.distinct(np.concatenate([np.array([], dtype=int), *nearest.values()]))
     configurations = {q: column[chosen] for q, column in found.values.items()}
     closes = _closing_each(mechanism, equations, configurations, own)
     built = {r: _Built({q: float(c[k]) for q, c in configurations.items()}, bool(closes[k]))
@@ -370,13 +369,13 @@ def _closing_each(mechanism: Mechanism, equations, configurations: Mapping[str, 
     for j in mechanism.joints:
         closes &= np.array([own[j.name].contains(v, 0.0) for v in configurations[j.name].tolist()],
                            dtype=bool)
-    for loop in mechanism.loops:
-        m = loop_matrices(loop, configurations)
-        closes &= np.max(np.abs(m - np.eye(4)), axis=(1, 2)) < reach.RESIDUAL
+    products = [loop_matrices(loop, configurations) for loop in mechanism.loops]
     for eq in equations:
         m = np.broadcast_to(np.eye(4), (n, 4, 4))
         for vertex, side in zip(eq.vertices, eq.sides):
             m = m @ transforms("Rx", vertex.angle(configurations)) @ transforms("Rz", np.full(n, side))
+        products.append(m)
+    for m in products:  # the residual: the largest entry of M - I
         closes &= np.max(np.abs(m - np.eye(4)), axis=(1, 2)) < reach.RESIDUAL
     return closes
 
