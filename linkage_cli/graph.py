@@ -93,7 +93,7 @@ def propagate(equations: Sequence[Equation], domains: Mapping[str, ArcSet],
     instead (the same sets, far fewer binding limits).
 
     ``known``: per private variable, a set the caller unites its domain with
-    anyway (``_union_over_blocks``); gaps of its projection inside it are not
+    anyway (``union_over_blocks``); gaps of its projection inside it are not
     decided (``propagation.project_slot``), so such a domain is exact only
     outside ``known``.  Private domains feed nothing back, so the others are exact.
 
@@ -131,6 +131,29 @@ def propagate(equations: Sequence[Equation], domains: Mapping[str, ArcSet],
                         queue.append(other)
             current[q] = new
     return current
+
+
+def private_projections(equations: Sequence[Equation], domains: Mapping[str, ArcSet]
+                        ) -> Domains | None:
+    """Each private variable's (one equation's only) exact projection under the
+    domains, cut by its own domain; None where one is empty.  Private domains feed
+    nothing back: a propagation ``only`` of the shared variables, then these, narrows
+    every domain as the whole propagation does (or more: each private projection is
+    taken under the final shared domains)."""
+    private = _private_variables(equations)
+    out: Domains = {}
+    for eq in equations:
+        targets = [q for q in eq.variables if q in private]
+        if not targets:
+            continue
+        sets = _narrow(eq, {q: domains[q] for q in eq.variables}, targets)
+        if sets is None:
+            return None
+        for q in targets:
+            out[q] = sets[q] & domains[q]
+            if out[q].is_empty():
+                return None
+    return out
 
 
 #: in a graph with a cycle, the first propagation stops once a round narrows no
@@ -461,8 +484,12 @@ def shared_domains_at(equations, domains, x: str, value: float, precision: float
                      own_limits=own)
 
 
+#: the widest block of the cut in ``refine``'s union over blocks
+BLOCK = TAU / 90
+
+
 def refine(equations: Sequence[Equation], domains: Domains, precision: float = 1e-9,
-           samples: int = 180, block: float = TAU / 90,
+           samples: int = 180, block: float = BLOCK,
            own_limits: Mapping[str, ArcSet] | None = None,
            trace: list[Domains] | None = None,
            blocks: list[tuple[ArcSet, Domains]] | None = None) -> Domains | None:
@@ -484,22 +511,33 @@ def refine(equations: Sequence[Equation], domains: Domains, precision: float = 1
     closed form, ``_cut_values_closing``); ``blocks``: the blocks of the
     union and their propagated domains (``excluded`` revisits them).
     """
-    result = dict(domains)
+    result: Domains | None = dict(domains)
     cuts = cut_variables(equations)
     for x in cuts:
-        steps = rigid_cut.plan(equations, x) if len(cuts) == 1 else None
-        kept: list[tuple[float, float]] = []
-        for lo, hi in result[x].arcs:
-            kept += _refine_arc(equations, result, x, lo, hi, precision, TAU / samples,
-                                len(cuts) == 1, own_limits, trace, steps)
-        if not kept:
+        single = len(cuts) == 1
+        steps = rigid_cut.plan(equations, x) if single else None
+        result = scan(equations, result, x, precision, samples, single, own_limits, trace,
+                      steps)
+        if result is None:
             return None
-        result[x] = ArcSet(kept, tol=PROOF_MARGIN)
-        result = _union_over_blocks(equations, result, x, precision, block, own_limits,
-                                    blocks if len(cuts) == 1 else None, steps)
+        result = union_over_blocks(equations, result, x, precision, block, own_limits,
+                                   blocks if single else None, steps)
         if result is None:
             return None
     return result
+
+
+def scan(equations: Sequence[Equation], domains: Domains, x: str, precision: float = 1e-9,
+         samples: int = 180, exact: bool = True, own=None, trace: list[Domains] | None = None,
+         steps=None) -> Domains | None:
+    """``refine``'s scan of the cut x (``exact``: the only cut): the domains with x's
+    cut to the arcs kept, or None when none is.  ``steps``: x leaves the equations
+    rigid (``rigid_cut.plan``)."""
+    kept: list[tuple[float, float]] = []
+    for lo, hi in domains[x].arcs:
+        kept += _refine_arc(equations, domains, x, lo, hi, precision, TAU / samples, exact, own,
+                            trace, steps)
+    return {**domains, x: ArcSet(kept, tol=PROOF_MARGIN)} if kept else None
 
 
 def _refine_arc(equations, domains: Domains, x: str, lo: float, hi: float, precision: float,
@@ -586,7 +624,7 @@ PROOF_ROUNDS = 3
 PROOF_MARGIN = 1e-8
 
 
-def _union_over_blocks(equations, domains: Domains, x: str, precision: float,
+def union_over_blocks(equations, domains: Domains, x: str, precision: float,
                        block: float, own=None,
                        blocks: list[tuple[ArcSet, Domains]] | None = None,
                        steps=None) -> Domains | None:

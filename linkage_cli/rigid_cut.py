@@ -30,7 +30,7 @@ two configurations per equation, so the mechanism is a few curves over x.
   whose triangle cannot close, or whose variable misses its domain, is
   dropped.  ``propagate_pieces``: the union of the rows over thin blocks,
   split further at the unions' ends, is an outer enclosure like the union
-  of exact propagations over wider blocks (``graph._union_over_blocks``),
+  of exact propagations over wider blocks (``graph.union_over_blocks``),
   and tighter: a row follows its curve, where a block's propagation holds
   the box of every variable's range over the block.
 
@@ -554,7 +554,7 @@ def propagate_pieces(steps: Sequence[Step], cut: str, domains: Mapping[str, ArcS
                               (np.repeat(np.arange(len(names)), rows) * len(pieces)
                                + np.tile(piece_of, len(names))))
     for label, arcs in merged.items():
-        # the union cuts it by domains[q] (``_union_over_blocks``)
+        # the union cuts it by domains[q] (``graph.union_over_blocks``)
         out[label % len(pieces)][names[label // len(pieces)]] = ArcSet(arcs)
     for found in out:
         if found is not None:

@@ -14,6 +14,7 @@ from .arcs import TAU, ArcSet, IntervalSet
 from .conformations import isolated_configurations
 from .equation import Equation
 from .errors import UnsupportedMechanism
+from .forked import meanwhile
 from .grashof import FourBar, four_bar
 from .model import Joint, Loop, Mechanism
 from .polish import polish
@@ -144,17 +145,26 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
         at = kind.closed(value - fix_width, value + fix_width) if fix_width else kind.point(value)
         domains[name] = domains[name] & at
     exact = graph.is_acyclic(equations)
-    # a cycle's fixed point is approached linearly; ``refine`` makes the sets tight
-    sets = graph.propagate(equations, domains, precision if exact else graph.CYCLE_PROGRESS)
-    cuts = graph.cut_variables(equations) if sets is not None and not exact else []
+    cuts = graph.cut_variables(equations) if not exact else []
     cut = cuts[0] if len(cuts) == 1 else None
     steps = rigid_cut.plan(equations, cut) if cut is not None else None  # rigid once cut
+    # a cycle's fixed point is approached linearly; ``refine`` makes the sets tight.
+    # Where the cut leaves the equations rigid, the private variables' projections wait
+    # (``_refine_rigid``: refine takes their own limits, and they only cut its result)
+    sets = graph.propagate(equations, domains, precision if exact else graph.CYCLE_PROGRESS,
+                           only=graph.shared_variables(equations) if steps is not None else None)
     trace: list[dict[str, ArcSet]] = []  # domains at cut values that close (``graph.refine``)
     blocks: list = []  # the union's blocks of the cut, with their propagated domains
-    if sets is not None and not exact:
+    beside = None  # what was found beside the union over blocks (``_refine_rigid``)
+    if sets is not None and steps is not None:
+        sets, beside = _refine_rigid(mechanism, equations, sets, domains, cut, steps,
+                                     precision, trace, blocks)
+    elif sets is not None and not exact:
         sets = graph.refine(equations, sets, precision, own_limits=domains, trace=trace,
                             blocks=blocks)
-    sets, cut_loops = _within_strokes(mechanism, reduced, sets, domains)
+    stroked, cut_loops = _within_strokes(mechanism, reduced, sets, domains)
+    if stroked is not sets:  # what was found beside the union was sought in other sets
+        sets, beside = stroked, None
     if sets is not None:
         domains.update({q: sets[q] for loop, _ in reduced.indicatrix_loops
                         if _binding_strokes(loop, domains) for q in loop.joints})
@@ -197,11 +207,13 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
     four_bars = tuple(fb for loop, (lo, hi) in zip(mechanism.loops, reduced.loops)
                       if hi - lo == 1 and (fb := four_bar(loop.name, equations[lo])) is not None)
     auxiliary = tuple((a, sets[a]) for a in reduced.auxiliary)
-    isolated = tuple(isolated_configurations(mechanism, equations, sets, cut, precision)
-                     if assembles and cut is not None else ())
+    isolated = () if not assembles else tuple(
+        beside.isolated if beside is not None else
+        isolated_configurations(mechanism, equations, sets, cut, precision) if cut is not None
+        else ())
     reached, reached_at = (_reached(mechanism, equations, sets, domains, trace,
                                     [configuration, *isolated] if res < reach.RESIDUAL
-                                    else list(isolated), cut, steps, precision)
+                                    else list(isolated), cut, steps, precision, beside)
                            if assembles and not exact else ({}, {}))
     if any(None in ends for ends in reached.values()):
         if blocks:  # a single cut
@@ -215,6 +227,51 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
     return Solution(mechanism, assembles, mobility, results, values, res,
                     precision, time.perf_counter() - start, fix, blocked_by, four_bars, auxiliary,
                     isolated, not exact, reached, reached_at)
+
+
+@dataclass(frozen=True)
+class _BesideUnion:
+    """What ``_refine_rigid`` finds while the union over blocks runs: the isolated
+    configurations, and the configurations in closed form at the cut values reach
+    builds from (``_cut_values_built``) of the scanned cut's arcs."""
+
+    isolated: list[dict[str, float]]
+    cut_values: list[float]
+    points: rigid_cut.Points
+
+
+def _refine_rigid(mechanism: Mechanism, equations, shared, own, cut: str, steps,
+                  precision: float, trace: list, blocks: list):
+    """``graph.refine`` where the single cut leaves the equations rigid (``steps``), from
+    ``shared`` (the shared variables' propagation), and a ``_BesideUnion``: the cut
+    scanned (``graph.scan``); then, while the union over blocks of it runs, in a second
+    process where there is one (``forked.meanwhile``), the private variables'
+    projections under the shared domains (``graph.private_projections``: they cut the
+    union's sets), the isolated configurations of the scanned domains so cut (each
+    verified: they need no tighter domains) and reach's configurations in closed form.
+    (None, None) when the sets are empty."""
+    scanned = graph.scan(equations, shared, cut, precision, own=own, trace=trace, steps=steps)
+    if scanned is None:
+        return None, None
+
+    def beside_union():
+        private = graph.private_projections(equations, shared)
+        if private is None:
+            return None, None
+        values = _cut_values_built(scanned[cut], trace, cut)
+        return private, _BesideUnion(
+            isolated_configurations(mechanism, equations, {**scanned, **private}, cut, precision),
+            values, rigid_cut.points(steps, cut, values, own))
+
+    with meanwhile(beside_union) as done:
+        sets = graph.union_over_blocks(equations, scanned, cut, precision, graph.BLOCK, own,
+                                       blocks, steps)
+        if sets is None:
+            return None, None
+        private, beside = done()
+    if private is None:
+        return None, None
+    return {**sets, **{q: sets[q] & p for q, p in private.items()}}, beside
 
 
 def _rigid_witness(equations, steps, cut: str, sets, limits) -> dict[str, float] | None:
@@ -264,7 +321,8 @@ def _witness_in(equations, sets, own, q: str, arc: ArcSet, precision: float):
 
 
 def _reached(mechanism: Mechanism, equations: Sequence[Equation], sets, own, trace,
-             configurations, cut: str | None, steps, precision: float):
+             configurations, cut: str | None, steps, precision: float,
+             beside: _BesideUnion | None = None):
     """``reach.reached_ends`` of an enclosure: candidates along the traced trajectories
     and the values of verified ``configurations``; a trajectory's candidate counts
     once its configuration closes every loop's 4x4 product and every equation.
@@ -272,21 +330,18 @@ def _reached(mechanism: Mechanism, equations: Sequence[Equation], sets, own, tra
     narrower than the scan's step) gets a whole-mechanism witness of its own
     (``_witness_unreached`` gives one to any arc still without a reached value, once
     ``_drop_unreached`` and ``reach.join_slivers`` have run).  ``steps``: the cut's
-    plan where it leaves the equations rigid (``rigid_cut.plan``), else None."""
+    plan where it leaves the equations rigid (``rigid_cut.plan``), else None; ``beside``:
+    the configurations at the cut values built already, if any (``_refine_rigid``)."""
     joints = [j.name for j in mechanism.joints]
     configurations = list(configurations)
-    # a branch ends at a cut end, where values go as sqrt; an arc too thin for that
-    # (a fixed joint, an isolated value) is tried at its middle
-    near_ends = [p for lo, hi in (sets[cut] if cut is not None else ())
-                 for p in reach.approach(lo, hi) or [0.5 * (lo + hi)]]
+    near_ends = _near_ends(sets[cut]) if cut is not None else []
     found: list = []
     trace = list(trace)
     if steps is not None:  # the configurations at the traced cut values, in closed form
-        dense = [lo + (hi - lo) * k / n for lo, hi in sets[cut]
-                 for n in [max(1, math.ceil((hi - lo) / REACH_STEP))] for k in range(n + 1)]
-        found, near_ends = _rigid_candidates(mechanism, equations, steps, cut,
-                                             [d[cut].arcs[0][0] for d in trace] + near_ends
-                                             + dense, own, sets)
+        values = _cut_values_built(sets[cut], trace, cut)
+        built = (beside.points if beside is not None and beside.cut_values == values
+                 else rigid_cut.points(steps, cut, values, own))
+        found, near_ends = _rigid_candidates(mechanism, equations, values, built, own, sets)
         trace = []
     for p in near_ends:
         exact = graph.shared_domains_at(equations, sets, cut, p, precision, own)
@@ -336,14 +391,29 @@ class _Built:
     closes: bool
 
 
-def _rigid_candidates(mechanism: Mechanism, equations, steps, cut: str,
-                      values: Sequence[float], own, sets):
-    """``reach`` candidates (variable, value, ``_Built``) of the configurations at the cut
-    values, where the cut leaves the equations rigid: per variable, those nearest the ends
-    of each arc of its enclosure in ``sets`` (``reach.nearest_ends``: the ones
-    ``reach.reached_ends`` may try), verified all at once; and the values where a
-    pinning is degenerate, left to trace by propagation."""
-    found = rigid_cut.points(steps, cut, values, own)
+def _near_ends(cut_set: ArcSet) -> list[float]:
+    """Cut values approaching each end of the cut's arcs (``reach.approach``), where a
+    branch ends and values go as sqrt; an arc too thin for that (a fixed joint, an
+    isolated value) gives its middle."""
+    return [p for lo, hi in cut_set for p in reach.approach(lo, hi) or [0.5 * (lo + hi)]]
+
+
+def _cut_values_built(cut_set: ArcSet, trace, cut: str) -> list[float]:
+    """The cut values at which reach builds configurations in closed form, where the
+    cut leaves the equations rigid: the traced ones, those near the ends of the cut's
+    arcs (``_near_ends``) and every REACH_STEP along them."""
+    dense = [lo + (hi - lo) * k / n for lo, hi in cut_set
+             for n in [max(1, math.ceil((hi - lo) / REACH_STEP))] for k in range(n + 1)]
+    return [d[cut].arcs[0][0] for d in trace] + _near_ends(cut_set) + dense
+
+
+def _rigid_candidates(mechanism: Mechanism, equations, values: Sequence[float],
+                      found: rigid_cut.Points, own, sets):
+    """``reach`` candidates (variable, value, ``_Built``) of the configurations ``found``
+    at the cut values (``rigid_cut.points``), where the cut leaves the equations rigid:
+    per variable, those nearest the ends of each arc of its enclosure in ``sets``
+    (``reach.nearest_ends``: the ones ``reach.reached_ends`` may try), verified all at
+    once; and the values where a pinning is degenerate, left to trace by propagation."""
     degenerate = [v for i, v in enumerate(values) if found.degenerate[i]]
     nearest = {q: reach.nearest_ends(sets[q], column) for q, column in found.values.items()}
     chosen = rigid_cut.distinct(np.concatenate([np.array([], dtype=int), *nearest.values()]))

@@ -1,4 +1,5 @@
-"""Two halves at once (``forked.halves``): the same result however it is made."""
+"""Work in a second process (``forked.halves``, ``forked.meanwhile``): the same result
+however it is made."""
 
 import os
 import subprocess
@@ -66,21 +67,72 @@ def test_an_error_in_the_parents_half_is_raised():
 
 
 @needs_fork
-def test_a_cyclic_solve_gives_the_same_sets_in_one_process(monkeypatch):
-    """The union over blocks and the scan of the cut run in two halves at once;
-    in one process (``LINKAGE_JOBS=1``) every set, reached value and witness is the same."""
+@pytest.mark.parametrize("name", ["two-loops-sharing-two-joints", "cyclohexane"])
+def test_a_cyclic_solve_gives_the_same_sets_in_one_process(monkeypatch, name):
+    """The scan of the cut runs in two halves at once, and beside the union over blocks
+    a child finds the private joints' projections, the isolated configurations and
+    reach's closed forms; in one process (``LINKAGE_JOBS=1``) every set, reached value,
+    isolated configuration and witness is the same."""
     from linkage_cli.solver import solve
 
     from .examples import EXAMPLES, spec
 
-    mechanism = spec.load(EXAMPLES / "two-loops-sharing-two-joints.yaml")
+    mechanism = spec.load(EXAMPLES / f"{name}.yaml")
     both = solve(mechanism)
     monkeypatch.setenv(forked.JOBS_VARIABLE, "1")
     alone = solve(mechanism)
     assert [r.feasible for r in both.joints] == [r.feasible for r in alone.joints]
     assert both.auxiliary == alone.auxiliary
     assert both.reached == alone.reached
+    assert both.isolated == alone.isolated
     assert both.witness == alone.witness
+
+
+@needs_fork
+def test_meanwhile_computes_in_a_child_while_the_block_runs():
+    parent = os.getpid()
+    with forked.meanwhile(lambda: (os.getpid(), list(range(1000)))) as done:
+        inside = forked.halves(pids, list(range(20)))  # the child is the second process
+        pid, values = done()
+    assert pid != parent and values == list(range(1000))
+    assert {p for _, p in inside} == {parent}
+    assert {p for _, p in forked.halves(pids, list(range(20)))} != {parent}  # free again
+
+
+def test_meanwhile_in_one_process_computes_when_asked(monkeypatch):
+    monkeypatch.setenv(forked.JOBS_VARIABLE, "1")
+    calls = []
+    with forked.meanwhile(lambda: calls.append(os.getpid()) or 7) as done:
+        assert calls == []
+        assert done() == 7 and done() == 7
+    assert calls == [os.getpid()]
+
+
+def test_meanwhile_makes_up_for_a_failing_child():
+    parent = os.getpid()
+
+    def only_here():
+        if os.getpid() != parent:
+            raise RuntimeError("the child fails")
+        return "here"
+
+    with forked.meanwhile(only_here) as done:
+        assert done() == "here"
+
+
+@needs_fork
+def test_meanwhile_kills_a_child_whose_result_is_not_asked_for():
+    with pytest.raises(ValueError, match="block fails"):
+        with forked.meanwhile(lambda: time.sleep(60)):
+            raise ValueError("block fails")
+    assert not forked._busy
+    assert {p for _, p in forked.halves(pids, list(range(20)))} != {os.getpid()}
+
+
+@needs_fork
+def test_a_large_result_comes_back_whole():
+    with forked.meanwhile(lambda: bytes(range(256)) * 20000) as done:  # beyond one pipeful
+        assert done() == bytes(range(256)) * 20000
 
 
 @needs_fork

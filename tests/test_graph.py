@@ -231,3 +231,52 @@ def test_coarsening_merges_the_smallest_gaps_into_a_superset():
     assert len(coarse) == 3
     assert coarse == ArcSet([(0.0, 0.1), (0.2, 0.4), (1.0, 1.2)])
     assert (domain - coarse).measure() == 0
+
+
+def equations_and_limits(mechanism):
+    reduced = mechanism_equations(mechanism)
+    limits = {j.name: j.limits for j in mechanism.joints}
+    limits.update({a: ArcSet.full() for a in reduced.auxiliary})
+    return list(reduced.equations), limits
+
+
+def same_set(one, other, tol=1e-12):
+    return len(one) == len(other) and all(
+        abs(a - c) <= tol and abs(b - d) <= tol for (a, b), (c, d) in zip(one, other))
+
+
+@pytest.mark.parametrize("name", ["spatial-six-bar", "cyclohexane",
+                                  "two-loops-sharing-two-joints"])
+def test_private_projections_after_the_shared_propagation_narrow_as_the_whole(name):
+    """Propagating the shared joints only, then each private joint's projection under
+    their domains (``graph.private_projections``), gives the whole propagation's shared
+    sets, private sets inside its own, and every configuration least squares finds."""
+    mechanism = load(name)
+    equations, limits = equations_and_limits(mechanism)
+    shared_names = graph.shared_variables(equations)
+    whole = graph.propagate(equations, limits, graph.CYCLE_PROGRESS)
+    shared = graph.propagate(equations, limits, graph.CYCLE_PROGRESS, only=shared_names)
+    private = graph.private_projections(equations, shared)
+    assert set(private) == {q for eq in equations for q in eq.variables} - shared_names
+    for q in shared_names:
+        assert same_set(shared[q], whole[q], 1e-9), q
+    for q, s in private.items():
+        assert (s & whole[q].widened(1e-9)).measure() == pytest.approx(s.measure(), abs=1e-9), q
+    found = solutions(mechanism, np.random.default_rng(6), starts=8)
+    assert found
+    for config in found:
+        for q, s in private.items():
+            assert s.contains(config[q], 1e-7), (q, config[q], s)
+
+
+def test_a_rigid_cut_solve_gives_the_sets_of_the_whole_propagation_refined():
+    """The solver propagates the shared joints only where the cut leaves the equations
+    rigid, and cuts the union over blocks by the private joints' projections at the
+    end (``solver._refine_rigid``): the same sets as refining the whole propagation."""
+    mechanism = load("cyclohexane")
+    equations, limits = equations_and_limits(mechanism)
+    whole = graph.propagate(equations, limits, graph.CYCLE_PROGRESS)
+    refined = graph.refine(equations, whole, own_limits=limits)
+    sol = solve(mechanism)
+    for q, s in {**sets_of(sol), **dict(sol.auxiliary)}.items():
+        assert same_set(s, refined[q]), (q, s, refined[q])
