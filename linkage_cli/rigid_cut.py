@@ -289,11 +289,43 @@ def _atan2(y: Pair, x: Pair) -> Pair:
     return np.where(origin, 0.0, lo), np.where(origin, TAU, hi)
 
 
-def _pin(a: Pair, b: Pair, t: Pair) -> tuple[Pair, Pair, Pair]:
+@dataclass(frozen=True)
+class _Side:
+    """A side as the rows know it: the intervals of its cosine and sine, and of the
+    angle itself where it is a constant (a pinned side's is ``acos`` of its cosine, asked
+    for by two-gons only: the cosine law and pinning need cos and sin only)."""
+
+    cos: Pair
+    sin: Pair
+    angle: Pair | None = None
+
+    @staticmethod
+    def of_angles(a: Pair) -> _Side:
+        cos, sin = _cos_sin(a)
+        return _Side(cos, sin, a)
+
+    @staticmethod
+    def of_cosine(c: Pair) -> _Side:
+        """The side p in [0, pi] with cos p in c: cos p is c cut to [-1, 1], and
+        ``sin p = sqrt((1 - m)(1 + m))`` (exact near +-1, where ``1 - m*m`` cancels) is
+        least at the m of c farthest from 0 and greatest at the nearest (1 where c holds
+        0); widened by 2*ROUNDING, as sines are."""
+        lo, hi = np.clip(c[0], -1.0, 1.0), np.clip(c[1], -1.0, 1.0)
+        far = np.maximum(-lo, hi)
+        near = np.maximum(np.maximum(lo, -hi), 0.0)
+        return _Side((lo, hi), (np.sqrt((1.0 - far) * (1.0 + far)) - 2 * ROUNDING,
+                                np.sqrt((1.0 - near) * (1.0 + near)) + 2 * ROUNDING))
+
+    def angles(self) -> Pair:
+        return self.angle if self.angle is not None else _acos(self.cos)[0]
+
+
+def _pin(a: _Side, b: _Side, t: Pair) -> tuple[_Side, Pair, Pair]:
     """``(p, u, w)`` of pinning a vertex at angles t between sides a and b (the module
     docstring's formulas, on intervals)."""
-    (ca, sa), (cb, sb), (ct, st) = _cos_sin(a), _cos_sin(b), _cos_sin(t)
-    p, _ = _acos(_sub(_mul(ca, cb), _mul(_mul(sa, sb), ct)))
+    ca, sa, cb, sb = a.cos, a.sin, b.cos, b.sin
+    ct, st = _cos_sin(t)
+    p = _Side.of_cosine(_sub(_mul(ca, cb), _mul(_mul(sa, sb), ct)))
     u = _atan2(_mul(sb, st), _add(_mul(sa, cb), _mul(_mul(ca, sb), ct)))
     w = _atan2(_mul(sa, st), _add(_mul(ca, sb), _mul(_mul(sa, cb), ct)))
     return p, u, w
@@ -336,7 +368,7 @@ def _through(step: Step, values: dict[str, Pair], origin: np.ndarray,
         return values, origin
     # constants stay floats until a pinning mixes them with the rows' arrays
     vertices = [[v.terms[0][0], v.terms[0][1], (v.const, v.const)] for v in step.equation.vertices]
-    sides = [(s, s) for s in step.equation.sides]
+    sides = [_Side.of_angles((s, s)) for s in step.equation.sides]
     for q in step.inputs:
         k = next(i for i, v in enumerate(vertices) if v[0] == q)
         _, sign, const = vertices[k]
@@ -347,8 +379,8 @@ def _through(step: Step, values: dict[str, Pair], origin: np.ndarray,
         vertices[after][2] = _add(vertices[after][2], w)
         sides[before] = p
         del vertices[k], sides[k]
-    sides = [(_each_row(lo, rows), _each_row(hi, rows)) for lo, hi in sides]
-    angles, closes = _triangle(sides) if len(sides) == 3 else _two_gon(sides)
+    angles, closes = (_triangle(sides, rows) if len(sides) == 3 else
+                      _two_gon([tuple(_each_row(v, rows) for v in s.angles()) for s in sides]))
     copies = len(angles[0][0]) // rows
     keep = closes
     found = {}
@@ -371,14 +403,15 @@ def _each_row(value, rows: int) -> np.ndarray:
     return np.broadcast_to(np.asarray(value, dtype=float), (rows,))
 
 
-def _triangle(sides: list[Pair]) -> tuple[list[Pair], np.ndarray]:
+def _triangle(sides: list[_Side], rows: int) -> tuple[list[Pair], np.ndarray]:
     """The exterior angles of a rigid triangle in its two configurations (the rows
     twice: ``+|v|`` at every vertex, then ``-|v|``), and which rows close."""
-    closes = np.ones(len(sides[0][0]), dtype=bool)
+    closes = np.ones(rows, dtype=bool)
     angles = []
-    trig = [_cos_sin(side) for side in sides]
     for k in range(3):
-        (lo, hi), ok = _exterior(*trig[k - 1], *trig[k], trig[(k + 1) % 3][0])
+        a, b, j = sides[k - 1], sides[k], sides[(k + 1) % 3]
+        (lo, hi), ok = _exterior(a.cos, a.sin, b.cos, b.sin, j.cos)
+        lo, hi = _each_row(lo, rows), _each_row(hi, rows)
         angles.append((np.concatenate([lo, -hi]), np.concatenate([hi, -lo])))
         closes &= ok
     return angles, np.concatenate([closes, closes])

@@ -29,6 +29,11 @@ def pair(lo: float, hi: float):
     return np.array([lo]), np.array([hi])
 
 
+def side(lo: float, hi: float):
+    """A side of the rows (cos, sin, angles) over the angles [lo, hi]."""
+    return rigid_cut._Side.of_angles(pair(lo, hi))
+
+
 intervals = st.tuples(st.floats(-10, 10), st.floats(0, 7))
 fractions = st.lists(st.floats(0, 1), min_size=1, max_size=8)
 sides = st.tuples(st.floats(0.01, math.pi - 0.01), st.floats(0, 0.3))
@@ -97,15 +102,35 @@ def test_acos_holds_every_angle_and_says_which_rows_have_one(c, fracs):
 def test_pinning_on_intervals_holds_the_matrix_decomposition_of_every_point(a, b, t, fracs):
     """``Rz(a) Rx(t) Rz(b) = Rx(u) Rz(p) Rx(w)``: u, p, w read from the matrix
     (``decompose_xzx``) lie in the intervals for every a, b, t inside theirs."""
-    p, u, w = rigid_cut._pin(pair(a[0], min(a[0] + a[1], math.pi)),
-                             pair(b[0], min(b[0] + b[1], math.pi)), pair(t[0], t[0] + t[1]))
+    p, u, w = rigid_cut._pin(side(a[0], min(a[0] + a[1], math.pi)),
+                             side(b[0], min(b[0] + b[1], math.pi)), pair(t[0], t[0] + t[1]))
+    (plo, phi), (clo, chi), (slo, shi) = p.angles(), p.cos, p.sin
     for f in fracs:
         sa, sb = min(a[0] + f * a[1], math.pi), min(b[0] + (1 - f) * b[1], math.pi)
         uu, pp, ww = decompose_xzx(rz(sa) @ rx(t[0] + f * t[1]) @ rz(sb))
-        assert p[0][0] - 1e-12 <= pp <= p[1][0] + 1e-12
+        assert plo[0] - 1e-12 <= pp <= phi[0] + 1e-12
+        assert clo[0] - 1e-12 <= math.cos(pp) <= chi[0] + 1e-12
+        assert slo[0] - 1e-12 <= math.sin(pp) <= shi[0] + 1e-12
         if 1e-6 < pp < math.pi - 1e-6:  # else the split of u and w is free
             assert on_circle(uu, u[0][0], u[1][0], 1e-9)
             assert on_circle(ww, w[0][0], w[1][0], 1e-9)
+
+
+@settings(max_examples=300, derandomize=True, deadline=None)
+@given(st.floats(-1.0, 1.0), st.floats(0.0, 2.0), st.floats(0.0, 1.0),
+       st.sampled_from([1.0, 1e-6, 1e-12]), fractions)
+def test_a_side_of_its_cosine_holds_the_sine_of_every_angle_there(c, w, near, scale, fracs):
+    """``_Side.of_cosine``: for every cosine in the interval (some within 1e-12 of
+    +-1, where ``1 - c*c`` loses every digit), the sine of its angle in [0, pi] lies in
+    the sine's interval, and the angle in ``angles``."""
+    lo = max(-1.0, 1.0 - near * scale) if c > 0 else c
+    hi = min(1.0, lo + w * scale)
+    s = rigid_cut._Side.of_cosine(pair(lo, hi))
+    (slo, shi), (alo, ahi) = s.sin, s.angles()
+    for f in fracs + [0.0, 1.0]:
+        angle = math.acos(lo + f * (hi - lo))
+        assert slo[0] - 1e-15 <= math.sin(angle) <= shi[0] + 1e-15
+        assert alo[0] - 1e-15 <= angle <= ahi[0] + 1e-15
 
 
 @settings(max_examples=300, derandomize=True, deadline=None)
@@ -113,8 +138,8 @@ def test_pinning_on_intervals_holds_the_matrix_decomposition_of_every_point(a, b
 def test_a_triangle_on_intervals_holds_both_configurations_of_every_point(x, y, z, fracs):
     from linkage_cli.equation import Equation, Vertex
 
-    box = [pair(s[0], min(s[0] + s[1], math.pi)) for s in (x, y, z)]
-    angles, closes = rigid_cut._triangle(box)
+    box = [side(s[0], min(s[0] + s[1], math.pi)) for s in (x, y, z)]
+    angles, closes = rigid_cut._triangle(box, 1)
     for f in fracs:
         point = tuple(min(s[0] + f * s[1], math.pi - 1e-9) for s in (x, y, z))
         eq = Equation(tuple(Vertex(((q, 1),), 0.0) for q in "uvw"), point)
