@@ -198,28 +198,35 @@ def _within(v: np.ndarray, domain: ArcSet) -> np.ndarray:
     return inside
 
 
-def _widen(lo, hi) -> Pair:
+def _widen(lo, hi, size: float | None = None) -> Pair:
+    """The interval widened by ROUNDING times 1 + its ends' size, or times 1 + ``size``
+    where the result is known to be no larger (two operations instead of eight)."""
+    if size is not None:
+        return lo - ROUNDING * (1.0 + size), hi + ROUNDING * (1.0 + size)
     return lo - ROUNDING * (1.0 + abs(lo)), hi + ROUNDING * (1.0 + abs(hi))
 
 
-def _add(a: Pair, b: Pair) -> Pair:
-    return _widen(a[0] + b[0], a[1] + b[1])
+def _add(a: Pair, b: Pair, size: float | None = None) -> Pair:
+    """``a + b``; ``size``: a bound on the sum's size, if known (``_widen``)."""
+    return _widen(a[0] + b[0], a[1] + b[1], size)
 
 
-def _sub(a: Pair, b: Pair) -> Pair:
-    return _widen(a[0] - b[1], a[1] - b[0])
+def _sub(a: Pair, b: Pair, size: float | None = None) -> Pair:
+    """``a - b``; ``size``: a bound on the difference's size, if known (``_widen``)."""
+    return _widen(a[0] - b[1], a[1] - b[0], size)
 
 
 def _mul(a: Pair, b: Pair) -> Pair:
+    """``a * b`` of sines, cosines and their products (each at most 1 in size)."""
     if isinstance(a[0], float) and a[0] == a[1]:  # a constant: a scaling
         return _scaled(a[0], b)
     if isinstance(b[0], float) and b[0] == b[1]:
         return _scaled(b[0], a)
-    return _widen(*_hull(a[0] * b[0], a[0] * b[1], a[1] * b[0], a[1] * b[1]))
+    return _widen(*_hull(a[0] * b[0], a[0] * b[1], a[1] * b[0], a[1] * b[1]), 1.0)
 
 
 def _scaled(c: float, b: Pair) -> Pair:
-    return _widen(c * b[0], c * b[1]) if c >= 0.0 else _widen(c * b[1], c * b[0])
+    return _widen(c * b[0], c * b[1], 1.0) if c >= 0.0 else _widen(c * b[1], c * b[0], 1.0)
 
 
 def _hull(*values) -> Pair:
@@ -325,16 +332,16 @@ def _pin(a: _Side, b: _Side, t: Pair) -> tuple[_Side, Pair, Pair]:
     docstring's formulas, on intervals)."""
     ca, sa, cb, sb = a.cos, a.sin, b.cos, b.sin
     ct, st = _cos_sin(t)
-    p = _Side.of_cosine(_sub(_mul(ca, cb), _mul(_mul(sa, sb), ct)))
-    u = _atan2(_mul(sb, st), _add(_mul(sa, cb), _mul(_mul(ca, sb), ct)))
-    w = _atan2(_mul(sa, st), _add(_mul(ca, sb), _mul(_mul(sa, cb), ct)))
+    p = _Side.of_cosine(_sub(_mul(ca, cb), _mul(_mul(sa, sb), ct), 2.0))
+    u = _atan2(_mul(sb, st), _add(_mul(sa, cb), _mul(_mul(ca, sb), ct), 2.0))
+    w = _atan2(_mul(sa, st), _add(_mul(ca, sb), _mul(_mul(sa, cb), ct), 2.0))
     return p, u, w
 
 
 def _exterior(ca: Pair, sa: Pair, cb: Pair, sb: Pair, cj: Pair) -> tuple[Pair, np.ndarray]:
     """``|v|`` of a triangle between sides a and b opposite j (the cosine law on
     intervals, from the sides' cosines and sines), and which rows close."""
-    return _acos(_div_positive(_sub(_mul(ca, cb), cj), _mul(sa, sb)))
+    return _acos(_div_positive(_sub(_mul(ca, cb), cj, 2.0), _mul(sa, sb)))
 
 
 def _clip(q: Pair, domain: ArcSet) -> tuple[Pair, np.ndarray]:
