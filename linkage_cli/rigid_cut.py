@@ -218,15 +218,20 @@ def _sub(a: Pair, b: Pair, size: float | None = None) -> Pair:
 
 def _mul(a: Pair, b: Pair) -> Pair:
     """``a * b`` of sines, cosines and their products (each at most 1 in size)."""
-    if isinstance(a[0], float) and a[0] == a[1]:  # a constant: a scaling
-        return _scaled(a[0], b)
-    if isinstance(b[0], float) and b[0] == b[1]:
-        return _scaled(b[0], a)
+    if isinstance(a[0], float):
+        return _scaled(a, b)
+    if isinstance(b[0], float):
+        return _scaled(b, a)
     return _widen(*_hull(a[0] * b[0], a[0] * b[1], a[1] * b[0], a[1] * b[1]), 1.0)
 
 
-def _scaled(c: float, b: Pair) -> Pair:
-    return _widen(c * b[0], c * b[1], 1.0) if c >= 0.0 else _widen(c * b[1], c * b[0], 1.0)
+def _scaled(c: tuple[float, float], b: Pair) -> Pair:
+    """``c * b`` for an interval of floats c (a constant's cosine or sine, known to
+    rounding): ``m * b`` for its middle m, widened by its half-width h (as ``|b| <= 1``,
+    taking m for any value of c errs by at most h) and by the product's rounding."""
+    m, h = 0.5 * (c[0] + c[1]), 0.5 * (c[1] - c[0])
+    lo, hi = (m * b[0], m * b[1]) if m >= 0.0 else (m * b[1], m * b[0])
+    return lo - (h + 2 * ROUNDING), hi + (h + 2 * ROUNDING)
 
 
 def _hull(*values) -> Pair:
