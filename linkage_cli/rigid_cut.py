@@ -504,11 +504,13 @@ def _at_ends(values: dict[str, Pair], cut: str, limits: Mapping[str, ArcSet],
         lo, hi = values[q]
         limit = limits[q]
         for v, ends in ((lo, [a for a, _ in union]), (hi, [b for _, b in union])):
+            placed = np.remainder(v, TAU)  # once per side: the ends' tests are differences
             for e in ends:
                 if not limit.is_full() and any(abs(math.remainder(e - f, TAU)) <= ATOL
                                                for f in limit.endpoints()):
                     continue
-                at = np.flatnonzero(np.abs(np.remainder(v - e + np.pi, TAU) - np.pi) <= ATOL)
+                apart = np.abs(placed - e % TAU)  # within ATOL on the circle: either way
+                at = np.flatnonzero((apart <= ATOL) | (apart >= TAU - ATOL))
                 chosen.append(at[np.argsort(lo[at] - hi[at])][:ENDS_SPLIT])
     return np.concatenate(chosen) if chosen else np.array([], dtype=int), unions
 
