@@ -625,9 +625,9 @@ PROOF_MARGIN = 1e-8
 
 
 def union_over_blocks(equations, domains: Domains, x: str, precision: float,
-                       block: float, own=None,
-                       blocks: list[tuple[ArcSet, Domains]] | None = None,
-                       steps=None) -> Domains | None:
+                      block: float, own=None,
+                      blocks: list[tuple[ArcSet, Domains]] | None = None,
+                      steps=None) -> Domains | None:
     """Each variable's domain: the union, over blocks of x's arcs no wider than
     ``block`` (widened by PROOF_MARGIN, as in ``_settle``), of the propagation
     with x in the block (``_propagate_blocks``; the two halves of the blocks at
