@@ -643,31 +643,30 @@ def union_over_blocks(equations, domains: Domains, x: str, precision: float,
     # rigid once x is fixed: closed forms on intervals over thinner blocks; but pieces
     # about an isolated value, which propagation narrows at once onto it
     wide = [steps is not None and piece.measure() > RIGID_THINNEST for piece in pieces]
-    narrowed_blocks: list[Domains | None] = [None] * len(pieces)
+    narrowed_blocks: list[Mapping[str, ArcSet] | None] = [None] * len(pieces)
+    union: dict[str, list[tuple[float, float]]] = {q: [] for q in domains}
     if any(wide):
-        found = rigid_cut.propagate_pieces(
+        rows = rigid_cut.propagate_pieces(
             steps, x, domains, [p for p, w in zip(pieces, wide) if w], RIGID_BLOCKS,
             _with_own_limits(equations, domains, own), TINY)
-        for k in [k for k, w in enumerate(wide) if w]:
-            narrowed_blocks[k] = found.pop(0)
-    if not all(wide):
-        thin = [k for k, w in enumerate(wide) if not w]
+        for j, k in enumerate(k for k, w in enumerate(wide) if w):
+            narrowed_blocks[k] = rows.at(j)
+        if rows.held.any():  # every wide piece's rows merged at once
+            for q, s in rows.union().items():
+                union[q] += s.arcs
+    thin = [k for k, w in enumerate(wide) if not w]
+    if thin:
         found = halves(lambda part: _propagate_blocks(equations, domains, x, part, precision,
                                                       own), [pieces[k] for k in thin])
         for k, narrowed in zip(thin, found):
             narrowed_blocks[k] = narrowed
-    union: dict[str, list[tuple[float, float]]] = {q: [] for q in domains}
-    any_block = False
-    for piece, narrowed in zip(pieces, narrowed_blocks):
-        if narrowed is None:
-            continue
-        any_block = True
-        if blocks is not None:
-            blocks.append((piece, narrowed))
-        for q, s in narrowed.items():
-            union[q] += s.arcs
-    if not any_block:
+            for q, s in (narrowed or {}).items():
+                union[q] += s.arcs
+    if all(narrowed is None for narrowed in narrowed_blocks):
         return None
+    if blocks is not None:
+        blocks += [(piece, narrowed) for piece, narrowed in zip(pieces, narrowed_blocks)
+                   if narrowed is not None]
     return {q: ArcSet(arcs) & domains[q] for q, arcs in union.items()}
 
 

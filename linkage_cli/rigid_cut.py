@@ -579,34 +579,72 @@ def _split_at_ends(steps: Sequence[Step], cut: str, lo: np.ndarray, hi: np.ndarr
 
 def propagate_pieces(steps: Sequence[Step], cut: str, domains: Mapping[str, ArcSet],
                      pieces: Sequence[ArcSet], blocks_per_piece: int,
-                     limits: Mapping[str, ArcSet], thin: float) -> list[dict[str, ArcSet] | None]:
-    """Per piece of the cut (one arc each), the union of its rows over
-    ``blocks_per_piece`` blocks (split further where they reach an end,
-    ``_split_at_ends``), each variable's intervals cut by ``limits`` (None where no
-    row is left): what ``graph._propagate_blocks`` gives, from thinner blocks (but not
-    thinner than ``thin``, see ``rows``)."""
+                     limits: Mapping[str, ArcSet], thin: float) -> PieceRows:
+    """The rows of each piece of the cut (one arc each) over ``blocks_per_piece`` blocks
+    (split further where they reach an end, ``_split_at_ends``), each variable's
+    intervals cut by ``limits``: per piece, the union of its rows (``PieceRows.at``),
+    what ``graph._propagate_blocks`` gives, from thinner blocks (but not thinner than
+    ``thin``, see ``rows``); and every variable's union over all pieces at once
+    (``PieceRows.union``)."""
     ends = np.array([piece.arcs[0] for piece in pieces])
     lo, hi = _blocks(ends[:, 0], ends[:, 1], blocks_per_piece)
     values, origin = _split_at_ends(steps, cut, lo, hi, limits, thin)
-    piece_of = origin // blocks_per_piece
-    held = np.zeros(len(pieces), dtype=bool)
-    held[piece_of] = True
-    out: list[dict[str, ArcSet] | None] = [
-        {cut: piece & domains[cut]} if held[k] else None  # the cut: decided by the scan
-        for k, piece in enumerate(pieces)]
-    names = [q for q in values if q != cut]
-    rows = len(piece_of)
-    merged = _unions_by_piece(np.concatenate([values[q][0] for q in names]),
-                              np.concatenate([values[q][1] for q in names]),
-                              (np.repeat(np.arange(len(names)), rows) * len(pieces)
-                               + np.tile(piece_of, len(names))))
-    for label, arcs in merged.items():
-        # the union cuts it by domains[q] (``graph.union_over_blocks``)
-        out[label % len(pieces)][names[label // len(pieces)]] = ArcSet(arcs)
-    for found in out:
-        if found is not None:
-            found.update({q: d for q, d in domains.items() if q not in found})
-    return out
+    return PieceRows(cut, list(pieces), domains, values, origin // blocks_per_piece)
+
+
+class PieceRows:
+    """The rows of ``propagate_pieces`` and the piece of each.  ``union`` merges each
+    variable's rows over all pieces in one sort; a piece's domains (``at``) are merged
+    only when asked for (``graph.excluded`` revisits a few)."""
+
+    def __init__(self, cut: str, pieces: list[ArcSet], domains: Mapping[str, ArcSet],
+                 values: dict[str, Pair], piece_of: np.ndarray):
+        self.cut, self.pieces, self.domains = cut, pieces, domains
+        self.names = [q for q in values if q != cut]
+        self.values, self.piece_of = values, piece_of
+        self.held = np.bincount(piece_of, minlength=len(pieces)) > 0
+
+    def union(self) -> dict[str, ArcSet]:
+        """Each variable's union over the pieces that hold rows (the cut's: those pieces
+        cut by its domain, as the scan decided it), the others' domains as given."""
+        merged = _unions_of_each(self.values, self.names)
+        held = [piece for piece, kept in zip(self.pieces, self.held.tolist()) if kept]
+        cut_arcs = [arc for piece in held for arc in piece.arcs]
+        return {**self.domains, **dict(zip(self.names, merged)),
+                self.cut: ArcSet(cut_arcs) & self.domains[self.cut]}
+
+    def at(self, k: int) -> Mapping[str, ArcSet] | None:
+        """Piece k's domains (each variable's rows in it merged when first read), or None
+        where no row is left."""
+        return _PieceDomains(self, k) if self.held[k] else None
+
+
+class _PieceDomains(Mapping):
+    """One piece's domains from ``PieceRows``: the cut's is the piece cut by its domain,
+    a variable's with rows is their union (``union_arcs``), the others' as given."""
+
+    def __init__(self, rows: PieceRows, k: int):
+        self._rows, self._k = rows, k
+        self._found: dict[str, ArcSet] = {}
+
+    def __getitem__(self, q: str) -> ArcSet:
+        rows = self._rows
+        if q not in self._found:
+            if q == rows.cut:
+                self._found[q] = rows.pieces[self._k] & rows.domains[q]
+            elif q in rows.values:
+                mine = rows.piece_of == self._k
+                lo, hi = rows.values[q]
+                self._found[q] = union_arcs(lo[mine], hi[mine])
+            else:
+                self._found[q] = rows.domains[q]
+        return self._found[q]
+
+    def __iter__(self):
+        return iter(self._rows.domains)
+
+    def __len__(self) -> int:
+        return len(self._rows.domains)
 
 
 def _unions_by_piece(lo: np.ndarray, hi: np.ndarray, piece: np.ndarray

@@ -338,9 +338,11 @@ def assert_pieces_hold_every_configuration(mech, seed: int) -> int:
             if max(eq.residual(config) for eq in equations) > 1e-9:
                 continue
             checked += 1
-            assert found[k] is not None, (x, config)
+            piece = found.at(k)
+            assert piece is not None, (x, config)
             for q, v in config.items():
-                assert found[k][q].contains(v, 1e-9), (x, q, v, found[k][q])
+                assert piece[q].contains(v, 1e-9), (x, q, v, piece[q])
+                assert found.union()[q].contains(v, 1e-9), (x, q, v)
     return checked
 
 
