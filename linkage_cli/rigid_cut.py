@@ -603,6 +603,7 @@ class PieceRows:
         self.names = [q for q in values if q != cut]
         self.values, self.piece_of = values, piece_of
         self.held = np.bincount(piece_of, minlength=len(pieces)) > 0
+        self._at: dict[int, _PieceDomains] = {}
 
     def union(self) -> dict[str, ArcSet]:
         """Each variable's union over the pieces that hold rows (the cut's: those pieces
@@ -616,7 +617,9 @@ class PieceRows:
     def at(self, k: int) -> Mapping[str, ArcSet] | None:
         """Piece k's domains (each variable's rows in it merged when first read), or None
         where no row is left."""
-        return _PieceDomains(self, k) if self.held[k] else None
+        if not self.held[k]:
+            return None
+        return self._at.setdefault(k, _PieceDomains(self, k))
 
 
 class _PieceDomains(Mapping):

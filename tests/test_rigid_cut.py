@@ -331,6 +331,7 @@ def assert_pieces_hold_every_configuration(mech, seed: int) -> int:
     edges = np.linspace(0.0, TAU, 91)
     pieces = [ArcSet.closed(a - 1e-8, b + 1e-8) for a, b in zip(edges[:-1], edges[1:])]
     found = rigid_cut.propagate_pieces(steps, cut, domains, pieces, 16, domains, graph.TINY)
+    union = found.union()
     checked = 0
     for x in np.random.default_rng(seed).uniform(0, TAU, 200):
         k = min(int(x / TAU * 90), 89)
@@ -342,7 +343,7 @@ def assert_pieces_hold_every_configuration(mech, seed: int) -> int:
             assert piece is not None, (x, config)
             for q, v in config.items():
                 assert piece[q].contains(v, 1e-9), (x, q, v, piece[q])
-                assert found.union()[q].contains(v, 1e-9), (x, q, v)
+                assert union[q].contains(v, 1e-9), (x, q, v)
     return checked
 
 
