@@ -172,10 +172,11 @@ def assert_rows_hold_every_configuration(mech, blocks: int, seed: int):
                **{a: ArcSet.full() for a in reduced.auxiliary}}
     edges = np.linspace(0.0, TAU, blocks + 1)
     values, origin = rigid_cut.rows(steps, cut, (edges[:-1], edges[1:]), domains)
-    rng = np.random.default_rng(seed)
+    xs = np.random.default_rng(seed).uniform(0, TAU, 200)
+    found = rigid_cut.points(steps, cut, xs, domains)  # each value's, all in one batch
     checked = 0
-    for x in rng.uniform(0, TAU, 200):
-        for config in rigid_cut.points(steps, cut, [float(x)], domains).at(0) or []:
+    for i, x in enumerate(xs):
+        for config in found.at(i) or []:
             if max(eq.residual(config) for eq in equations) > 1e-9:
                 continue  # rounding at a flat triangle: not a configuration
             checked += 1
@@ -332,10 +333,12 @@ def assert_pieces_hold_every_configuration(mech, seed: int) -> int:
     pieces = [ArcSet.closed(a - 1e-8, b + 1e-8) for a, b in zip(edges[:-1], edges[1:])]
     found = rigid_cut.propagate_pieces(steps, cut, domains, pieces, 16, domains, graph.TINY)
     union = found.union()
+    xs = np.random.default_rng(seed).uniform(0, TAU, 200)
+    at_xs = rigid_cut.points(steps, cut, xs, domains)  # each value's, all in one batch
     checked = 0
-    for x in np.random.default_rng(seed).uniform(0, TAU, 200):
+    for i, x in enumerate(xs):
         k = min(int(x / TAU * 90), 89)
-        for config in rigid_cut.points(steps, cut, [float(x)], domains).at(0) or []:
+        for config in at_xs.at(i) or []:
             if max(eq.residual(config) for eq in equations) > 1e-9:
                 continue
             checked += 1
