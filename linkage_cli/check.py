@@ -16,7 +16,7 @@ from pathlib import Path
 from xml.etree import ElementTree
 
 from . import forked
-from .arcs import ArcSet, IntervalSet
+from .arcs import TAU, ArcSet, IntervalSet
 from .errors import LinkageError
 from .model import JointExpectation, Mechanism
 
@@ -65,49 +65,106 @@ def covers(feasible: ArcSet | IntervalSet, wanted: ArcSet | IntervalSet) -> bool
 
 
 def evaluate(mechanism: Mechanism, solution) -> list[AssertionResult]:
-    """Every assertion of the file's ``expect`` block (or ``assembles: true`` without one)."""
-    from .report import format_set
-
+    """Every assertion of the file's ``expect`` block (or ``assembles: true`` without one),
+    each judged from a proof (``judge``)."""
     units = mechanism.units
     expect = mechanism.expect
     results = []
-    yes_no = {True: "true", False: "false"}
     if expect is None or expect.assembles is not None:
         wanted = True if expect is None else expect.assembles
         line = 1 if expect is None else expect.assembles_line
-        results.append(AssertionResult("assembles", solution.assembles == wanted, yes_no[wanted],
-                                       yes_no[solution.assembles], line))
-    feasible = {r.joint.name: r.feasible for r in solution.joints}
+        measured = f"undecided ({solution.undecided})" if solution.undecided else \
+            YES_NO[solution.assembles]
+        results.append(AssertionResult("assembles", not solution.undecided and
+                                       solution.assembles == wanted, YES_NO[wanted], measured, line))
+    by_name = {r.joint.name: r for r in solution.joints}
     for item in expect.joints if expect else ():
         joint = mechanism.joint(item.joint)
-        measured = feasible[item.joint]
-        shown = format_set(measured, joint, units)
-        if item.kind != "within" and item.joint in solution.reached:
-            # an enclosure: reachability is judged by what verified configurations reach
-            measured = reached_part(measured, solution.reached[item.joint])
-            shown = f"reached {format_set(measured, joint, units)} (enclosure {shown})"
-        results.append(AssertionResult(
-            f"joints.{item.joint}.{item.kind}", _holds(item, measured),
-            _expected_text(item, joint, units), shown, item.line))
+        passed, measured = judge(item, by_name[item.joint], solution, units)
+        results.append(AssertionResult(f"joints.{item.joint}.{item.kind}", passed,
+                                       _expected_text(item, joint, units), measured, item.line))
     if expect is not None and expect.witness is not None:
-        has = solution.witness is not None and (solution.residual or 0.0) < 1e-9
-        measured = (f"residual {solution.residual:.1e}" if solution.witness is not None
-                    else "no closing configuration")
-        results.append(AssertionResult("witness", has == expect.witness, yes_no[expect.witness],
-                                       measured, expect.witness_line))
+        has = solution.witness is not None  # verified: closes to WITNESS_RESIDUAL of the scale
+        if has:
+            measured = f"residual {solution.residual:.1e}"
+        elif solution.undecided:
+            measured = f"undecided ({solution.undecided})"
+        else:
+            measured = "no closing configuration (proved)"
+        results.append(AssertionResult("witness", has == expect.witness and not solution.undecided,
+                                       YES_NO[expect.witness], measured, expect.witness_line))
     return results
 
 
-def reached_part(enclosure: ArcSet | IntervalSet, reached) -> ArcSet | IntervalSet:
-    """What of an enclosure counts as reachable for ``covers``, ``reaches`` and
-    ``full``: in each arc holding verified values, the range between the lowest and
-    highest of them; an arc narrower than ``report.ENCLOSED_POINT`` (an isolated
-    value known to rounding) whole.  An enclosure's own ends may lie beyond the truth."""
-    from .report import ENCLOSED_POINT
+YES_NO = {True: "true", False: "false"}
 
-    pieces = [(lo, hi) if hi - lo < ENCLOSED_POINT else ends
-              for (lo, hi), ends in zip(enclosure, reached) if ends is not None]
-    return type(enclosure)(pieces)
+#: the start of what a joint assertion says when it could not be proved either way
+UNDECIDED = "cannot be decided: "
+
+
+def judge(item: JointExpectation, result, solution, units: str) -> tuple[bool, str]:
+    """Whether a joint assertion holds, and what was measured.  It passes only when
+    proved true and fails as proved false or with ``cannot be decided: ...``.
+
+    An exact set (``result.exact``) decides everything.  An outer enclosure proves
+    what lies outside it unreachable, and a verified configuration proves its value
+    reachable; so on an enclosure ``within`` passes when the enclosure lies inside,
+    and fails when a verified value lies outside; ``reaches v`` is decided by a solve
+    with the joint fixed at v (a verified configuration, or a proof that none
+    exists); ``covers`` and ``full: true`` fail when part of the asked set lies outside
+    the enclosure, and are otherwise undecided: values between two verified ones are
+    reachable only along a continuous path, which an enclosure does not certify."""
+    from .report import format_set, format_value
+
+    joint = result.joint
+    if solution.undecided and not solution.assembles:
+        return False, UNDECIDED + f"the mechanism's assembly is undecided ({solution.undecided})"
+    feasible = result.feasible
+    shown = format_set(feasible, joint, units)
+    if result.exact or not solution.assembles:  # an exact set, or proved empty
+        return _holds(item, feasible), shown
+    shown = f"enclosure {shown}"
+    if item.kind == "within":
+        if covers(item.value, feasible):
+            return True, shown
+        outside = [v for ends in solution.reached.get(joint.name, ()) if ends
+                   for v in ends if not item.value.contains(v, SET_ATOL)]
+        if outside:
+            return False, f"{shown}; a verified configuration has {format_value(outside[0], joint, units)}"
+        return False, UNDECIDED + f"the {shown} reaches outside, and no verified configuration does"
+    if item.kind == "reaches":
+        value = float(item.value)
+        if not feasible.contains(value, SET_ATOL):
+            return False, shown
+        verified = [v for ends in solution.reached.get(joint.name, ()) if ends for v in ends]
+        verified += [c[joint.name] for c in solution.isolated if joint.name in c]
+        if any(abs(v - value) <= SET_ATOL or abs(abs(v - value) - TAU) <= SET_ATOL
+               for v in verified):
+            return True, f"a verified configuration at {format_value(value, joint, units)}; {shown}"
+        return _reaches_by_fixing(solution, joint, value, units, shown)
+    if item.kind == "full" and not item.value:
+        return (True, shown) if not feasible.is_full() else (
+            False, UNDECIDED + "the enclosure is the full circle, and it is an outer bound only")
+    wanted = type(feasible).full() if item.kind == "full" else item.value
+    if not covers(feasible, wanted):
+        return False, shown
+    return False, UNDECIDED + (f"the asked values lie inside the {shown}, but the enclosure does "
+                               "not certify that a continuous motion reaches all of them")
+
+
+def _reaches_by_fixing(solution, joint, value: float, units: str, shown: str) -> tuple[bool, str]:
+    """``reaches`` on an enclosure: solve again with the joint fixed at ``value``."""
+    from .report import format_value
+    from .solver import solve
+
+    fixed = {**solution.fixed, joint.name: value}
+    at = solve(solution.mechanism, fixed, solution.precision)
+    text = format_value(value, joint, units)
+    if at.assembles:
+        return True, f"a verified configuration at {text} (residual {at.residual:.1e}); {shown}"
+    if at.undecided:
+        return False, UNDECIDED + f"with {joint.name} fixed at {text}: {at.undecided}; {shown}"
+    return False, f"no configuration with {joint.name} = {text} (proved); {shown}"
 
 
 def _holds(item: JointExpectation, measured: ArcSet | IntervalSet) -> bool:

@@ -1,6 +1,7 @@
 """The ``linkage`` command line: thin click commands that call the library and report.
 
-Exit codes: 0 the answer is yes, 1 the answer is no, 2 the command could not do its job.
+Exit codes: 0 the answer is yes, 1 the answer is no (proved), 2 the command could not do its
+job, 3 undecided (neither a verified configuration nor a proof of impossibility).
 """
 
 from __future__ import annotations
@@ -86,7 +87,8 @@ def solve(file: str, as_json: bool, units: str | None, fixes: tuple[str, ...], p
       linkage solve mechanisms/fig4-equation.yaml --units rad --json
       linkage solve mechanisms/spherical-four-bar.yaml --fix crank=40
 
-    Exit code 0: it assembles; 1: it cannot be assembled; 2: invalid file or usage.
+    Exit code 0: it assembles; 1: it cannot be assembled (proved); 2: invalid file or usage;
+    3: undecided.
     """
     from .solver import solve as solve_mechanism
 
@@ -114,7 +116,14 @@ def solve(file: str, as_json: bool, units: str | None, fixes: tuple[str, ...], p
 
         for path in figures.all_plots(mechanism, solution, plots_dir):
             click.echo(f"wrote {path}", err=True)
-    sys.exit(0 if solution.assembles else 1)
+    if solution.undecided:
+        click.echo(f"undecided: {file}: {solution.undecided}", err=True)
+    sys.exit(verdict_code(solution))
+
+
+def verdict_code(solution) -> int:
+    """0 it assembles (a verified witness), 1 it cannot (proved), 3 undecided."""
+    return 3 if solution.undecided else 0 if solution.assembles else 1
 
 
 @main.command("plot-succ")
@@ -272,7 +281,8 @@ def draw(file: str, output: str | None, fixes: tuple[str, ...], sweep_joint: str
       linkage draw mechanisms/spherical-four-bar.yaml --at-limits
 
     Every drawn configuration closes every loop (residual < 1e-9).  Prints the path written.
-    Exit code 0: drawn; 1: the mechanism cannot be assembled; 2: invalid file or usage.
+    Exit code 0: drawn; 1: the mechanism cannot be assembled; 2: invalid file or usage;
+    3: undecided (no verified configuration to draw, no proof that none exists).
     """
     from pathlib import Path
 
@@ -288,6 +298,9 @@ def draw(file: str, output: str | None, fixes: tuple[str, ...], sweep_joint: str
         raise
     except LinkageError as exc:
         _fail(str(exc), debug)
+    if solution.undecided:
+        click.echo(f"{file}: undecided, nothing to draw: {solution.undecided}", err=True)
+        sys.exit(3)
     if not solution.assembles:
         reason = report.blocked_message(solution, mechanism.units) if solution.blocked_by else ""
         click.echo(f"{file}: cannot be assembled, nothing to draw{': ' + reason if reason else ''}",

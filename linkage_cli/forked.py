@@ -11,11 +11,13 @@ few ms), when ``LINKAGE_JOBS=1`` is set (``linkage check``'s workers set it:
 there the files are what runs at once), when a child runs already, or when
 the child fails in any way, the parent computes the work itself: the result
 never depends on how it was made.  On Linux the child is killed when the
-parent dies (a CI timeout, ``kill -9``): no orphan computes on.
+parent dies (a CI timeout, ``kill -9``): no orphan computes on; and a child
+whose result came back is waited for at exit, so none outlives the command.
 """
 
 from __future__ import annotations
 
+import atexit
 import os
 import pickle
 import signal
@@ -111,15 +113,19 @@ def _collect(child: tuple[int, int]) -> tuple[bool, object]:
         _busy = False
 
 
-def _reap_finished() -> None:
-    """Reap the children of ``_collect`` that have ended since."""
+def _reap_finished(block: bool = False) -> None:
+    """Reap the children of ``_collect`` that have ended since (all of them, waiting,
+    when ``block``: at exit, so that no child outlives the command)."""
     for pid in list(_finishing):
         try:
-            done, _ = os.waitpid(pid, os.WNOHANG)
+            done, _ = os.waitpid(pid, 0 if block else os.WNOHANG)
         except ChildProcessError:
             done = pid
         if done:
             _finishing.remove(pid)
+
+
+atexit.register(_reap_finished, block=True)
 
 
 def _widen_pipe(fd: int) -> None:

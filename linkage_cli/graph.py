@@ -283,6 +283,49 @@ def _narrow_exact(eq: Equation, domains: Mapping[str, ArcSet], targets,
 MAX_BRANCHES = 16
 
 
+def tree_witness(equations: Sequence[Equation], domains: Mapping[str, ArcSet],
+                 limits: Mapping[str, ArcSet]) -> dict[str, float] | None:
+    """One configuration of an acyclic graph of equations whose shared domains are
+    the exact fixed point of ``propagate`` (every value extends to a solution), or None.
+
+    The equations are visited breadth-first from each component's first one; each
+    is closed on its own (§3) with the shared variables already given pinned, the
+    others in their domains and the private ones in ``limits``.  In a tree the
+    equation holding a pinned value v shares nothing else with what is already
+    fixed, and v is in its domain, so some solution of the equation extends v; the
+    values it gives the next shared variables are in their (exact) domains, so the
+    walk continues without backtracking: one closed-form construction per equation,
+    however many arcs the domains have (a chain of N four-bars: 2^N).  None only
+    when rounding defeats a construction (a value on a thin arc's edge)."""
+    shared = shared_variables(equations)
+    holders: dict[str, list[int]] = {}
+    for e, eq in enumerate(equations):
+        for q in set(eq.variables) & shared:
+            holders.setdefault(q, []).append(e)
+    values: dict[str, float] = {}
+    seen: set[int] = set()
+    for root in range(len(equations)):
+        if root in seen:
+            continue
+        seen.add(root)
+        queue = [root]
+        while queue:
+            e = queue.pop(0)
+            eq = equations[e]
+            given = {q: ArcSet.point(values[q]) if q in values else
+                     domains[q] if q in shared else limits[q] for q in eq.variables}
+            found = witness(eq, given)
+            if found is None:
+                return None
+            values.update({q: v for q, v in found.items() if q not in values})
+            for q in set(eq.variables) & shared:
+                for nxt in holders[q]:
+                    if nxt not in seen:
+                        seen.add(nxt)
+                        queue.append(nxt)
+    return values
+
+
 def mechanism_witness(equations: Sequence[Equation], domains: Mapping[str, ArcSet],
                       precision: float = 1e-9, budget: int = 64,
                       limits: Mapping[str, ArcSet] | None = None) -> dict[str, float] | None:

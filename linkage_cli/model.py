@@ -79,6 +79,16 @@ class Mechanism:
     expect: Expectations | None = None
     warnings: tuple[str, ...] = field(default=())
 
+    @property
+    def length_scale(self) -> float:
+        """The largest length, offset or finite slider limit (1 when there is none): the
+        unit of every translational tolerance (a witness closes to 1e-9 of it)."""
+        sizes = [abs(f.const) for loop in self.loops for f in loop.factors if f.kind[0] == "T"]
+        sizes += [abs(e) for j in self.joints if not j.revolute
+                  for e in j.limits.endpoints() if abs(e) != float("inf")]
+        largest = max(sizes, default=0.0)
+        return largest if largest > 0.0 else 1.0
+
     def joint(self, name: str) -> Joint:
         for j in self.joints:
             if j.name == name:

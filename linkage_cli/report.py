@@ -89,6 +89,11 @@ def solution_table(solution: Solution, units: str) -> Group:
     if solution.assembles:
         lines.append(Text(f"assembles: yes    mobility: {solution.mobility}    "
                           f"witness residual: {solution.residual:.1e}"))
+    elif solution.undecided:
+        lines.append(Text(f"assembles: undecided ({solution.undecided}); the sets are outer "
+                          "enclosures: nothing outside them assembles", style="bold yellow"))
+        if solution.blocked_by is not None:
+            lines.append(Text(blocked_message(solution, units)))
     else:
         lines.append(Text("assembles: no", style="bold red"))
         if solution.blocked_by is not None:
@@ -102,7 +107,8 @@ def solution_table(solution: Solution, units: str) -> Group:
                 f"{q} = {format_value(v, mech.joint(q), units)}" for q, v in config.items())))
     if solution.assembles and solution.cyclic:
         lines.append(Text("sets are enclosures (the loops share joints in a cycle): nothing "
-                          "reachable is left out; isolated values shown as {v}"))
+                          "reachable is left out, but their interiors are not verified (an "
+                          "enclosure may hide holes); isolated values shown as {v}"))
         lines.append(Text(tightness_line(solution, units)))
     elif solution.assembles and solution.fix_widened_by:
         lines.append(Text(
@@ -132,17 +138,16 @@ def tight_to(solution: Solution, name: str, s: ArcSet | IntervalSet) -> float | 
 def tightness_line(solution: Solution, units: str) -> str:
     """``ends may reach past the truth by up to: t6 0.0876 rad, ... (every other end is
     within 1e-06 of a value verified configurations reach)``."""
-    named = [(r.joint.name, r.joint, r.feasible) for r in solution.joints]
-    named += [(a, None, s) for a, s in solution.auxiliary]
+    named = [(r.joint.name, r.joint, r.feasible) for r in solution.joints
+             if not r.feasible.is_full()]  # the table's rows; a full circle has no ends
     loose, unknown = [], []
     for name, joint, s in named:
         t = tight_to(solution, name, s)
         if t is None:
             unknown.append(name)
         elif t > TIGHT:
-            revolute = joint is None or joint.revolute
-            shown = (f"{math.degrees(t):.3g}°" if units == "deg" else f"{t:.3g} rad") if revolute \
-                else f"{t:.3g}"
+            shown = (f"{math.degrees(t):.3g}°" if units == "deg" else f"{t:.3g} rad") \
+                if joint.revolute else f"{t:.3g}"
             loose.append((t, f"{name} {shown}"))
     parts = []
     if loose:
@@ -221,7 +226,7 @@ def solution_json(solution: Solution) -> dict:
             "name": j.name,
             "type": j.type,
             "limits": _pieces(j.limits),
-            "feasible": _pieces(r.feasible) if solution.assembles else [],
+            "feasible": _pieces(r.feasible) if solution.assembles or solution.undecided else [],
             "full": bool(solution.assembles and r.feasible.is_full()),
             "exact": r.exact,
             **_reached_fields(solution, j.name, r.feasible),
@@ -229,10 +234,12 @@ def solution_json(solution: Solution) -> dict:
     return {
         "name": solution.mechanism.name,
         "file": solution.mechanism.file,
-        "assembles": solution.assembles,
+        "assembles": None if solution.undecided else solution.assembles,
+        **({"undecided": solution.undecided} if solution.undecided else {}),
         "mobility": solution.mobility,
         "joints": joints,
-        "auxiliary": [{"name": a, "feasible": _pieces(s) if solution.assembles else [],
+        "auxiliary": [{"name": a,
+                       "feasible": _pieces(s) if solution.assembles or solution.undecided else [],
                        "full": bool(solution.assembles and s.is_full()),
                        "exact": all(r.exact for r in solution.joints),
                        **_reached_fields(solution, a, s)}

@@ -67,6 +67,9 @@ class Solution:
     #: how far the fixed values were widened to close (``solve``: rounding at a flat
     #: configuration), or 0
     fix_widened_by: float = 0.0
+    #: why neither a witness nor a proof of impossibility was found (exit 3), or ""; the
+    #: sets are then outer enclosures (nothing feasible left out), not a proof of anything
+    undecided: str = ""
 
 
 def factor_matrix(f, values: Mapping[str, float]) -> np.ndarray:
@@ -97,6 +100,22 @@ def residual(mechanism: Mechanism, values: Mapping[str, float]) -> float:
     """Largest absolute entry of (loop product - I) over all loops (the contract's residual)."""
     return max(float(np.max(np.abs(loop_matrix(loop, values) - np.eye(4))))
                for loop in mechanism.loops)
+
+
+def relative_residual(mechanism: Mechanism, values: Mapping[str, float]) -> float:
+    """``residual`` with the translations measured in the mechanism's length scale:
+    max over loops of |R - I| (entries) and |t| / ``length_scale``.  A witness counts
+    when this is below WITNESS_RESIDUAL, whatever the units of the lengths."""
+    scale = mechanism.length_scale
+    worst = 0.0
+    for loop in mechanism.loops:
+        m = loop_matrix(loop, values) - np.eye(4)
+        worst = max(worst, float(np.max(np.abs(m[:3, :3]))), float(np.max(np.abs(m[:3, 3]))) / scale)
+    return worst
+
+
+#: a configuration is a witness when its ``relative_residual`` is below this
+WITNESS_RESIDUAL = 1e-9
 
 
 def solve(mechanism: Mechanism, fix: Mapping[str, float] | None = None,
@@ -170,6 +189,8 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
                         if _binding_strokes(loop, domains) for q in loop.joints})
     values = None if sets is None or steps is None else _rigid_witness(
         equations, steps, cut, sets, domains)
+    if values is None and sets is not None and exact:
+        values = graph.tree_witness(equations, sets, domains)
     if values is None and sets is not None:
         values = graph.mechanism_witness(equations, sets, precision, limits=domains)
     for loop, spans in reduced.indicatrix_loops:  # §9.1: prismatic values by a linear system
@@ -182,10 +203,24 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
         if values is not None and loop in cut_loops and not _within(values, domains):
             rotation = equations[reduced.loops[mechanism.loops.index(loop)][0]]
             values = {**values, **_stroke_witness(loop, rotation, sets, domains)}
+    undecided = ""
+    if values is not None and relative_residual(mechanism, values) >= WITNESS_RESIDUAL:
+        undecided = (f"the configuration found closes only to "
+                     f"{relative_residual(mechanism, values):.1e} of the length scale")
+        values = None
+    elif values is None and sets is not None:
+        undecided = "no closing configuration was found inside the sets, and none was proved impossible"
     assembles = values is not None
     blocked_by = None
+    if not assembles and fix:
+        blocked_by = _why_fix_fails(mechanism, fix, equations, domains, precision)
+    if undecided:
+        results = tuple(JointResult(j, sets[j.name], False) for j in mechanism.joints)
+        return Solution(mechanism, False, None, results, None, None, precision,
+                        time.perf_counter() - start, fix, blocked_by,
+                        auxiliary=tuple((a, sets[a]) for a in reduced.auxiliary),
+                        cyclic=not exact, undecided=undecided)
     if not assembles:
-        blocked_by = _why_fix_fails(mechanism, fix, equations, domains, precision) if fix else None
         sets = {q: type(lim).empty() for q, lim in domains.items()}
     else:
         configuration, values = values, {j.name: values[j.name] for j in mechanism.joints}
@@ -600,14 +635,19 @@ def _mobility(mechanism: Mechanism, values: Mapping[str, float], sets, fix) -> i
 def closure_rank(mechanism: Mechanism, values: Mapping[str, float],
                  free: list[str] | None = None) -> int:
     """Rank of the loop-closure Jacobian (central differences of every loop's 4x4
-    product) with respect to the ``free`` joints (default: all)."""
+    product) with respect to the ``free`` joints (default: all), made unit-free by the
+    length scale L: translations are measured in L, and a slider moves by h*L, so the
+    rank is the same whatever the units of the lengths."""
     free = free if free is not None else [j.name for j in mechanism.joints]
-    h, n = 1e-6, len(free)
-    shifted = {q: np.full(2 * n, float(v)) for q, v in values.items()}  # + h, then - h
+    h, n, scale = 1e-6, len(free), mechanism.length_scale
+    steps = np.array([h if mechanism.joint(q).revolute else h * scale for q in free])
+    shifted = {q: np.full(2 * n, float(v)) for q, v in values.items()}  # + step, then - step
     for k, q in enumerate(free):
-        shifted[q][k] += h
-        shifted[q][n + k] -= h
-    columns = np.concatenate([(m[:n] - m[n:])[:, :3, :].reshape(n, 12) / (2 * h)
+        shifted[q][k] += steps[k]
+        shifted[q][n + k] -= steps[k]
+    unit = np.ones((3, 4))
+    unit[:, 3] = 1.0 / scale
+    columns = np.concatenate([((m[:n] - m[n:])[:, :3, :] * unit).reshape(n, 12) / (2 * h)
                               for m in (loop_matrices(loop, shifted) for loop in mechanism.loops)],
                              axis=1)
     return int(np.linalg.matrix_rank(columns.T, tol=1e-6))

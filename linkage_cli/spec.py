@@ -33,6 +33,10 @@ LOOP_KEYS = ("name", "links", "equation")
 ENTRY_KEYS = ("joint", "angle", "offset", "length", "twist", "slide")
 EXPECT_KEYS = ("assembles", "joints", "witness")
 ASSERTION_KEYS = ("full", "covers", "within", "reaches")
+#: an angle beyond this many turns is refused (``_Reader.check_representable``)
+MAX_TURNS = 1000
+#: lengths and offsets spanning more than this are refused (``_Reader.check_sizes``)
+MAX_LENGTH_RATIO = 1e9
 
 
 def load(path: str | Path) -> Mechanism:
@@ -113,6 +117,7 @@ class _Reader:
         self.file = file
         self.units = "deg"
         self.warnings: list[str] = []
+        self.sizes: list[tuple[float, yaml.Node, str]] = []  # nonzero lengths and offsets
 
     # -- primitives --------------------------------------------------------
 
@@ -161,10 +166,38 @@ class _Reader:
             value = evaluate(node.value)
         except ExpressionError as exc:
             raise self.error(node, f"invalid number {node.value!r}", where, str(exc)) from None
+        self.check_representable(node, value, where, angle)
         if angle:
             self.check_pi(node, node.value, where)
             return self.to_radians(value)
         return value
+
+    def check_representable(self, node, value: float, where: str, angle: bool) -> None:
+        """Refuse an angle beyond MAX_TURNS turns: its spacing of doubles nears the solver's
+        1e-9 rad (``expressions`` refuses numbers that are not finite)."""
+        if angle and abs(self.to_radians(value)) > MAX_TURNS * TAU:
+            raise self.error(node, f"angle {node.value} is more than {MAX_TURNS} turns", where,
+                             "write it modulo a full turn (doubles that large are spaced "
+                             f"{math.ulp(self.to_radians(value)):.1g} rad apart)")
+
+    def record_size(self, node, value: float, where: str) -> None:
+        """Note a length or offset for ``check_sizes``."""
+        if value != 0.0:
+            self.sizes.append((abs(value), node, where))
+
+    def check_sizes(self) -> None:
+        """Refuse lengths and offsets spanning more than MAX_LENGTH_RATIO: a witness
+        closes to 1e-9 of the largest, which cannot tell the smallest from 0."""
+        if not self.sizes:
+            return
+        small = min(self.sizes, key=lambda item: item[0])
+        large = max(self.sizes, key=lambda item: item[0])
+        if large[0] > MAX_LENGTH_RATIO * small[0]:
+            raise self.error(small[1], f"length {small[0]:g} in {small[2]} is less than "
+                             f"1/{MAX_LENGTH_RATIO:.0e} of the largest, {large[0]:g} "
+                             f"(line {large[1].start_mark.line + 1})", small[2],
+                             "closure is verified to 1e-9 of the largest length; write 0 for a "
+                             "length that vanishes, or use units in which both are represented")
 
     def check_pi(self, node, text: str, where: str) -> None:
         if self.units == "deg" and re.search(r"\bpi\b", text):
@@ -217,6 +250,7 @@ class _Reader:
         joints = self.joints(top["joints"][1])
         loops = self.loops(top["loops"][1], joints)
         self.check_all_used(top["joints"][1], joints, loops)
+        self.check_sizes()
         expect = self.expect(top["expect"][1], joints) if "expect" in top else None
         return Mechanism(name, self.file, self.units, tuple(joints.values()), tuple(loops),
                          description, expect, tuple(self.warnings))
@@ -312,6 +346,9 @@ class _Reader:
                 if name is None or joints[name].revolute:
                     raise self.error(fields["slide"][0], "'slide' only applies to a prismatic joint",
                                      at)
+            for k in ("offset", "length"):
+                if k in val:
+                    self.record_size(fields[k][1], val[k], f"{at}.{k}")
             kind = joints[name].type if name else None
             angle, offset = val.get("angle", 0.0), val.get("offset", 0.0)
             length, twist = val.get("length", 0.0), val.get("twist", 0.0)
@@ -336,7 +373,10 @@ class _Reader:
         for f in parsed:
             arg = f.argument
             angle = f.kind in ("Rx", "Rz")
+            self.check_representable(node, arg.const, where, angle)
             const = self.to_radians(arg.const) if angle else arg.const
+            if not angle:
+                self.record_size(node, const, where)
             if angle and "pi" in text:
                 self.check_pi(node, text, where)
             if arg.name is not None:

@@ -22,5 +22,6 @@ expect:
   assembles: true
   witness: true
   joints:
-    w1: {covers: [-70, 70], within: [-70.7, 70.7]}
+    # an enclosure proves `within`; `reaches` is proved by a verified configuration
+    w1: {reaches: -60, within: [-70.7, 70.7]}
     w4: {reaches: 59.93}

@@ -34,6 +34,6 @@ expect:
   witness: true
   joints:
     # o4 really spans [80.81, 120] (least squares agrees); the enclosure reaches
-    # down to 77.85, and `covers` is judged by what verified configurations reach
-    o4: {covers: [81, 119.5], within: [77.8, 120]}
+    # down to 77.85: it proves `within`, and a verified configuration `reaches`
+    o4: {reaches: 100, within: [77.8, 120]}
     o1: {within: [62.5, 172.9]}

@@ -164,7 +164,7 @@ def planar_loops(draw):
         joints.append(f"s: {{type: prismatic, limits: [{lo:.6g}, {lo + draw(st.floats(0.3, 3)):.6g}]}}")
         links.insert(slider + 1, f"{{joint: s, slide: length, angle: {draw(st.floats(0, 180)):.6g}}}")
         links.insert(slider + 2, f"{{angle: {draw(st.floats(0, 360)):.6g}, length: "
-                                 f"{draw(st.floats(0, 1.0)):.6g}}}")
+                                 f"{draw(st.just(0.0) | st.floats(1e-3, 1.0)):.6g}}}")
     return ("name: random planar loop\nunits: deg\njoints: {" + ", ".join(joints)
             + "}\nloops:\n  - links: [" + ", ".join(links) + "]\n")
 

@@ -189,30 +189,34 @@ def test_check_help_has_an_example():
     assert result.exit_code == 0 and "Example" in result.output
 
 
-def test_covers_of_an_enclosure_is_judged_by_what_verified_configurations_reach(tmp_path):
+def test_an_enclosure_passes_only_what_it_proves(tmp_path):
     """In the two loops sharing two joints, f's enclosure reaches down to 210.1° but
-    least squares closes no configuration below 214.39°: ``covers: [211, 292]``
-    fails (it once passed, judged by the enclosure), ``covers: [215, 292]`` passes."""
+    least squares closes no configuration below 214.39°.  An enclosure cannot
+    certify ``covers`` (it may hide holes), so ``covers: [215, 292]`` is not passed
+    but fails as undecided; ``reaches: 250`` passes by a verified configuration,
+    ``reaches: 212`` does not pass, and the shipped file passes."""
     import math
     from pathlib import Path
 
     import numpy as np
 
     from linkage_cli import spec
-    from linkage_cli.check import check_file
+    from linkage_cli.check import UNDECIDED, check_file
 
     from ..oracles.mechanism import solutions
 
     source = Path(__file__).resolve().parents[2] / "mechanisms" / "two-loops-sharing-two-joints.yaml"
     text = source.read_text()
-    assert "covers: [215, 292]" in text
-    wrong = tmp_path / "wrong.yaml"
-    wrong.write_text(text.replace("covers: [215, 292]", "covers: [211, 292]"))
-    result = check_file(str(wrong))
-    failed = [a for a in result.assertions if not a.passed]
-    assert [a.name for a in failed] == ["joints.f.covers"]
-    measured = failed[0].measured
-    assert measured.startswith("reached [214.4°, 292.") and "enclosure [213.9°" in measured
+    assert "reaches: 250" in text
+    for claim in ("covers: [215, 292]", "reaches: 212"):
+        wrong = tmp_path / "wrong.yaml"
+        wrong.write_text(text.replace("reaches: 250", claim))
+        result = check_file(str(wrong))
+        failed = [a for a in result.assertions if not a.passed]
+        assert [a.name for a in failed] == [f"joints.f.{claim.split(':')[0]}"]
+        if claim.startswith("covers"):
+            assert failed[0].measured.startswith(UNDECIDED)
+            assert "enclosure [213.9°, 292.7°]" in failed[0].measured
     assert check_file(str(source)).passed
     mech = spec.load(source)
     rng = np.random.default_rng(7)

@@ -212,24 +212,33 @@ def test_an_enclosure_says_how_tight_its_ends_are():
         for (lo, hi), (r_lo, r_hi) in zip(entry["feasible"], entry["reached"]):
             assert lo - 1e-6 <= r_lo <= r_hi <= hi + 1e-6
             assert entry["tight_to"] >= max(r_lo - lo, hi - r_hi) - 1e-12
-    loose = {e["name"] for e in doc["joints"] if e["tight_to"] > 1e-6}
+    loose = {e["name"] for e in doc["joints"] if e["tight_to"] > 1e-6 and not e["full"]}
     table = run("solve", EXAMPLES / "planar-stephenson-six-bar.yaml").output
     assert "may reach past the truth by up to" in table
     line = " ".join(table.split())
-    assert all(f"{q} " in line.split("may reach past the truth by up to:")[1] for q in loose)
+    named = line.split("may reach past the truth by up to:")[1]
+    assert all(f"{q} " in named for q in loose)
+    # a full circle has no ends; nothing outside the table is named
+    assert not any(f" {e['name']} " in named for e in doc["joints"] if e["full"])
+    six_bar = " ".join(run("solve", EXAMPLES / "spatial-six-bar.yaml").output.split())
+    names = six_bar.split("reach past the truth by up to:")[1].split("(every other")[0]
+    assert {part.split()[0] for part in names.split(",")} <= {f"t{k}" for k in range(1, 8)}
 
 
 def test_fixing_an_isolated_value_of_a_rigid_cycle_says_why_it_cannot_close():
     """Fig. 8 is rigid: t31 takes four isolated values, known to about 1e-7.  A
-    value given to eight digits is within that of one, yet no configuration closes
-    at it exactly; the message says so instead of printing the set as if the
-    value were outside it."""
+    value given to eight digits is within that of one, and no configuration is found
+    at it; nothing proves there is none either, so the answer is undecided (exit 3),
+    with why, instead of printing the set as if the value were outside it.  A value
+    outside every enclosure is a proved "no" (exit 1)."""
     result = run("solve", EXAMPLES / "paper-fig8-loop.yaml", "--fix", "t31=2.39913210",
                  "--units", "rad")
-    assert result.exit_code == 1
+    assert result.exit_code == 3
     text = " ".join(result.output.split())
+    assert "assembles: undecided" in text
     assert "t31 cannot be fixed at 2.3991, though its feasible set" in text
     assert "rigid there" in text
     elsewhere = run("solve", EXAMPLES / "paper-fig8-loop.yaml", "--fix", "t31=1", "--units", "rad")
+    assert elsewhere.exit_code == 1
     assert "t31 cannot be fixed at 1: its feasible set is {2.3991} ∪ {2.8747}" in " ".join(
         elsewhere.output.split())
