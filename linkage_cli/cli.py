@@ -8,8 +8,10 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import sys
 import traceback
+from pathlib import Path
 
 import click
 from rich.console import Console
@@ -19,7 +21,19 @@ from . import report, spec
 from .errors import LinkageError
 from .expressions import ExpressionError, evaluate
 
-out = Console(highlight=False)
+
+def _console() -> Console:
+    """stdout's console: as wide as the terminal; to a pipe or file (CI logs, ``| less``),
+    ``COLUMNS`` wide when set, else wide enough that no set wraps and no name is cut."""
+    if sys.stdout.isatty() or os.environ.get("COLUMNS"):
+        return Console(highlight=False)
+    return Console(highlight=False, width=UNWRAPPED)
+
+
+#: the width of output to a pipe or file: tables take only the width they need
+UNWRAPPED = 1000
+
+out = _console()
 
 
 def _fail(message: str, debug: bool) -> None:
@@ -42,6 +56,9 @@ def _parse_fix(mechanism, items: tuple[str, ...]) -> dict[str, float]:
             hint = spec.suggest(name, names)
             raise click.BadParameter(f"no joint {name!r} in {mechanism.file}" +
                                      (f": {hint}" if hint else ""), param_hint="--fix")
+        if name in fixed:
+            raise click.BadParameter(f"{name} is fixed twice ({item!r} after an earlier value)",
+                                     param_hint="--fix")
         try:
             value = evaluate(text)
         except ExpressionError as exc:
@@ -71,8 +88,9 @@ def main() -> None:
 @click.option("--units", type=click.Choice(["deg", "rad"]), help="Units of the table (default: the file's).")
 @click.option("--fix", "fixes", multiple=True, metavar="NAME=VALUE",
               help="Fix a joint at a value (file units); repeatable.")
-@click.option("--precision", type=float, default=1e-9, show_default=True,
-              help="Target precision (radians) of sets found by iteration.")
+@click.option("--precision", type=click.FloatRange(1e-9, 0.1), default=1e-9, show_default=True,
+              help="Target precision (radians) of sets found by iteration, from 1e-9 (the "
+                   "sets' tolerance) to 0.1.")
 @click.option("--plots", "plots_dir", type=click.Path(file_okay=False), default=None,
               help="Also write the Succ plot of every loop of rotation equations and the M_ij map "
                    "of every single-equation loop into this folder (PNG).")
@@ -92,6 +110,9 @@ def solve(file: str, as_json: bool, units: str | None, fixes: tuple[str, ...], p
     """
     from .solver import solve as solve_mechanism
 
+    if as_json and units:
+        raise click.UsageError("--units sets the table's units; the JSON document is always in "
+                               "radians (leave out --units with --json)")
     try:
         mechanism = spec.load(file)
         for warning in mechanism.warnings:
@@ -106,7 +127,7 @@ def solve(file: str, as_json: bool, units: str | None, fixes: tuple[str, ...], p
         _fail(f"internal error while solving {file}: {exc!r}", debug)
     shown_units = units or mechanism.units
     if as_json:
-        click.echo(json.dumps(report.solution_json(solution), indent=2))
+        click.echo(json.dumps(report.solution_json(solution), indent=2, ensure_ascii=False))
         if solution.blocked_by is not None:
             click.echo(report.blocked_message(solution, shown_units), err=True)
     else:
@@ -114,11 +135,32 @@ def solve(file: str, as_json: bool, units: str | None, fixes: tuple[str, ...], p
     if plots_dir:
         from . import figures
 
-        for path in figures.all_plots(mechanism, solution, plots_dir):
+        written, skipped = figures.all_plots(mechanism, solution, plots_dir)
+        for path in written:
             click.echo(f"wrote {path}", err=True)
+        for note in skipped:
+            click.echo(f"note: {note}", err=True)
     if solution.undecided:
         click.echo(f"undecided: {file}: {solution.undecided}", err=True)
     sys.exit(verdict_code(solution))
+
+
+#: the formats of pictures and plots (a --sweep is a GIF)
+PICTURES = (".png", ".svg", ".pdf")
+
+
+def _check_output(output: str | None, formats: tuple[str, ...], what: str = "a picture") -> None:
+    """A usage error (exit 2) unless ``output`` ends in one of ``formats`` and its folder
+    exists (a mistyped folder is not created)."""
+    if output is None:
+        return
+    path = Path(output)
+    if path.suffix.lower() not in formats:
+        raise click.BadParameter(f"{output}: {what} is written as {' or '.join(formats)}",
+                                 param_hint="-o/--output")
+    if not path.parent.is_dir():
+        raise click.BadParameter(f"{output}: the folder {path.parent} does not exist",
+                                 param_hint="-o/--output")
 
 
 def verdict_code(solution) -> int:
@@ -145,8 +187,7 @@ def plot_succ(file: str, output: str | None, variable: str | None, samples: int,
     Prints the cut variable and the path written.  Exit code 2 when the
     mechanism has no loop of rotation equations, or on an invalid file.
     """
-    from pathlib import Path
-
+    _check_output(output, PICTURES)
     try:
         mechanism = spec.load(file)
         from . import figures
@@ -178,8 +219,7 @@ def plot_map(file: str, source: str, target: str, output: str | None, samples: i
 
     Prints the path written.  Exit code 2 when A and B are not in one loop, or on an invalid file.
     """
-    from pathlib import Path
-
+    _check_output(output, PICTURES)
     try:
         mechanism = spec.load(file)
         from . import figures
@@ -241,7 +281,7 @@ def check(paths: tuple[str, ...], as_json: bool, junit: str | None, jobs: int | 
             "passed": len(results) - len(failed),
             "failed": len(failed),
             "seconds": sum(r.seconds for r in results),
-        }, indent=2))
+        }, indent=2, ensure_ascii=False))
     else:
         out.print(report.check_table(results))
         for block in report.check_failures(results):
@@ -284,15 +324,20 @@ def draw(file: str, output: str | None, fixes: tuple[str, ...], sweep_joint: str
     Exit code 0: drawn; 1: the mechanism cannot be assembled; 2: invalid file or usage;
     3: undecided (no verified configuration to draw, no proof that none exists).
     """
-    from pathlib import Path
-
     from .solver import solve as solve_mechanism
 
+    if sweep_joint and at_limits:
+        raise click.UsageError("--sweep and --at-limits make different pictures: choose one")
+    _check_output(output, (".gif", ".png") if sweep_joint else PICTURES,
+                  "an animation (--sweep)" if sweep_joint else "a picture")
     try:
         mechanism = spec.load(file)
         fixed = _parse_fix(mechanism, fixes)
-        if sweep_joint and sweep_joint not in [j.name for j in mechanism.joints]:
-            raise click.BadParameter(f"no joint {sweep_joint!r} in {file}", param_hint="--sweep")
+        names = [j.name for j in mechanism.joints]
+        if sweep_joint and sweep_joint not in names:
+            hint = spec.suggest(sweep_joint, names)
+            raise click.BadParameter(f"no joint {sweep_joint!r} in {file}"
+                                     + (f": {hint}" if hint else ""), param_hint="--sweep")
         solution = solve_mechanism(mechanism, fixed)
     except click.BadParameter:
         raise

@@ -37,3 +37,7 @@ class MechanismFileError(LinkageError):
 class UnsupportedMechanism(LinkageError):
     """A valid mechanism outside what the exact method (or this version) solves."""
 
+
+
+class UsageError(LinkageError):
+    """An option that names something the mechanism does not have (a joint, a format)."""

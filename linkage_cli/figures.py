@@ -6,13 +6,14 @@ from pathlib import Path
 
 from . import graph
 from .arcs import ArcSet
-from .errors import UnsupportedMechanism
+from .errors import UnsupportedMechanism, UsageError
 from .mappings import cycle_cut, equation_mapping, succ_mapping
 from .model import Mechanism
 from .plots import plot_map, plot_succ
 from .propagation import project
 from .reduction import loop_equation, mechanism_equations
 from .solver import solve
+from .spec import suggest
 
 
 def _limits(mechanism: Mechanism, auxiliary=()) -> dict[str, ArcSet]:
@@ -46,11 +47,22 @@ def succ_plot(mechanism: Mechanism, path: Path, variable: str | None = None, sam
 
 def map_plot(mechanism: Mechanism, a: str, b: str, path: Path, samples: int = 360) -> Path:
     """Write M_ab of the first loop holding both joints."""
+    names = [j.name for j in mechanism.joints]
+    for option, q in (("--from", a), ("--to", b)):
+        if q not in names:
+            hint = suggest(q, names)
+            raise UsageError(f"{option}: no joint {q!r} in {mechanism.file}"
+                             + (f": {hint}" if hint else ""))
     loop = next((lp for lp in mechanism.loops if a in lp.joints and b in lp.joints), None)
     if loop is None or a == b:
         raise UnsupportedMechanism(
             f"{mechanism.file}: no loop holds both {a} and {b} (plot-map needs two joints of one loop; "
             f"loops: " + "; ".join(f"{lp.name}: {', '.join(lp.joints)}" for lp in mechanism.loops) + ")")
+    sliders = [q for q in (a, b) if not mechanism.joint(q).revolute]
+    if sliders:
+        raise UnsupportedMechanism(
+            f"{mechanism.file}: {sliders[0]} is a prismatic joint: plot-map draws the mapping "
+            "between two revolute joints of a loop (its axes are circles)")
     eq = loop_equation(loop)
     limits = {q: lim for q, lim in _limits(mechanism).items() if q in eq.variables}
     sampled = equation_mapping(eq, limits, a, b, samples)
@@ -61,9 +73,10 @@ def map_plot(mechanism: Mechanism, a: str, b: str, path: Path, samples: int = 36
                     limits[a], image, path)
 
 
-def all_plots(mechanism: Mechanism, solution, folder: str) -> list[Path]:
+def all_plots(mechanism: Mechanism, solution, folder: str) -> tuple[list[Path], list[str]]:
     """``solve --plots``: the Succ plot of the loop of equations (when there is one)
-    and M from the first to the second joint of every loop sharing no joint."""
+    and M from the first to the second joint of every loop sharing no joint; (paths
+    written, why a plot that does not apply was skipped)."""
     out_dir = Path(folder)
     stem = Path(mechanism.file).stem
     equations = list(mechanism_equations(mechanism).equations)
@@ -73,9 +86,13 @@ def all_plots(mechanism: Mechanism, solution, folder: str) -> list[Path]:
         written.append(succ_plot(mechanism, out_dir / f"{stem}-succ-{cut}.png", cut,
                                  solution=solution)[1])
     shared = graph.shared_variables(equations)
+    skipped = []
     for loop in mechanism.loops:
         joints = loop.joints
         if len(joints) >= 2 and not shared & set(joints):
             a, b = joints[0], joints[1]
-            written.append(map_plot(mechanism, a, b, out_dir / f"{stem}-map-{a}-{b}.png"))
-    return written
+            try:
+                written.append(map_plot(mechanism, a, b, out_dir / f"{stem}-map-{a}-{b}.png"))
+            except UnsupportedMechanism as exc:
+                skipped.append(f"no M map of loop '{loop.name}': {exc}")
+    return written, skipped

@@ -22,7 +22,6 @@ from .model import Expectations, Joint, JointExpectation, Loop, LoopFactor, Mech
 MAX_BYTES = 1 << 20
 MAX_DEPTH = 32
 MAX_EVENTS = 200_000
-NAME = re.compile(r"^[A-Za-z_][A-Za-z_0-9]*$")
 STANDARD_TAGS = {
     None, "!",
     *(f"tag:yaml.org,2002:{t}" for t in ("str", "int", "float", "bool", "null", "map", "seq")),
@@ -263,9 +262,10 @@ class _Reader:
         out = {}
         for name, (key, value) in entries.items():
             where = f"joints.{name}"
-            if not NAME.match(name) or name == "pi":
+            if not name.isidentifier() or name == "pi":
                 raise self.error(key, f"invalid joint name {name!r}", "joints",
-                                 "expected a letter or _ followed by letters, digits or _")
+                                 "expected a letter (any alphabet) or _ followed by letters, "
+                                 "digits or _")
             fields = {} if (isinstance(value, yaml.ScalarNode) and value.tag.endswith("null")) \
                 else self.mapping(value, where, JOINT_KEYS)
             kind = "revolute"

@@ -104,7 +104,9 @@ def test_plot_map_and_its_errors(tmp_path):
                "-o", limited).exit_code == 0
     assert_picture(limited)
     bad = run("plot-map", FIG4, "--from", "t1", "--to", "nope")
-    assert bad.exit_code == 2 and "no loop holds both t1 and nope" in bad.output
+    assert bad.exit_code == 2 and "--to: no joint 'nope'" in bad.output
+    apart = run("plot-map", FIG4.parent / "two-loop-chain.yaml", "--from", "crank", "--to", "output")
+    assert apart.exit_code == 2 and "no loop holds both" in apart.output
 
 
 def test_plot_succ_refuses_a_mechanism_without_a_loop_of_equations():

@@ -1,0 +1,100 @@
+"""The surface a user touches: no traceback, no silent reinterpretation of options,
+output to a pipe that never wraps, Unicode names."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+from click.testing import CliRunner
+
+from linkage_cli import spec
+from linkage_cli.cli import main
+
+from ..examples import EXAMPLES
+
+FOUR_BAR = EXAMPLES / "spherical-four-bar.yaml"
+
+
+def run(*args):
+    return CliRunner().invoke(main, [str(a) for a in args])
+
+
+def test_solve_plots_of_a_spatial_loop_skip_the_map_with_a_note(tmp_path):
+    result = run("solve", EXAMPLES / "spatial-six-bar.yaml", "--plots", tmp_path)
+    assert result.exit_code == 0, result.output  # the solve's verdict: it assembles
+    assert "Traceback" not in result.output
+    assert "note: no M map of loop 'main'" in result.output
+    assert list(tmp_path.glob("*-succ-*.png"))
+
+
+@pytest.mark.parametrize("args, message", [
+    (("--from", "crank", "--to", "stroke"), "stroke is a prismatic joint"),
+    (("--from", "stroke", "--to", "crank"), "stroke is a prismatic joint"),
+    (("--from", "crank", "--to", "strok"), "did you mean 'stroke'?"),
+])
+def test_plot_map_of_a_slider_or_a_typo_is_a_clear_error(args, message):
+    result = run("plot-map", EXAMPLES / "planar-slider-crank.yaml", *args)
+    assert result.exit_code == 2 and message in result.output
+    assert result.exception is None or isinstance(result.exception, SystemExit)
+
+
+@pytest.mark.parametrize("args, message", [
+    (("-o", "x.txt"), "a picture is written as .png or .svg or .pdf"),
+    (("-o", "x.jpg"), "a picture is written as .png or .svg or .pdf"),
+    (("-o", "/nonexistent-dir/x.png"), "the folder /nonexistent-dir does not exist"),
+    (("--sweep", "rocker", "-o", "four.svg"), "an animation (--sweep) is written as .gif or .png"),
+    (("--sweep", "rocker", "--at-limits"), "choose one"),
+    (("--sweep", "rockr"), "did you mean 'rocker'?"),
+])
+def test_draw_refuses_what_it_would_misread(args, message, tmp_path):
+    result = run("draw", FOUR_BAR, *args)
+    assert result.exit_code == 2
+    assert message in " ".join(result.output.split())
+    assert not (tmp_path / "nonexistent-dir").exists()
+
+
+@pytest.mark.parametrize("args, message", [
+    (("--json", "--units", "deg"), "always in radians"),
+    (("--precision", "0"), "--precision"),
+    (("--precision", "-1"), "--precision"),
+    (("--precision", "10"), "--precision"),
+    (("--precision", "1e-12"), "--precision"),
+    (("--fix", "crank=10", "--fix", "crank=20"), "crank is fixed twice"),
+])
+def test_solve_options_are_validated(args, message):
+    result = run("solve", FOUR_BAR, *args)
+    assert result.exit_code == 2 and message in result.output
+
+
+def test_output_to_a_pipe_is_not_wrapped():
+    """Piped (CI logs, ``| less``): every row of the table is one line, however long."""
+    env = {k: v for k, v in os.environ.items() if k != "COLUMNS"}
+    done = subprocess.run([sys.executable, "-c", "from linkage_cli.cli import main; main()",
+                           "solve", str(EXAMPLES / "planar-stephenson-six-bar.yaml")],
+                          capture_output=True, text=True, env=env)
+    rows = [line for line in done.stdout.splitlines() if line.startswith("│ ")]
+    assert [line.split("│")[1].strip() for line in rows] == ["o1", "a", "b", "o2", "c", "d", "o4"]
+
+
+GREEK = """\
+name: four-bar with Greek and Cyrillic names
+units: deg
+joints: {θ2: {}, φ: {}, ψ: {}, кривошип: {limits: [80, 150]}}
+loops:
+  - equation: "Rx(θ2) Rz(20) Rx(φ) Rz(60) Rx(ψ) Rz(45) Rx(кривошип) Rz(70)"
+"""
+
+
+def test_unicode_joint_names_are_accepted_and_written_as_utf8(tmp_path):
+    path = tmp_path / "greek.yaml"
+    path.write_text(GREEK, encoding="utf-8")
+    assert [j.name for j in spec.load(path).joints] == ["θ2", "φ", "ψ", "кривошип"]
+    result = run("solve", path, "--json")
+    assert result.exit_code == 0
+    assert '"name": "кривошип"' in result.stdout  # UTF-8, not \u escapes
+    doc = json.loads(result.stdout)
+    assert doc["witness"]["θ2"] is not None
