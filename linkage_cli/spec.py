@@ -36,6 +36,9 @@ ASSERTION_KEYS = ("full", "covers", "within", "reaches")
 MAX_TURNS = 1000
 #: lengths and offsets spanning more than this are refused (``_Reader.check_sizes``)
 MAX_LENGTH_RATIO = 1e9
+#: a revolute window narrower than this many degrees, with values below 2*pi, in a
+#: degree file is warned about as radians-looking (``_Reader.check_arc``)
+RADIAN_LOOKING = 5.0
 
 
 def load(path: str | Path) -> Mechanism:
@@ -218,9 +221,37 @@ class _Reader:
 
     def arc(self, node, where: str) -> ArcSet:
         lo, hi = self.pair(node, where, angle=True)
+        self.check_arc(node, lo, hi, where)
         if hi - lo >= TAU:
             return ArcSet.full()
         return ArcSet.closed(lo, hi)
+
+    def check_arc(self, node, lo: float, hi: float, where: str) -> None:
+        """Warn (one line, with the file's line) where limits are likely misread: a span
+        of more than a full turn (the joint is then unlimited), a reversed pair read as an
+        arc through 0 of more than a half turn, and in a degree file a window of under
+        RADIAN_LOOKING degrees whose values look like radians."""
+        line = node.start_mark.line + 1
+        shown = f"[{_text(node.value[0])}, {_text(node.value[1])}]"
+        unit = "°" if self.units == "deg" else " rad"
+        span = hi - lo if hi >= lo else TAU - (lo - hi) % TAU
+
+        def size(angle: float) -> str:
+            return f"{math.degrees(angle):.4g}°" if self.units == "deg" else f"{angle:.4g} rad"
+
+        if hi - lo > TAU:
+            problem = f"spans {size(hi - lo)} (more than a full turn): the joint is read as unlimited"
+        elif lo > hi and span > math.pi:
+            problem = (f"is reversed: read as the {size(span)} arc counter-clockwise "
+                       f"from {_text(node.value[0])}{unit} through 0; write "
+                       f"[{_text(node.value[1])}, {_text(node.value[0])}] for the other arc")
+        elif (self.units == "deg" and 0 < hi - lo < math.radians(RADIAN_LOOKING)
+              and max(abs(lo), abs(hi)) <= math.radians(TAU)):
+            problem = (f"is a window of {math.degrees(hi - lo):.3g}°: its values look like "
+                       "radians; set 'units: rad' if they are")
+        else:
+            return
+        self.warnings.append(f"{self.file}: limits {shown} in {where} (line {line}) {problem}")
 
     def interval(self, node, where: str) -> IntervalSet:
         lo, hi = self.pair(node, where, angle=False)

@@ -98,3 +98,32 @@ def test_unicode_joint_names_are_accepted_and_written_as_utf8(tmp_path):
     assert '"name": "кривошип"' in result.stdout  # UTF-8, not \u escapes
     doc = json.loads(result.stdout)
     assert doc["witness"]["θ2"] is not None
+
+
+def _four_bar_with(limits: str, units: str = "deg") -> str:
+    text = FOUR_BAR.read_text().split("expect:")[0]
+    return text.replace("rocker: {limits: [80, 150]}", f"rocker: {{limits: {limits}}}").replace(
+        "units: deg", f"units: {units}")
+
+
+@pytest.mark.parametrize("limits, units, warned", [
+    ("[80, 150]", "rad", "spans 70 rad (more than a full turn): the joint is read as unlimited"),
+    ("[-400, 400]", "deg", "spans 800° (more than a full turn)"),
+    ("[150, 80]", "deg", "is reversed: read as the 290° arc"),
+    ("[1.4, 2.6]", "deg", "its values look like radians"),
+    ("[300, 60]", "deg", None),   # an arc through 0 of 120°: as meant
+    ("[0, 360]", "deg", None),    # the documented full circle
+    ("[80, 150]", "deg", None),
+])
+def test_limits_likely_misread_are_warned_with_their_line(limits, units, warned):
+    mech = spec.loads(_four_bar_with(limits, units), "m.yaml")
+    if warned is None:
+        assert not mech.warnings
+    else:
+        (warning,) = mech.warnings
+        assert warned in warning and "(line 13)" in warning
+
+
+def test_fix_with_pi_in_a_degree_file_warns():
+    result = run("solve", FOUR_BAR, "--fix", "crank=pi/4")
+    assert "'pi' in a degree value means 3.14159 degrees" in result.output
