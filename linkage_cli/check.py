@@ -16,7 +16,7 @@ from pathlib import Path
 from xml.etree import ElementTree
 
 from . import forked
-from .arcs import TAU, ArcSet, IntervalSet
+from .arcs import ArcSet, IntervalSet, angle_distance
 from .errors import LinkageError
 from .model import JointExpectation, Mechanism
 
@@ -117,7 +117,7 @@ def judge(item: JointExpectation, result, solution, units: str) -> tuple[bool, s
     from .report import format_set, format_value
 
     joint = result.joint
-    if solution.undecided and not solution.assembles:
+    if solution.undecided:
         return False, UNDECIDED + f"the mechanism's assembly is undecided ({solution.undecided})"
     feasible = result.feasible
     shown = format_set(feasible, joint, units)
@@ -138,8 +138,7 @@ def judge(item: JointExpectation, result, solution, units: str) -> tuple[bool, s
             return False, shown
         verified = [v for ends in solution.reached.get(joint.name, ()) if ends for v in ends]
         verified += [c[joint.name] for c in solution.isolated if joint.name in c]
-        if any(abs(v - value) <= SET_ATOL or abs(abs(v - value) - TAU) <= SET_ATOL
-               for v in verified):
+        if any(_angle_gap(v, value, joint.revolute) <= SET_ATOL for v in verified):
             return True, f"a verified configuration at {format_value(value, joint, units)}; {shown}"
         return _reaches_by_fixing(solution, joint, value, units, shown)
     if item.kind == "full" and not item.value:
@@ -160,11 +159,19 @@ def _reaches_by_fixing(solution, joint, value: float, units: str, shown: str) ->
     fixed = {**solution.fixed, joint.name: value}
     at = solve(solution.mechanism, fixed, solution.precision)
     text = format_value(value, joint, units)
-    if at.assembles:
+    if at.assembles and _angle_gap(at.witness[joint.name], value, joint.revolute) <= SET_ATOL:
         return True, f"a verified configuration at {text} (residual {at.residual:.1e}); {shown}"
+    if at.assembles:  # solved with the value widened (a flat configuration): not at v itself
+        return False, UNDECIDED + (f"configurations close within {at.fix_widened_by:g} of "
+                                   f"{joint.name} = {text}, none verified at it; {shown}")
     if at.undecided:
         return False, UNDECIDED + f"with {joint.name} fixed at {text}: {at.undecided}; {shown}"
     return False, f"no configuration with {joint.name} = {text} (proved); {shown}"
+
+
+def _angle_gap(a: float, b: float, revolute: bool) -> float:
+    """|a - b|, on the circle for a revolute joint."""
+    return angle_distance(a, b) if revolute else abs(a - b)
 
 
 def _holds(item: JointExpectation, measured: ArcSet | IntervalSet) -> bool:

@@ -204,9 +204,9 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
             rotation = equations[reduced.loops[mechanism.loops.index(loop)][0]]
             values = {**values, **_stroke_witness(loop, rotation, sets, domains)}
     undecided = ""
-    if values is not None and relative_residual(mechanism, values) >= WITNESS_RESIDUAL:
-        undecided = (f"the configuration found closes only to "
-                     f"{relative_residual(mechanism, values):.1e} of the length scale")
+    closure = relative_residual(mechanism, values) if values is not None else 0.0
+    if closure >= WITNESS_RESIDUAL:
+        undecided = f"the configuration found closes only to {closure:.1e} of the length scale"
         values = None
     elif values is None and sets is not None:
         undecided = "no closing configuration was found inside the sets, and none was proved impossible"
