@@ -127,8 +127,8 @@ def judge(item: JointExpectation, result, solution, units: str) -> tuple[bool, s
     if item.kind == "within":
         if covers(item.value, feasible):
             return True, shown
-        outside = [v for ends in solution.reached.get(joint.name, ()) if ends
-                   for v in ends if not item.value.contains(v, SET_ATOL)]
+        outside = [v for v in _verified_values(solution, joint.name)
+                   if not item.value.contains(v, SET_ATOL)]
         if outside:
             return False, f"{shown}; a verified configuration has {format_value(outside[0], joint, units)}"
         return False, UNDECIDED + f"the {shown} reaches outside, and no verified configuration does"
@@ -136,9 +136,8 @@ def judge(item: JointExpectation, result, solution, units: str) -> tuple[bool, s
         value = float(item.value)
         if not feasible.contains(value, SET_ATOL):
             return False, shown
-        verified = [v for ends in solution.reached.get(joint.name, ()) if ends for v in ends]
-        verified += [c[joint.name] for c in solution.isolated if joint.name in c]
-        if any(_angle_gap(v, value, joint.revolute) <= SET_ATOL for v in verified):
+        if any(_angle_gap(v, value, joint.revolute) <= SET_ATOL
+               for v in _verified_values(solution, joint.name)):
             return True, f"a verified configuration at {format_value(value, joint, units)}; {shown}"
         return _reaches_by_fixing(solution, joint, value, units, shown)
     if item.kind == "full" and not item.value:
@@ -149,6 +148,13 @@ def judge(item: JointExpectation, result, solution, units: str) -> tuple[bool, s
         return False, shown
     return False, UNDECIDED + (f"the asked values lie inside the {shown}, but the enclosure does "
                                "not certify that a continuous motion reaches all of them")
+
+
+def _verified_values(solution, name: str) -> list[float]:
+    """Values of joint ``name`` that verified configurations take: each arc's lowest and
+    highest reached values (``Solution.reached``) and the isolated configurations'."""
+    values = [v for ends in solution.reached.get(name, ()) if ends for v in ends]
+    return values + [c[name] for c in solution.isolated if name in c]
 
 
 def _reaches_by_fixing(solution, joint, value: float, units: str, shown: str) -> tuple[bool, str]:

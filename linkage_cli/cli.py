@@ -65,7 +65,7 @@ def _parse_fix(mechanism, items: tuple[str, ...]) -> dict[str, float]:
             raise click.BadParameter(f"{item!r}: {exc}", param_hint="--fix") from None
         joint = mechanism.joint(name)
         if joint.revolute and mechanism.units == "deg":
-            if "pi" in text:
+            if spec.mentions_pi(text):
                 click.echo(f"warning: --fix {item}: 'pi' in a degree value means "
                            f"{math.pi:.5f} degrees; write 180 or a number of degrees", err=True)
             value = math.radians(value)

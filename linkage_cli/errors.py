@@ -38,6 +38,5 @@ class UnsupportedMechanism(LinkageError):
     """A valid mechanism outside what the exact method (or this version) solves."""
 
 
-
 class UsageError(LinkageError):
     """An option that names something the mechanism does not have (a joint, a format)."""

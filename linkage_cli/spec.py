@@ -202,7 +202,7 @@ class _Reader:
                              "length that vanishes, or use units in which both are represented")
 
     def check_pi(self, node, text: str, where: str) -> None:
-        if self.units == "deg" and re.search(r"\bpi\b", text):
+        if self.units == "deg" and mentions_pi(text):
             line = node.start_mark.line + 1
             self.warnings.append(
                 f"{self.file}: 'pi' in an angle of a degree file in {where} (line {line}): "
@@ -466,6 +466,11 @@ class _Reader:
                 parsed = self.arc(value, at) if joint.revolute else self.interval(value, at)
             out.append(JointExpectation(joint.name, kind, parsed, _text(value), line))
         return out
+
+
+def mentions_pi(text: str) -> bool:
+    """Whether a number expression uses ``pi`` (a likely slip in a degree value)."""
+    return re.search(r"\bpi\b", text) is not None
 
 
 def _text(node) -> str:
