@@ -145,6 +145,28 @@ def _points_through(step: Step, values: dict[str, np.ndarray], origin: np.ndarra
     """``_through`` at points: the configurations after one step, and the cut values'
     indices where a pinning was degenerate."""
     rows = len(origin)
+    found, margin, gap, bad = step_configurations(step, values, rows)
+    keep = margin >= 0.0 if gap is None else np.abs(gap) <= CLOSING
+    for name in found:
+        keep &= _within(found[name], domains[name])
+    kept = np.flatnonzero(keep)
+    source = kept % max(rows, 1)  # the configuration each kept one was copied from
+    out = {q: v[source] for q, v in values.items()}
+    out.update({q: v[kept] for q, v in found.items()})
+    return out, origin[source], origin[bad]
+
+
+def step_configurations(step: Step, values: Mapping[str, np.ndarray], rows: int):
+    """One step at each of ``rows`` configurations (``values``: the variables fixed so
+    far), whether it closes or not: ``(found, margin, gap, bad)``.  ``found``: the step's
+    new variables in the configurations the step makes of each row, the rows once per
+    copy (a triangle's ``+|v|`` copy, then its ``-|v|`` one; a two-gon's one), so that
+    configuration ``c * rows + r`` is row r's copy c.  ``margin`` (triangles, per
+    configuration): the least of the half-angle products m, p of its three vertices, >= 0
+    where it closes; its angles are computed from m cut at 0, so that where it does
+    not close both copies are the flat triangle nearest (a fold's two branches meet).
+    ``gap`` (two-gons, else None): s1 - s2, 0 where it closes (their margin is inf).  ``bad``: the rows whose
+    pinning is degenerate (a side of 0 or pi)."""
     vertices = [[v.terms[0][0], v.terms[0][1], np.full(rows, v.const)]
                 for v in step.equation.vertices]
     sides = [np.full(rows, s) for s in step.equation.sides]
@@ -163,28 +185,24 @@ def _points_through(step: Step, values: dict[str, np.ndarray], origin: np.ndarra
         vertices[after][2] = vertices[after][2] + np.arctan2(sa * st, ca * sb + sa * cb * ct)
         del vertices[k], sides[k]
     bad |= np.any(np.stack(sides) >= np.pi - SIDE_ATOL, axis=0)
+    gap = None
     if len(sides) == 3:
-        angles, closes = [], np.ones(rows, dtype=bool)
+        angles, margin = [], np.full(rows, np.inf)
         for k in range(3):
             m, p = half_angle_bound(sides[k - 1], sides[k], sides[(k + 1) % 3])
-            closes &= (m >= 0.0) & (p >= 0.0)
-            v = np.where(p > 0.0, 2.0 * np.arctan2(np.sqrt(np.abs(m)), np.sqrt(np.abs(p))), np.pi)
+            margin = np.minimum(margin, np.minimum(m, p))
+            v = np.where(p > 0.0, 2.0 * np.arctan2(np.sqrt(np.maximum(m, 0.0)),
+                                                 np.sqrt(np.maximum(p, 0.0))), np.pi)
             angles.append(np.concatenate([v, -v]))
-        closes = np.concatenate([closes, closes])
+        margin = np.concatenate([margin, margin])
     else:
-        closes = np.abs(sides[0] - sides[1]) <= CLOSING
+        gap = sides[0] - sides[1]
+        margin = np.full(rows, np.inf)
         angles = [np.full(rows, np.pi), np.full(rows, np.pi)]
     copies = 2 if len(sides) == 3 else 1  # both configurations of a triangle
-    keep = closes
-    found = {}
-    for (name, sign, const), angle in zip(vertices, angles):
-        found[name] = np.remainder(sign * (angle - np.concatenate([const] * copies)), TAU)
-        keep &= _within(found[name], domains[name])
-    kept = np.flatnonzero(keep)
-    source = kept % max(rows, 1)  # the configuration each kept one was copied from
-    out = {q: v[source] for q, v in values.items()}
-    out.update({q: v[kept] for q, v in found.items()})
-    return out, origin[source], origin[bad]
+    found = {name: np.remainder(sign * (angle - np.concatenate([const] * copies)), TAU)
+             for (name, sign, const), angle in zip(vertices, angles)}
+    return found, margin, gap, bad
 
 
 def _within(v: np.ndarray, domain: ArcSet) -> np.ndarray:

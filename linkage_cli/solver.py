@@ -9,7 +9,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from . import graph, reach, rigid_cut
+from . import branches, graph, reach, rigid_cut
 from .arcs import TAU, ArcSet, IntervalSet
 from .conformations import isolated_configurations
 from .equation import Equation
@@ -181,6 +181,13 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
     elif sets is not None and not exact:
         sets = graph.refine(equations, sets, precision, own_limits=domains, trace=trace,
                             blocks=blocks)
+    certified = None  # exact sets over the rigid cut (``branches``), verified
+    if sets is not None and steps is not None and set(fix) <= {cut}:
+        certified = _certified(mechanism, steps, cut, sets, domains)
+        if certified is not None:
+            sets = None if any(s.is_empty() for s in certified.sets.values()) else {
+                **sets, **certified.sets}
+    exact_sets = exact or certified is not None
     stroked, cut_loops = _within_strokes(mechanism, reduced, sets, domains)
     if stroked is not sets:  # what was found beside the union was sought in other sets
         sets, beside = stroked, None
@@ -191,6 +198,8 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
         equations, steps, cut, sets, domains)
     if values is None and sets is not None and exact:
         values = graph.tree_witness(equations, sets, domains)
+    if values is None and sets is not None and certified is not None:
+        values = next(c for pairs in certified.ends.values() for pair in pairs for c in pair)
     if values is None and sets is not None:
         values = graph.mechanism_witness(equations, sets, precision, limits=domains)
     for loop, spans in reduced.indicatrix_loops:  # §9.1: prismatic values by a linear system
@@ -219,7 +228,7 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
         return Solution(mechanism, False, None, results, None, None, precision,
                         time.perf_counter() - start, fix, blocked_by,
                         auxiliary=tuple((a, sets[a]) for a in reduced.auxiliary),
-                        cyclic=not exact, undecided=undecided)
+                        cyclic=not exact_sets, undecided=undecided)
     if not assembles:
         sets = {q: type(lim).empty() for q, lim in domains.items()}
     else:
@@ -235,7 +244,7 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
             sets.update({q: sets[q] & bounds[q] for q in bounds})
         if not spans or loop in cut_loops:
             inexact.update(loop.joints)
-    results = tuple(JointResult(j, sets[j.name], exact and j.name not in inexact)
+    results = tuple(JointResult(j, sets[j.name], exact_sets and j.name not in inexact)
                     for j in mechanism.joints)
     res = residual(mechanism, values) if assembles else None
     mobility = _mobility(mechanism, values, sets, fix) if assembles else None
@@ -246,10 +255,16 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
         beside.isolated if beside is not None else
         isolated_configurations(mechanism, equations, sets, cut, precision) if cut is not None
         else ())
-    reached, reached_at = (_reached(mechanism, equations, sets, domains, trace,
-                                    [configuration, *isolated] if res < reach.RESIDUAL
-                                    else list(isolated), cut, steps, precision, beside)
-                           if assembles and not exact else ({}, {}))
+    if certified is not None and assembles:
+        reached_at = {q: list(pairs) for q, pairs in certified.ends.items()}
+        reached = {q: [(lo + _wrap(pair[0][q] - lo), hi + _wrap(pair[1][q] - hi))
+                       for (lo, hi), pair in zip(sets[q].arcs, pairs)]
+                   for q, pairs in reached_at.items()}
+    else:
+        reached, reached_at = (_reached(mechanism, equations, sets, domains, trace,
+                                        [configuration, *isolated] if res < reach.RESIDUAL
+                                        else list(isolated), cut, steps, precision, beside)
+                               if assembles and not exact else ({}, {}))
     if any(None in ends for ends in reached.values()):
         if blocks:  # a single cut
             sets, reached, reached_at = _drop_unreached(equations, sets, cut, blocks,
@@ -261,7 +276,7 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
         auxiliary = tuple((a, sets[a]) for a, _ in auxiliary)
     return Solution(mechanism, assembles, mobility, results, values, res,
                     precision, time.perf_counter() - start, fix, blocked_by, four_bars, auxiliary,
-                    isolated, not exact, reached, reached_at)
+                    isolated, not exact_sets, reached, reached_at)
 
 
 @dataclass(frozen=True)
@@ -307,6 +322,27 @@ def _refine_rigid(mechanism: Mechanism, equations, shared, own, cut: str, steps,
     if private is None:
         return None, None
     return {**sets, **{q: sets[q] & p for q, p in private.items()}}, beside
+
+
+def _wrap(x: float) -> float:
+    """An angle difference wrapped to [-pi, pi)."""
+    return (x + math.pi) % TAU - math.pi
+
+
+def _certified(mechanism: Mechanism, steps, cut: str, enclosure, limits):
+    """``branches.exact_sets`` from the enclosure, when every configuration it reports
+    at an end of a set closes every loop (``relative_residual`` below WITNESS_RESIDUAL,
+    as a witness must); else None."""
+    found = branches.exact_sets(steps, cut, enclosure, limits)
+    if found is None:
+        return None
+    joints = [j.name for j in mechanism.joints]
+    for pairs in found.ends.values():
+        for pair in pairs:
+            if not all(relative_residual(mechanism, {q: c[q] for q in joints}) < WITNESS_RESIDUAL
+                       for c in pair):
+                return None
+    return found
 
 
 def _rigid_witness(equations, steps, cut: str, sets, limits) -> dict[str, float] | None:

@@ -22,6 +22,6 @@ expect:
   assembles: true
   witness: true
   joints:
-    # an enclosure proves `within`; `reaches` is proved by a verified configuration
-    w1: {reaches: -60, within: [-70.7, 70.7]}
+    # exact over the rigid cut: w1 turns through [-70.56, 70.56] without a hole
+    w1: {covers: [-70, 70], within: [-70.7, 70.7]}
     w4: {reaches: 59.93}

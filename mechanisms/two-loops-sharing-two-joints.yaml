@@ -2,9 +2,9 @@ name: two spherical loops sharing two joints
 units: deg
 description: >
   A four-bar loop and a five-joint loop that share the joints `a` and `b`.
-  The equations form a cycle through both shared joints, so the sets are
-  found by propagation with splitting (an enclosure, backed by witnesses)
-  rather than in closed form; `linkage solve` says how tight each end is.
+  The equations form a cycle through both shared joints; fixing `a` leaves
+  both loops rigid, so every set is the image of the closed-form branches
+  over a's set, certified (exact, with a verified configuration at each end).
 joints:
   a: {limits: [20, 160]}
   b: {}
@@ -31,7 +31,7 @@ expect:
   assembles: true
   joints:
     a: {reaches: 90}
-    # f really spans [214.39, 292.65] (least squares agrees); the enclosure
-    # reaches down to 210.1: it proves `within`, and a verified configuration `reaches`
-    f: {within: [210, 293], reaches: 250}
+    # f spans [214.39, 292.65] (exact over the rigid cut; least squares agrees)
+    f: {within: [214, 293], reaches: 250}
+    g: {covers: [150, 190]}
   witness: true

@@ -134,7 +134,7 @@ def test_multiloop_sets_agree_with_least_squares(name, probe):
 def test_multiloop_every_arc_has_a_witness():
     mechanism = load("two-loops-sharing-two-joints")
     sol = solve(mechanism)
-    assert not all(r.exact for r in sol.joints)
+    assert all(r.exact for r in sol.joints)  # over the rigid cut (``branches``)
     assert_every_arc_has_a_witness(mechanism, sets_of(sol))
 
 
@@ -143,7 +143,7 @@ def test_chain_is_exact():
     assert all(r.exact for r in sol.joints)
 
 
-def test_fig8_table_shows_isolated_values_and_says_enclosure(fig8):
+def test_fig8_table_shows_isolated_values_exactly(fig8):
     from rich.console import Console
 
     from linkage_cli import report
@@ -153,7 +153,7 @@ def test_fig8_table_shows_isolated_values_and_says_enclosure(fig8):
     console.print(report.solution_table(sol, "rad"))
     text = console.export_text()
     assert "{2.3991} ∪ {2.8747} ∪ {3.4085} ∪ {3.8841}" in text
-    assert "isolated values" in text and "enclosures" in text
+    assert "isolated values" in text and "enclosures" not in text
 
 
 def verified_configurations_at(mechanism, equations, domains, x, p):
@@ -273,10 +273,14 @@ def test_a_rigid_cut_solve_gives_the_sets_of_the_whole_propagation_refined():
     """The solver propagates the shared joints only where the cut leaves the equations
     rigid, and cuts the union over blocks by the private joints' projections at the
     end (``solver._refine_rigid``): the same sets as refining the whole propagation."""
+    from linkage_cli import branches  # the enclosure, before it is made exact
+
     mechanism = load("cyclohexane")
     equations, limits = equations_and_limits(mechanism)
     whole = graph.propagate(equations, limits, graph.CYCLE_PROGRESS)
     refined = graph.refine(equations, whole, own_limits=limits)
-    sol = solve(mechanism)
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(branches, "exact_sets", lambda *args: None)
+        sol = solve(mechanism)
     for q, s in {**sets_of(sol), **dict(sol.auxiliary)}.items():
         assert same_set(s, refined[q]), (q, s, refined[q])

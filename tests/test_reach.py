@@ -61,14 +61,13 @@ def test_every_arc_of_every_enclosure_holds_its_reached_ends(name):
         assert 0.0 <= tightness(s, solution.reached[q]) <= s.measure() + 1e-6
 
 
-def test_six_bar_cut_angle_ends_are_tight_and_t6_ends_are_not():
-    """The cut angle a is found to 1e-8, so its ends are reached; t6's enclosure is
-    a union of boxes over thin blocks of a (``rigid_cut``), loose by what the boxes
-    overestimate at its ends (0.018 rad; 0.088 with 4-degree blocks of propagation)."""
+def test_six_bar_cut_angle_and_t6_ends_are_reached():
+    """The six-bar's sets are exact over the rigid cut (``branches``): every end,
+    the cut angle a's and t6's (whose enclosure was 0.018 rad loose), is reached."""
     _, solution = solved("spatial-six-bar")
     sets = enclosures(solution)
-    assert tightness(sets["a"], solution.reached["a"]) < 1e-6
-    assert 1e-3 < tightness(sets["t6"], solution.reached["t6"]) < 0.1
+    assert tightness(sets["a"], solution.reached["a"]) < 1e-9
+    assert tightness(sets["t6"], solution.reached["t6"]) < 1e-9
 
 
 def test_six_bar_t6_reached_end_is_near_the_least_squares_minimum():

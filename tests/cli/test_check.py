@@ -189,12 +189,11 @@ def test_check_help_has_an_example():
     assert result.exit_code == 0 and "Example" in result.output
 
 
-def test_an_enclosure_passes_only_what_it_proves(tmp_path):
-    """In the two loops sharing two joints, f's enclosure reaches down to 210.1° but
-    least squares closes no configuration below 214.39°.  An enclosure cannot
-    certify ``covers`` (it may hide holes), so ``covers: [215, 292]`` is not passed
-    but fails as undecided; ``reaches: 250`` passes by a verified configuration,
-    ``reaches: 212`` does not pass, and the shipped file passes."""
+def test_exact_sets_over_a_cycle_decide_covers_and_reaches(tmp_path):
+    """In the two loops sharing two joints, f's set over the rigid cut is exact:
+    least squares closes configurations at 215° and 292° but none at 212°.  So
+    ``covers: [215, 292]`` passes (an enclosure could not pass it), ``reaches: 212``
+    fails as proved false, ``covers: [213, 292]`` too, and the shipped file passes."""
     import math
     from pathlib import Path
 
@@ -208,17 +207,18 @@ def test_an_enclosure_passes_only_what_it_proves(tmp_path):
     source = Path(__file__).resolve().parents[2] / "mechanisms" / "two-loops-sharing-two-joints.yaml"
     text = source.read_text()
     assert "reaches: 250" in text
-    for claim in ("covers: [215, 292]", "reaches: 212"):
+    for claim, passes in (("covers: [215, 292]", True), ("reaches: 212", False),
+                          ("covers: [213, 292]", False)):
         wrong = tmp_path / "wrong.yaml"
         wrong.write_text(text.replace("reaches: 250", claim))
         result = check_file(str(wrong))
         failed = [a for a in result.assertions if not a.passed]
-        assert [a.name for a in failed] == [f"joints.f.{claim.split(':')[0]}"]
-        if claim.startswith("covers"):
-            assert failed[0].measured.startswith(UNDECIDED)
-            assert "enclosure [213.9°, 292.7°]" in failed[0].measured
+        assert [a.name for a in failed] == ([] if passes else [f"joints.f.{claim.split(':')[0]}"])
+        assert not any(a.measured.startswith(UNDECIDED) for a in failed)
     assert check_file(str(source)).passed
     mech = spec.load(source)
     rng = np.random.default_rng(7)
-    assert not any(solutions(mech, rng, starts=1, fixed={"f": math.radians(212)}, tol=1e-9)
-                   for _ in range(20))
+    for degrees, closes in ((215, True), (292, True), (212, False)):
+        found = [solutions(mech, rng, starts=1, fixed={"f": math.radians(degrees)}, tol=1e-9)
+                 for _ in range(20)]
+        assert any(found) == closes

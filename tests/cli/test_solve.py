@@ -220,9 +220,8 @@ def test_an_enclosure_says_how_tight_its_ends_are():
     assert all(f"{q} " in named for q in loose)
     # a full circle has no ends; nothing outside the table is named
     assert not any(f" {e['name']} " in named for e in doc["joints"] if e["full"])
-    six_bar = " ".join(run("solve", EXAMPLES / "spatial-six-bar.yaml").output.split())
-    names = six_bar.split("reach past the truth by up to:")[1].split("(every other")[0]
-    assert {part.split()[0] for part in names.split(",")} <= {f"t{k}" for k in range(1, 8)}
+    six_bar = run("solve", EXAMPLES / "spatial-six-bar.yaml").output
+    assert "reach past the truth" not in six_bar and "enclosures" not in six_bar  # exact
 
 
 def test_fixing_an_isolated_value_of_a_rigid_cycle_says_why_it_cannot_close():

@@ -1,0 +1,89 @@
+"""Exact sets over a rigid cut (``branches``) against independent oracles.
+
+Each end of an exact set is compared with the extremum that scipy's SLSQP finds
+when it maximises (or minimises) the joint subject to every loop's 4x4 product
+being the identity (the oracles' own matrices), from the reported configuration
+shaken by 1e-3 (or 1e-5): the oracle must close, and must not get past the end.  Holes are
+checked by least squares with the joint fixed in them (nothing closes) and in the
+arcs beside them (something does).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from linkage_cli import spec
+from linkage_cli.arcs import TAU
+from linkage_cli.solver import solve
+
+from .oracles.mechanism import closure_residual, extremum, solutions
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "mechanisms"
+CYCLIC = ["spatial-six-bar", "two-loops-sharing-two-joints", "cyclohexane"]
+
+
+def _wrap(x: float) -> float:
+    return (x + math.pi) % TAU - math.pi
+
+
+@pytest.mark.parametrize("name", CYCLIC)
+def test_every_end_of_an_exact_set_is_the_oracles_extremum(name):
+    mechanism = spec.load(EXAMPLES / f"{name}.yaml")
+    solution = solve(mechanism)
+    assert solution.assembles and not solution.cyclic
+    names = [j.name for j in mechanism.joints]
+    checked = 0
+    for r in solution.joints:
+        assert r.exact
+        q = r.joint.name
+        if r.feasible.is_full():
+            continue
+        for (lo, hi), pair in zip(r.feasible.arcs, solution.reached_at[q]):
+            for end, config, sign in ((lo, pair[0], 1.0), (hi, pair[1], -1.0)):
+                assert closure_residual(mechanism, {n: config[n] for n in names}) < 1e-9
+                assert abs(_wrap(config[q] - end)) < 1e-9  # reached
+                if any(abs(_wrap(end - e)) < 1e-9 for e in r.joint.limits.endpoints()):
+                    continue  # a limit: nothing to find beyond
+                found, closes = extremum(mechanism, config, q, sign)
+                assert closes < 1e-8
+                beyond = -sign * _wrap(found - end)
+                assert beyond < 1e-7, (q, end, found)  # the oracle gets no further
+                checked += 1
+    assert checked >= 4
+
+
+def test_the_six_bars_holes_are_holes():
+    """t4 and t5 of the paper's spatial six-bar have two arcs each: least squares with
+    the joint fixed in the middle of a hole closes nothing, in each arc's middle it does."""
+    mechanism = spec.load(EXAMPLES / "spatial-six-bar.yaml")
+    solution = solve(mechanism)
+    rng = np.random.default_rng(11)
+    for r in solution.joints:
+        arcs = r.feasible.arcs
+        if r.joint.name not in ("t4", "t5"):
+            continue
+        assert len(arcs) == 2 and r.exact
+        holes = [(arcs[0][1], arcs[1][0]), (arcs[1][1], arcs[0][0] + TAU)]
+        for lo, hi in holes:
+            assert not any(solutions(mechanism, rng, starts=1, fixed={r.joint.name: 0.5 * (lo + hi)})
+                           for _ in range(12))
+        for lo, hi in arcs:
+            assert any(solutions(mechanism, rng, starts=1, fixed={r.joint.name: 0.5 * (lo + hi)})
+                       for _ in range(40))
+
+
+def test_the_enclosures_loose_ends_are_gone():
+    """The six-bar's t6 and t1 enclosures reached 0.018 and 0.008 rad past the truth;
+    the exact sets end where verified configurations do (``tight_to`` 0)."""
+    solution = solve(spec.load(EXAMPLES / "spatial-six-bar.yaml"))
+    t6 = next(r for r in solution.joints if r.joint.name == "t6")
+    (lo, hi), = t6.feasible.arcs
+    assert lo == pytest.approx(0.70864, abs=1e-5) and hi == pytest.approx(5.57454, abs=1e-5)
+    for q, ends in solution.reached.items():
+        for (a, b), (lo, hi) in zip(ends, dict(solution.auxiliary).get(q, next(
+                (r.feasible for r in solution.joints if r.joint.name == q), None)).arcs):
+            assert abs(_wrap(a - lo)) < 1e-9 and abs(_wrap(b - hi)) < 1e-9
