@@ -11,7 +11,14 @@ mechanisms/spatial-six-bar.yaml).  For each one:
   value outside the solver's enclosure, or the solver says it cannot be assembled;
 - UNREACHED: an arc of an enclosure holds no verified value (allowed, and named in
   the report, but each is worth a look: two such findings became tests in
-  tests/test_reach.py).
+  tests/test_reach.py);
+- and for every set flagged exact (a cycle that fixing the cut leaves rigid):
+  END: SLSQP, maximising or minimising the joint under closure from the reported
+  end's configuration (``tests.oracles.mechanism.extremum``), closes at a value
+  more than 1e-8 outside the set; HOLE: least squares (6 starts) closes with the
+  joint fixed in the middle of a gap between two arcs, within its limits; FILLED:
+  it closes nothing from 60 starts with the joint fixed in the middle of an arc (so
+  the oracle's arcs differ in number from the solver's).
 
 Run:  python benchmarks/sweep_cycles.py spherical 1 200
       (family, seed, count; about 2-4 s per mechanism that assembles)
@@ -30,8 +37,9 @@ os.environ.setdefault("LINKAGE_JOBS", "1")
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from linkage_cli import spec  # noqa: E402
+from linkage_cli.arcs import TAU  # noqa: E402
 from linkage_cli.solver import solve  # noqa: E402
-from tests.oracles.mechanism import solutions  # noqa: E402
+from tests.oracles.mechanism import extremum, solutions  # noqa: E402
 
 
 def _limits(rng: random.Random, names: str | list[str], share: float) -> dict[str, str]:
@@ -92,7 +100,43 @@ def check(text: str, seed: int) -> list[str]:
                 if q in sets and not sets[q].contains(v, 1e-7)]
     for q, ends in (solution.reached or {}).items():
         problems += [f"UNREACHED: {q} arc {arc}" for arc, e in zip(sets[q], ends) if e is None]
+    rng = np.random.default_rng(seed)
+    for r in solution.joints:
+        if r.exact and not solution.cyclic:
+            problems += _exact_problems(mech, solution, r, rng)
     return problems
+
+
+#: how far past an exact end the oracle may get (SLSQP's own precision is ~1e-10)
+END_AGREEMENT = 1e-8
+
+
+def _exact_problems(mech, solution, result, rng) -> list[str]:
+    """What the oracles find wrong with one exact set (the module docstring)."""
+    q, s = result.joint.name, result.feasible
+    if s.is_full() or s.is_empty():
+        return []
+    out = []
+    limits = result.joint.limits.endpoints()
+    for (lo, hi), pair in zip(s.arcs, solution.reached_at[q]):
+        for end, config, sign in ((lo, pair[0], 1.0), (hi, pair[1], -1.0)):
+            if any(abs((end - e + np.pi) % TAU - np.pi) < 1e-9 for e in limits):
+                continue
+            found, closes = extremum(mech, config, q, sign)
+            if closes < 1e-9 and not s.contains(found, END_AGREEMENT):
+                out.append(f"END: {q} closes at {found!r}, beyond the end {end!r} of {s}")
+    arcs = list(s.arcs)
+    for (_, a), (b, _) in zip(arcs, arcs[1:] + [(arcs[0][0] + TAU, 0.0)]):
+        middle = 0.5 * (a + b) if b > a else None
+        if (middle is not None and result.joint.limits.contains(middle)
+                and solutions(mech, rng, starts=6, fixed={q: middle})):
+            out.append(f"HOLE: {q} = {middle!r} closes, in a gap of {s}")
+    for lo, hi in arcs:  # least squares misses thin families from few starts: up to 60
+        middle = 0.5 * (lo + hi)
+        if hi - lo > 1e-6 and not any(solutions(mech, rng, starts=starts, fixed={q: middle})
+                                      for starts in (6, 54)):
+            out.append(f"FILLED: {q} = {middle!r} closes nothing, inside {s}")
+    return out
 
 
 def main() -> None:

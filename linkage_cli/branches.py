@@ -14,22 +14,22 @@ values at run ends or at interior extrema (folds of q).
 1. Sample each arc of the cut's enclosure at cells no wider than CELL, every branch
    at once (numpy); where a variable turns by more than MAX_TURN between samples,
    sample finer.
-2. Runs of samples where the branch lives; each change located by bisection to
-   adjacent doubles (``_bisect``), each local minimum of the margin inside a run
-   searched (golden section) for a dip below 0, which splits the run.  At a run end
-   where a triangle stops closing, the clamped configuration just past it (the
-   flat triangle, where the two mirror branches meet) joins the image, so that a
-   fold leaves no gap.
-3. Each interior extremum of a lifted variable refined by golden section
-   (``_golden``) to about 1e-13 in x, its value to rounding.
-4. The candidate sets are then *certified*: the rows of ``rigid_cut.rows`` (interval
-   evaluation of the same closed forms on cells of x, rounded outwards: a sound
-   outer bound of every configuration over the cell) must lie within CERTIFIED of
-   the candidates; cells whose rows stick out are split (``_certify``) until they
-   fit, or the cells get narrower than THINNEST, which gives up (None: the caller
-   keeps its enclosure).  So every reported end is reached by a configuration built
-   in closed form (verified by the caller) and bounded on its other side by the
-   interval rows.
+2. Runs of samples where the branch lives (a limit within ATOL counts as met, as in
+   ``ArcSet.contains``); each change located to adjacent doubles (``_bisect``), each
+   local minimum of the margin inside a run searched (``_minimum``) for a dip below
+   0, which splits the run.
+3. Each interior extremum of a lifted variable refined by successive parabolic
+   interpolation (``_minimum``).
+4. Run ends that meet (``_bridges``: a fold, or a family passing onto the mirror
+   branch at a flat triangle) joined by the short arcs between their values.
+5. The candidate sets are then *certified* (``_certify``): the mean-value boxes of
+   ``slopes.boxes`` (every branch on intervals of x with its derivative, rounded
+   outwards: a sound outer bound of every configuration over a cell) must lie
+   within CERTIFIED of the candidates; cells whose boxes stick out are split until
+   they fit, or the cells get narrower than THINNEST, which gives up (None: the
+   caller keeps its enclosure).  So every reported end is reached by a
+   configuration built in closed form (verified by the caller) and bounded on its
+   other side by the boxes.
 
 What is not proved by intervals: that a branch stays alive between two samples
 where it lives (the margin is searched for dips at its local minima, not bounded),
@@ -44,7 +44,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import rigid_cut
+from . import rigid_cut, slopes
 from .arcs import ATOL, TAU, ArcSet
 
 #: the widest cell of the sampling grid (radians of the cut)
@@ -57,14 +57,18 @@ REFINEMENTS = 2
 #: closed forms put its boat family up to 4e-11 off zero)
 FAMILY = 1e-9
 #: the rows must lie within this of the candidate sets (radians)
-CERTIFIED = 1e-6
+CERTIFIED = 1e-9
 #: cells split below this width give up certification
 THINNEST = 1e-13
-#: parts a cell is split into while certifying
+#: parts a cell is split into while certifying, at least; more while few cells are
+#: split, up to CELLS cells a round (a round's cost is mostly numpy's per-call overhead)
 SPLIT = 8
-#: at most this many rows at once while certifying (memory: a few MB per million)
+CELLS = 256
+MAX_SPLIT = 512
+#: at most this many cells at once while certifying (each a box per branch and variable)
 MAX_ROWS = 400_000
-#: golden-section and bisection steps (to adjacent doubles from a cell of CELL)
+#: at most this many steps of false position or bisection (bisection reaches adjacent
+#: doubles from a cell of CELL in about 45)
 SEARCH_STEPS = 60
 
 
@@ -137,8 +141,8 @@ class _Branches:
         e = evaluate(self.steps, self.cut, xs)
         margin = e.margin.copy()
         for q, v in e.values.items():
-            if q != self.cut:
-                margin = np.minimum(margin, limit_margin(v, self.limits[q]))
+            if q != self.cut:  # within ATOL of a limit is within it (``ArcSet.contains``)
+                margin = np.minimum(margin, limit_margin(v, self.limits[q]) + ATOL)
         return e, margin
 
     def alive(self, margin: np.ndarray, gap: np.ndarray | None) -> np.ndarray:
@@ -156,43 +160,78 @@ class _Branches:
 
 
 def _bisect(branches: _Branches, branch, a, b, alive_at_a, gap_sign=None):
-    """For each k, the bracket [a_k, b_k] narrowed by bisection to adjacent doubles, on
-    whether branch k lives (``alive_at_a``: whether it does at a), or with ``gap_sign``
-    on the sign of its gap (a two-gon's root; ``gap_sign`` its sign at a).  Returns the
-    ends (a, b)."""
+    """For each k, the bracket [a_k, b_k] narrowed to adjacent doubles about where
+    branch k stops living (``alive_at_a``: whether it lives at a), or with ``gap_sign``
+    where its two-gon's gap changes sign (``gap_sign``: its sign at a).  A sign change of
+    a continuous function (the margin, without a two-gon; the gap) by false position
+    (``_false_position``); a family's end (the margin and the gap together) by
+    bisection.  Returns the ends (a, b)."""
     a, b = np.array(a, dtype=float), np.array(b, dtype=float)
+    if gap_sign is not None:
+        return _false_position(lambda x: branches.picked(branch, x)[2], a, b)
+    if not branches.two_gon:
+        return _false_position(lambda x: branches.picked(branch, x)[1], a, b)
     for _ in range(SEARCH_STEPS):
         mid = 0.5 * (a + b)
         _, margin, gap = branches.picked(branch, mid)
-        same = (np.sign(gap) == gap_sign if gap_sign is not None
-                else branches.alive(margin, gap) == alive_at_a)
+        same = branches.alive(margin, gap) == alive_at_a
         a, b = np.where(same, mid, a), np.where(same, b, mid)
     return a, b
 
 
-def _golden(f, a, b):
-    """For each k, the x in [a_k, b_k] where f (vectorised, of xs) is least, by golden
-    section; returns (x, f(x))."""
-    ratio = 0.5 * (math.sqrt(5.0) - 1.0)
-    a, b = np.array(a, dtype=float), np.array(b, dtype=float)
-    c, d = b - ratio * (b - a), a + ratio * (b - a)
-    fc, fd = f(c), f(d)
+def _false_position(g, a: np.ndarray, b: np.ndarray):
+    """Brackets [a, b] of a change of g's sign (g >= 0 on one side, < 0 on the other)
+    narrowed to adjacent doubles by the Illinois method (false position, halving the
+    weight of an end kept twice): superlinear, a dozen evaluations of g."""
+    ga, gb = g(a), g(b)
+    keep_a = np.zeros(len(a), dtype=bool)  # the last step kept a (else b)
     for _ in range(SEARCH_STEPS):
-        left = fc < fd
-        b = np.where(left, d, b)
-        a = np.where(left, a, c)
-        c_new = np.where(left, b - ratio * (b - a), d)
-        d_new = np.where(left, c, a + ratio * (b - a))
-        fc_new = np.where(left, np.nan, fd)
-        fd_new = np.where(left, fc, np.nan)
-        todo_c, todo_d = np.isnan(fc_new), np.isnan(fd_new)
-        if todo_c.any():
-            fc_new[todo_c] = f(c_new)[todo_c]
-        if todo_d.any():
-            fd_new[todo_d] = f(d_new)[todo_d]
-        c, d, fc, fd = c_new, d_new, fc_new, fd_new
-    x = np.where(fc < fd, c, d)
-    return x, np.minimum(fc, fd)
+        if np.all(np.abs(b - a) <= 2.0 * np.spacing(np.maximum(np.abs(a), np.abs(b)))):
+            break
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x = b - gb * (b - a) / (gb - ga)
+        inside = np.isfinite(x) & ((x - a) * (x - b) < 0.0)
+        x = np.where(inside, x, 0.5 * (a + b))
+        gx = g(x)
+        like_a = (gx >= 0.0) == (ga >= 0.0)
+        gb = np.where(like_a & keep_a, 0.5 * gb, gb)  # a replaced twice: weigh b less
+        ga = np.where(~like_a & ~keep_a, 0.5 * ga, ga)
+        a, ga = np.where(like_a, x, a), np.where(like_a, gx, ga)
+        b, gb = np.where(like_a, b, x), np.where(like_a, gx, gb)
+        keep_a = ~like_a
+    return a, b
+
+
+def _minimum(f, a, m, b):
+    """For each k, where f (vectorised, of xs) is least in [a_k, b_k], from m_k where it
+    is no greater than at either end: successive parabolic interpolation through the
+    three best points, a golden-section step where the parabola's vertex falls outside
+    or too near (an extremum's value is second order in x: a few steps give it to
+    rounding); returns (x, f(x))."""
+    x1, x2, x3 = (np.array(v, dtype=float) for v in (a, m, b))
+    f1, f2, f3 = f(x1), f(x2), f(x3)
+    golden = 0.5 * (3.0 - math.sqrt(5.0))
+    for _ in range(PARABOLIC_STEPS):
+        d1, d3 = x2 - x1, x2 - x3
+        p, q = d1 * d1 * (f2 - f3) - d3 * d3 * (f2 - f1), d1 * (f2 - f3) - d3 * (f2 - f1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            u = x2 - 0.5 * p / q
+        far = np.where(x3 - x2 > x2 - x1, x3, x1)
+        bad = ~np.isfinite(u) | (u <= x1) | (u >= x3) | (np.abs(u - x2) < 1e-3 * np.abs(far - x2))
+        u = np.where(bad, x2 + golden * (far - x2), u)
+        fu = f(u)
+        better = fu < f2
+        left = u < x2
+        x1, f1 = (np.where(better & ~left, x2, np.where(~better & left, u, x1)),
+                  np.where(better & ~left, f2, np.where(~better & left, fu, f1)))
+        x3, f3 = (np.where(better & left, x2, np.where(~better & ~left, u, x3)),
+                  np.where(better & left, f2, np.where(~better & ~left, fu, f3)))
+        x2, f2 = np.where(better, u, x2), np.where(better, fu, f2)
+    return x2, f2
+
+
+#: steps of ``_minimum``
+PARABOLIC_STEPS = 12
 
 
 @dataclass
@@ -238,7 +277,7 @@ def exact_sets(steps: Sequence[rigid_cut.Step], cut: str, enclosure: Mapping[str
     certified = _certify(steps, cut, arcs, cell, sets, limits)
     if not certified:
         return None
-    return BranchSets(sets, ends)
+    return BranchSets({q: s & limits[q] for q, s in sets.items()}, ends)
 
 
 def _grid(arcs, cell: float) -> tuple[np.ndarray, np.ndarray]:
@@ -254,7 +293,7 @@ def _grid(arcs, cell: float) -> tuple[np.ndarray, np.ndarray]:
 
 def _points_of_runs(branches: _Branches, xs, arc_of, e: _Eval, margin) -> _Piece | None:
     """The points whose values make up the images: for every branch, its samples where
-    it lives, the located ends of its runs (and a fold's clamped point just past), the
+    it lives, the located ends of its runs, the
     extrema of each variable inside a run; each tagged with its run."""
     alive = margin >= 0.0
     if e.gap is not None:
@@ -262,6 +301,7 @@ def _points_of_runs(branches: _Branches, xs, arc_of, e: _Eval, margin) -> _Piece
     nb, n = alive.shape
     same_arc = arc_of[1:] == arc_of[:-1]
     runs: list[list[tuple[int, float, bool]]] = []  # per run: (branch, x, is an end)
+    spans: list[tuple[int, int, int]] = []  # per run: its branch, first and last sample
     # changes between neighbouring samples of one arc: run ends to locate
     change = (alive[:, 1:] != alive[:, :-1]) & same_arc[None, :]
     cb, ci = np.nonzero(change)
@@ -285,10 +325,11 @@ def _points_of_runs(branches: _Branches, xs, arc_of, e: _Eval, margin) -> _Piece
             run += [(k, located[edge][0], True) for edge in ((k, i - 1), (k, j))
                     if edge in located]
             runs.append(run)
+            spans.append((k, i, j))
             i = j + 1
+    runs = _split_at_dips(branches, runs, spans, xs, margin)
     roots = _two_gon_roots(branches, xs, arc_of, e, alive, margin) if e.gap is not None else []
     runs += [[(k, x, True)] for k, x in roots]
-    runs = _split_at_dips(branches, runs)
     return _with_extrema(branches, runs)
 
 
@@ -324,32 +365,27 @@ def _two_gon_roots(branches: _Branches, xs, arc_of, e: _Eval, alive, margin):
 DIP = 0.05
 
 
-def _split_at_dips(branches: _Branches, runs):
-    """Each run split where its margin, searched by golden section about each sampled
-    local minimum below DIP, falls below 0 (a gap between two samples)."""
+def _split_at_dips(branches: _Branches, runs, spans, xs: np.ndarray, margin: np.ndarray):
+    """Each run split where its margin, searched (``_minimum``, all runs at once) about
+    each sampled local minimum below DIP, falls below 0 (a gap between two samples)."""
+    lows = []  # (run, sample index)
+    for r, (k, i, j) in enumerate(spans):
+        m = margin[k, i:j + 1]
+        inner = np.flatnonzero((m[1:-1] <= m[:-2]) & (m[1:-1] <= m[2:]) & (m[1:-1] < DIP)) + 1
+        lows += [(r, i + int(t)) for t in inner]
+    if not lows:
+        return runs
+    index = np.array([t for _, t in lows])
+    branch = np.array([spans[r][0] for r, _ in lows])
+    at, depth = _minimum(lambda x: branches.picked(branch, x)[1],
+                         xs[index - 1], xs[index], xs[index + 1])
+    cuts: dict[int, list[float]] = {}
+    for (r, _), x, d in zip(lows, at.tolist(), depth.tolist()):
+        if d < 0.0:
+            cuts.setdefault(r, []).append(x)
     out = []
-    for run in runs:
-        samples = [(x, v) for _, x, v in run if not v]
-        if len(samples) < 3:
-            out.append(run)
-            continue
-        k = run[0][0]
-        xs = np.array(sorted(x for x, _ in samples))
-        _, margin = branches.at(xs)
-        m = margin[k]
-        lows = [i for i in range(1, len(xs) - 1) if m[i] <= m[i - 1] and m[i] <= m[i + 1]
-                and m[i] < DIP]
-        if not lows:
-            out.append(run)
-            continue
-        index = np.array(lows)
-        branch = np.full(len(index), k)
-        at, depth = _golden(lambda x, b=branch: branches.picked(b, x)[1], xs[index - 1], xs[index + 1])
-        cuts = [float(x) for x, d in zip(at, depth) if d < 0.0]
-        if not cuts:
-            out.append(run)
-            continue
-        out += _split_run(branches, k, run, cuts)
+    for r, run in enumerate(runs):
+        out += _split_run(branches, run[0][0], run, cuts[r]) if r in cuts else [run]
     return out
 
 
@@ -375,7 +411,7 @@ def _split_run(branches: _Branches, k: int, run, cuts: list[float]):
 
 def _with_extrema(branches: _Branches, runs) -> _Piece:
     """The runs' points with, per variable, each local extremum of its lifted values
-    between samples refined by golden section."""
+    between samples refined (``_minimum``)."""
     piece = _Piece([], [], [], [])
     for r, run in enumerate(runs):
         for k, x, end in run:
@@ -383,7 +419,7 @@ def _with_extrema(branches: _Branches, runs) -> _Piece:
             piece.branch.append(k)
             piece.xs.append(x)
             piece.end.append(end)
-    brackets: list[tuple[int, int, str, float, float, float, float]] = []
+    brackets: list[tuple[int, int, str, float, float, float, float, float]] = []
     for r, run in enumerate(runs):
         samples = sorted(x for _, x, end in run if not end)
         if len(samples) < 3:
@@ -398,7 +434,8 @@ def _with_extrema(branches: _Branches, runs) -> _Piece:
             d = np.diff(lifted)
             for i in (np.flatnonzero(d[:-1] * d[1:] <= 0.0) + 1).tolist():
                 for sign in (1.0, -1.0):  # a minimum of q, a maximum (-q least)
-                    brackets.append((r, k, q, xs[i - 1], xs[i + 1], lifted[i], sign))
+                    if sign * d[i - 1] <= 0.0 <= sign * d[i]:
+                        brackets.append((r, k, q, xs[i - 1], xs[i + 1], lifted[i], sign, xs[i]))
     if brackets:
         branch = np.array([b[1] for b in brackets])
         names = [b[2] for b in brackets]
@@ -411,7 +448,8 @@ def _with_extrema(branches: _Branches, runs) -> _Piece:
             v = np.array([values[q][i] for i, q in zip(rows, names)])
             return sign * (centre + _wrap(v - centre))
 
-        found, _ = _golden(lifted, [b[3] for b in brackets], [b[4] for b in brackets])
+        found, _ = _minimum(lifted, [b[3] for b in brackets], [b[7] for b in brackets],
+                            [b[4] for b in brackets])
         _, margin, gap = branches.picked(branch, found)
         lives = branches.alive(margin, gap).tolist()  # else the run's end is the extreme
         for (r, k, *_), x, ok in zip(brackets, found.tolist(), lives):
@@ -499,33 +537,33 @@ def _arc_ends(s: ArcSet, extremes, values):
 
 def _certify(steps, cut: str, arcs, cell: float, sets: Mapping[str, ArcSet],
              limits: Mapping[str, ArcSet]) -> bool:
-    """Whether the rows (``rigid_cut.rows``) over cells covering the cut's enclosure lie
-    within CERTIFIED of the sets, splitting the cells whose rows stick out by SPLIT
-    until they fit, or give up below THINNEST (or past MAX_ROWS rows)."""
-    lo = np.concatenate([np.linspace(a, b, max(2, int(math.ceil((b - a) / cell)) + 1))[:-1]
-                         for a, b in arcs])
-    hi = np.concatenate([np.linspace(a, b, max(2, int(math.ceil((b - a) / cell)) + 1))[1:]
-                         for a, b in arcs])
+    """Whether the live boxes (``slopes.boxes``) over cells covering the cut's enclosure
+    (the sampling grid's) lie within CERTIFIED of the sets, splitting the cells whose
+    boxes stick out until they fit, or give up below THINNEST (or past MAX_ROWS cells)."""
+    xs, arc_of = _grid(arcs, cell)
+    same = arc_of[1:] == arc_of[:-1]
+    lo, hi = xs[:-1][same], xs[1:][same]
     widened = {q: s.widened(CERTIFIED) if not s.is_empty() else s for q, s in sets.items()}
     while len(lo):
         if len(lo) > MAX_ROWS:
             return False
-        values, origin = rigid_cut.rows(steps, cut, (lo, hi), limits)
-        out = np.zeros(len(origin), dtype=bool)
+        values, alive = slopes.boxes(steps, cut, lo, hi, limits)
+        out = np.zeros(len(alive), dtype=bool)
         for q, (a, b) in values.items():
-            out |= ~_inside(a, b, widened[q])
-        split = rigid_cut.distinct(origin[out]) if out.any() else np.array([], dtype=int)
+            out |= alive & ~_inside(a, b, widened[q])
+        split = rigid_cut.distinct(np.flatnonzero(out) % len(lo)) if out.any() else np.array(
+            [], dtype=int)
         if not len(split):
             return True
         if np.any(hi[split] - lo[split] < THINNEST):
             return False
-        lo, hi = _parts(lo[split], hi[split])
+        lo, hi = _parts(lo[split], hi[split], min(MAX_SPLIT, max(SPLIT, CELLS // len(split))))
     return True
 
 
-def _parts(lo: np.ndarray, hi: np.ndarray):
-    """Each cell [lo, hi] cut into SPLIT equal cells."""
-    f = np.linspace(0.0, 1.0, SPLIT + 1)
+def _parts(lo: np.ndarray, hi: np.ndarray, parts: int):
+    """Each cell [lo, hi] cut into ``parts`` equal cells."""
+    f = np.linspace(0.0, 1.0, parts + 1)
     w = (hi - lo)[:, None]
     return (lo[:, None] + w * f[:-1]).ravel(), (lo[:, None] + w * f[1:]).ravel()
 

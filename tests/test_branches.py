@@ -15,12 +15,16 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 
 from linkage_cli import spec
 from linkage_cli.arcs import TAU
 from linkage_cli.solver import solve
 
 from .oracles.mechanism import closure_residual, extremum, solutions
+from .test_rigid_cut import two_spherical_loops
+from .test_spatial import seven_r_loops
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "mechanisms"
 CYCLIC = ["spatial-six-bar", "two-loops-sharing-two-joints", "cyclohexane"]
@@ -50,8 +54,7 @@ def test_every_end_of_an_exact_set_is_the_oracles_extremum(name):
                     continue  # a limit: nothing to find beyond
                 found, closes = extremum(mechanism, config, q, sign)
                 assert closes < 1e-8
-                beyond = -sign * _wrap(found - end)
-                assert beyond < 1e-7, (q, end, found)  # the oracle gets no further
+                assert r.feasible.contains(found, 1e-8), (q, end, found)  # it gets no further
                 checked += 1
     assert checked >= 4
 
@@ -87,3 +90,63 @@ def test_the_enclosures_loose_ends_are_gone():
         for (a, b), (lo, hi) in zip(ends, dict(solution.auxiliary).get(q, next(
                 (r.feasible for r in solution.joints if r.joint.name == q), None)).arcs):
             assert abs(_wrap(a - lo)) < 1e-9 and abs(_wrap(b - hi)) < 1e-9
+
+
+def assert_boxes_hold_every_configuration(mech, width: float, seed: int) -> int:
+    """Configurations of every branch at random points of random cells (``branches.
+    evaluate``: closing with a margin, a two-gon's gap below 1e-12, within the limits;
+    a sample of them checked by the equations' residuals) lie in their branch's
+    mean-value box over the cell (``slopes.boxes``), which is alive."""
+    from linkage_cli import branches, graph, rigid_cut, slopes
+    from linkage_cli.arcs import ArcSet
+    from linkage_cli.reduction import mechanism_equations
+
+    reduced = mechanism_equations(mech)
+    equations = list(reduced.equations)
+    cuts = graph.cut_variables(equations)
+    if len(cuts) != 1 or (steps := rigid_cut.plan(equations, cuts[0])) is None:
+        return 0
+    cut = cuts[0]
+    limits = {**{j.name: j.limits for j in mech.joints},
+              **{a: ArcSet.full() for a in reduced.auxiliary}}
+    rng = np.random.default_rng(seed)
+    lo = rng.uniform(0.0, TAU, 300)
+    hi = lo + width
+    boxes, alive = slopes.boxes(steps, cut, lo, hi, limits)
+    n, checked = len(lo), 0
+    for t in (0.0, 0.3, 0.5, 0.9, 1.0):
+        e = branches.evaluate(steps, cut, lo + t * (hi - lo))
+        real = (e.margin > 1e-9) & ~e.bad
+        if e.gap is not None:
+            real &= np.abs(e.gap) <= 1e-12
+        for q, v in e.values.items():
+            real &= branches.limit_margin(v, limits[q]) >= 0.0
+        b, i = np.nonzero(real)
+        for k in range(0, len(b), max(1, len(b) // 20)):  # the closed forms, verified
+            config = {q: float(v[b[k], i[k]]) for q, v in e.values.items()}
+            assert max(eq.residual(config) for eq in equations) < 1e-9
+        row = b * n + i
+        assert alive[row].all()
+        for q, v in e.values.items():
+            blo, bhi = boxes[q][0][row], boxes[q][1][row]
+            assert np.all(np.remainder(v[b, i] - blo, TAU) <= bhi - blo + 1e-12), q
+        checked += len(b)
+    return checked
+
+
+@pytest.mark.parametrize("name", CYCLIC)
+@pytest.mark.parametrize("width", [1e-2, 1e-5])
+def test_mean_value_boxes_hold_every_configuration_of_the_examples(name, width):
+    assert assert_boxes_hold_every_configuration(spec.load(EXAMPLES / f"{name}.yaml"), width, 5) > 0
+
+
+@settings(max_examples=10, derandomize=True, deadline=None)
+@given(two_spherical_loops(), st.integers(0, 2**16))
+def test_mean_value_boxes_hold_every_configuration_of_random_cycles(text, seed):
+    assume(assert_boxes_hold_every_configuration(spec.loads(text), 1e-3, seed) > 0)
+
+
+@settings(max_examples=8, derandomize=True, deadline=None)
+@given(seven_r_loops(), st.integers(0, 2**16))
+def test_mean_value_boxes_hold_every_configuration_of_random_spatial_loops(text, seed):
+    assume(assert_boxes_hold_every_configuration(spec.loads(text), 1e-3, seed) > 0)

@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from linkage_cli import spec
-from linkage_cli.arcs import ArcSet, IntervalSet
+from linkage_cli.arcs import ATOL, ArcSet, IntervalSet
 from linkage_cli.reach import JOIN, TRIES, approach, join_slivers, nearest_ends, place, tightness
 from linkage_cli.solver import solve
 
@@ -323,7 +323,9 @@ def test_an_arc_between_the_traced_trajectories_gets_a_witness_of_its_own():
     assert ends is not None
     for config, end in zip(pair, ends):
         assert closure_residual(mech, config) < 1e-9
-        assert arc[0] <= config["g"] <= arc[1] and abs(config["g"] - end) < 1e-12
+        # within ATOL of the arc: a limit is met within ATOL (``ArcSet.contains``), and
+        # the exact sets' configuration at an end where g meets its limit may lie there
+        assert arc[0] - ATOL <= config["g"] <= arc[1] + ATOL and abs(config["g"] - end) < 1e-12
         assert math.radians(g_limit[0]) - 1e-9 <= config["g"] <= math.radians(g_limit[1]) + 1e-9
     rng = np.random.default_rng(4)
     assert any(solutions(mech, rng, starts=1, fixed={"g": arc[0] + 1e-4}, tol=1e-9)
