@@ -182,24 +182,25 @@ def _bisect(branches: _Branches, branch, a, b, alive_at_a, gap_sign=None):
 def _false_position(g, a: np.ndarray, b: np.ndarray):
     """Brackets [a, b] of a change of g's sign (g >= 0 on one side, < 0 on the other)
     narrowed to adjacent doubles by the Illinois method (false position, halving the
-    weight of an end kept twice): superlinear, a dozen evaluations of g."""
-    ga, gb = g(a), g(b)
-    keep_a = np.zeros(len(a), dtype=bool)  # the last step kept a (else b)
+    value kept at the end that stays): superlinear where g is smooth; where it has a
+    kink at the root (a margin, the least of several, switching from one to another
+    there) about linear, 30 evaluations for 8 brackets of the six-bar, as bisection.
+    Returned in the order given: the end on a's side of the sign first."""
+    a_side = g(a) >= 0.0
+    u, gu, v, gv = a.copy(), g(a), b.copy(), g(b)  # v: the newest point, u: the other end
     for _ in range(SEARCH_STEPS):
-        if np.all(np.abs(b - a) <= 2.0 * np.spacing(np.maximum(np.abs(a), np.abs(b)))):
+        if np.all(np.abs(v - u) <= 2.0 * np.spacing(np.maximum(np.abs(u), np.abs(v)))):
             break
         with np.errstate(divide="ignore", invalid="ignore"):
-            x = b - gb * (b - a) / (gb - ga)
-        inside = np.isfinite(x) & ((x - a) * (x - b) < 0.0)
-        x = np.where(inside, x, 0.5 * (a + b))
+            x = (gu * v - gv * u) / (gu - gv)
+        inside = np.isfinite(x) & ((x - u) * (x - v) < 0.0)
+        x = np.where(inside, x, 0.5 * (u + v))
         gx = g(x)
-        like_a = (gx >= 0.0) == (ga >= 0.0)
-        gb = np.where(like_a & keep_a, 0.5 * gb, gb)  # a replaced twice: weigh b less
-        ga = np.where(~like_a & ~keep_a, 0.5 * ga, ga)
-        a, ga = np.where(like_a, x, a), np.where(like_a, gx, ga)
-        b, gb = np.where(like_a, b, x), np.where(like_a, gx, gb)
-        keep_a = ~like_a
-    return a, b
+        flips = (gx >= 0.0) != (gv >= 0.0)  # the sign changes between v and x
+        u, gu = np.where(flips, v, u), np.where(flips, gv, 0.5 * gu)
+        v, gv = x, gx
+    on_a = (gv >= 0.0) == a_side
+    return np.where(on_a, v, u), np.where(on_a, u, v)
 
 
 def _minimum(f, a, m, b):

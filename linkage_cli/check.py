@@ -15,7 +15,7 @@ from multiprocessing.connection import wait
 from pathlib import Path
 from xml.etree import ElementTree
 
-from . import forked
+from . import budget, forked
 from .arcs import ArcSet, IntervalSet, angle_distance
 from .errors import LinkageError
 from .model import JointExpectation, Mechanism
@@ -200,16 +200,21 @@ def _expected_text(item: JointExpectation, joint, units: str) -> str:
     return f"{item.kind} {format_set(item.value, joint, units)}"
 
 
-def check_file(path: str) -> FileResult:
-    """Load, solve and evaluate one file; every failure becomes data, never an exception."""
+def check_file(path: str, seconds: float | None = None, memory: int | None = None) -> FileResult:
+    """Load, solve and evaluate one file within the work budget (``budget.limited``); every
+    failure becomes data, never an exception."""
     from . import spec
     from .solver import solve
 
     start = time.perf_counter()
     try:
-        mechanism = spec.load(path)
-        solution = solve(mechanism)
-        assertions = evaluate(mechanism, solution)
+        with budget.limited(seconds, memory):
+            mechanism = spec.load(path)
+            solution = solve(mechanism)
+            assertions = evaluate(mechanism, solution)
+    except budget.BudgetSpent as exc:
+        return FileResult(path, False, error=f"undecided: {exc}",
+                          seconds=time.perf_counter() - start)
     except LinkageError as exc:
         line = getattr(exc, "line", None) or 0
         return FileResult(path, False, error=str(exc), line=line,
@@ -221,16 +226,18 @@ def check_file(path: str) -> FileResult:
                       seconds=time.perf_counter() - start)
 
 
-def _worker(path: str, conn) -> None:
+def _worker(path: str, conn, seconds: float | None, memory: int | None) -> None:
     os.environ[forked.JOBS_VARIABLE] = "1"  # the files are what runs at once
-    conn.send(check_file(path))
+    conn.send(check_file(path, seconds, memory))
     conn.close()
 
 
 def run_checks(files: list[Path], jobs: int, timeout: float | None = None,
+               seconds: float | None = None, memory: int | None = None,
                on_done=None) -> list[FileResult]:
-    """Check files in up to ``jobs`` worker processes; a file past ``timeout`` seconds
-    is stopped and fails with that message.  ``on_done(result)`` reports progress."""
+    """Check files in up to ``jobs`` worker processes, each solve within ``seconds`` and
+    ``memory`` bytes (``check_file``); a file past ``timeout`` seconds is stopped (its
+    process killed) and fails with that message.  ``on_done(result)`` reports progress."""
     context = multiprocessing.get_context("fork" if os.name == "posix" else "spawn")
     pending = [str(f) for f in files]
     running: dict[str, tuple] = {}
@@ -239,7 +246,8 @@ def run_checks(files: list[Path], jobs: int, timeout: float | None = None,
         while pending and len(running) < max(1, jobs):
             path = pending.pop(0)
             receive, send = context.Pipe(duplex=False)
-            proc = context.Process(target=_worker, args=(path, send), daemon=True)
+            proc = context.Process(target=_worker, args=(path, send, seconds, memory),
+                                   daemon=True)
             proc.start()
             send.close()
             running[path] = (proc, receive, time.perf_counter())

@@ -17,7 +17,7 @@ import click
 from rich.console import Console
 from rich.text import Text
 
-from . import report, spec
+from . import budget, report, spec
 from .errors import LinkageError
 from .expressions import ExpressionError, evaluate
 
@@ -34,6 +34,8 @@ def _console() -> Console:
 UNWRAPPED = 1000
 
 out = _console()
+#: stderr's console (the progress of a long solve, on a terminal only)
+err_console = Console(stderr=True, highlight=False)
 
 
 def _fail(message: str, debug: bool) -> None:
@@ -42,6 +44,36 @@ def _fail(message: str, debug: bool) -> None:
         click.echo(traceback.format_exc(), err=True)
     click.echo(f"error: {message}", err=True)
     sys.exit(2)
+
+
+def budgeted(command):
+    """The options ``--budget`` and ``--memory`` of a command that solves, and the
+    command run within them (``budget.limited``): when either is spent it stops with
+    ``undecided: FILE: ...`` on stderr and exit 3 (with ``--json``, the document says
+    so: ``report.undecided_json``)."""
+    import functools
+
+    @click.option("--budget", "budget_seconds", type=click.FloatRange(min=0, min_open=True),
+                  default=budget.DEFAULT_SECONDS, show_default=True,
+                  help="Seconds the command may work; past them it stops, undecided (exit 3).")
+    @click.option("--memory", "memory_gb", type=click.FloatRange(min=0, min_open=True),
+                  default=None, help="Memory ceiling in GB (default: half the machine's); "
+                  "reaching it stops the command, undecided (exit 3).")
+    @functools.wraps(command)
+    def run(*args, budget_seconds: float, memory_gb: float | None, **kwargs):
+        memory = int(memory_gb * 2**30) if memory_gb else budget.default_memory()
+        try:
+            with budget.limited(budget_seconds, memory), budget.progress(err_console):
+                return command(*args, **kwargs)
+        except budget.BudgetSpent as exc:
+            file = kwargs.get("file", "")
+            if kwargs.get("as_json"):
+                click.echo(json.dumps(report.undecided_json(file, str(exc)), indent=2,
+                                      ensure_ascii=False))
+            click.echo(f"undecided: {file}: {exc}", err=True)
+            sys.exit(3)
+
+    return run
 
 
 def _parse_fix(mechanism, items: tuple[str, ...]) -> dict[str, float]:
@@ -98,6 +130,7 @@ def main() -> None:
               help="Also write the Succ plot of every loop of rotation equations and the M_ij map "
                    "of every single-equation loop into this folder (PNG).")
 @click.option("--debug", is_flag=True, help="Show tracebacks of errors.")
+@budgeted
 def solve(file: str, as_json: bool, units: str | None, fixes: tuple[str, ...], precision: float,
           plots_dir: str | None, debug: bool) -> None:
     """Reachable set of every joint of the mechanism in FILE, and a closing configuration.
@@ -126,6 +159,8 @@ def solve(file: str, as_json: bool, units: str | None, fixes: tuple[str, ...], p
         raise
     except LinkageError as exc:
         _fail(str(exc), debug)
+    except MemoryError:  # the memory ceiling: ``budgeted`` says so, exit 3
+        raise
     except Exception as exc:  # an internal error still gets one clear line
         _fail(f"internal error while solving {file}: {exc!r}", debug)
     shown_units = units or mechanism.units
@@ -179,6 +214,7 @@ def verdict_code(solution) -> int:
 @click.option("--samples", type=click.IntRange(min=8), default=720, show_default=True,
               help="Resolution of the drawing.")
 @click.option("--debug", is_flag=True, help="Show tracebacks of errors.")
+@budgeted
 def plot_succ(file: str, output: str | None, variable: str | None, samples: int, debug: bool) -> None:
     """Plot the Succ mapping of the loop of rotation equations in FILE (the paper's Figs. 8, 9, 15).
 
@@ -212,6 +248,7 @@ def plot_succ(file: str, output: str | None, variable: str | None, samples: int,
 @click.option("--samples", type=click.IntRange(min=8), default=360, show_default=True,
               help="Resolution of the drawing.")
 @click.option("--debug", is_flag=True, help="Show tracebacks of errors.")
+@budgeted
 def plot_map(file: str, source: str, target: str, output: str | None, samples: int,
              debug: bool) -> None:
     """Plot the mapping M_AB of one loop equation in FILE (the paper's Figs. 4 and 6).
@@ -242,9 +279,15 @@ def plot_map(file: str, source: str, target: str, output: str | None, samples: i
 @click.option("--jobs", type=click.IntRange(min=1), default=None,
               help="Check files in N processes (default: number of CPUs).")
 @click.option("--timeout", type=click.FloatRange(min=0, min_open=True), default=None,
-              help="Fail a file that takes longer than this many seconds.")
+              help="Fail a file that takes longer than this many seconds (its process killed).")
+@click.option("--budget", "budget_seconds", type=click.FloatRange(min=0, min_open=True),
+              default=budget.DEFAULT_SECONDS, show_default=True,
+              help="Seconds each file's solve may work; past them it fails alone, undecided.")
+@click.option("--memory", "memory_gb", type=click.FloatRange(min=0, min_open=True), default=None,
+              help="Memory ceiling of each file's solve in GB (default: half the machine's, "
+              "shared by the --jobs); reaching it fails that file alone, undecided.")
 def check(paths: tuple[str, ...], as_json: bool, junit: str | None, jobs: int | None,
-          timeout: float | None) -> None:
+          timeout: float | None, budget_seconds: float, memory_gb: float | None) -> None:
     """Solve every mechanism file in PATHS (folders: recursive *.yaml/*.yml) and check its expect block.
 
     \b
@@ -271,8 +314,10 @@ def check(paths: tuple[str, ...], as_json: bool, junit: str | None, jobs: int | 
         progress = Progress(console=Console(stderr=True), transient=True)
         task = progress.add_task("checking", total=len(files))
         progress.start()
+    jobs = jobs or os.cpu_count() or 1
+    memory = int(memory_gb * 2**30) if memory_gb else budget.default_memory() // jobs
     try:
-        results = batch.run_checks(files, jobs or os.cpu_count() or 1, timeout,
+        results = batch.run_checks(files, jobs, timeout, budget_seconds, memory,
                                    on_done=(lambda _: progress.advance(task)) if progress else None)
     finally:
         if progress:
@@ -312,6 +357,7 @@ def check(paths: tuple[str, ...], as_json: bool, junit: str | None, jobs: int | 
 @click.option("--at-limits", is_flag=True,
               help="Small multiples: a configuration at each end of every joint's range.")
 @click.option("--debug", is_flag=True, help="Show tracebacks of errors.")
+@budgeted
 def draw(file: str, output: str | None, fixes: tuple[str, ...], sweep_joint: str | None,
          frames: int, at_limits: bool, debug: bool) -> None:
     """Draw a closing configuration of the mechanism in FILE (spherical loops on the unit sphere).

@@ -285,3 +285,28 @@ def check_failures(results) -> list[Text]:
                 lines.append(Text(f"    measured: {a.measured}"))
         blocks.append(Text("\n").join(lines))
     return blocks
+
+
+def undecided_json(file: str, message: str) -> dict:
+    """``solve --json`` of a solve the work budget stopped: no answer, each joint's set
+    its limits (nothing outside them assembles), not exact."""
+    from . import spec
+
+    mechanism = spec.load(file)
+    return {
+        "name": mechanism.name,
+        "file": mechanism.file,
+        "assembles": None,
+        "undecided": message,
+        "mobility": None,
+        "joints": [{"name": j.name, "type": j.type, "limits": _pieces(j.limits),
+                    "feasible": _pieces(j.limits), "full": False, "exact": False}
+                   for j in mechanism.joints],
+        "auxiliary": [],
+        "isolated_configurations": [],
+        "four_bars": [],
+        "witness": None,
+        "residual": None,
+        "precision": None,
+        "seconds": None,
+    }

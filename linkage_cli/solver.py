@@ -9,7 +9,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from . import branches, graph, reach, rigid_cut
+from . import branches, budget, graph, reach, rigid_cut
 from .arcs import TAU, ArcSet, IntervalSet
 from .conformations import isolated_configurations
 from .equation import Equation
@@ -155,6 +155,7 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
            fix_width: float) -> Solution:
     """``solve``, each fixed joint limited to its value widened by ``fix_width``."""
     start = time.perf_counter()
+    budget.stage("reducing the loops to rotation equations")
     reduced = mechanism_equations(mechanism)
     equations = list(reduced.equations)
     domains = {j.name: j.limits for j in mechanism.joints}
@@ -170,11 +171,14 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
     # a cycle's fixed point is approached linearly; ``refine`` makes the sets tight.
     # Where the cut leaves the equations rigid, the private variables' projections wait
     # (``_refine_rigid``: refine takes their own limits, and they only cut its result)
+    budget.stage(_propagating(mechanism, domains))
     sets = graph.propagate(equations, domains, precision if exact else graph.CYCLE_PROGRESS,
                            only=graph.shared_variables(equations) if steps is not None else None)
     trace: list[dict[str, ArcSet]] = []  # domains at cut values that close (``graph.refine``)
     blocks: list = []  # the union's blocks of the cut, with their propagated domains
     beside = None  # what was found beside the union over blocks (``_refine_rigid``)
+    if sets is not None and not exact:
+        budget.stage(f"scanning the cut {cuts[0] if cuts else ''} of the cycle of equations")
     if sets is not None and steps is not None:
         sets, beside = _refine_rigid(mechanism, equations, sets, domains, cut, steps,
                                      precision, trace, blocks)
@@ -183,6 +187,7 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
                             blocks=blocks)
     certified = None  # exact sets over the rigid cut (``branches``), verified
     if sets is not None and steps is not None and set(fix) <= {cut}:
+        budget.stage(f"computing exact sets over the cut {cut}")
         certified = _certified(mechanism, steps, cut, sets, domains)
         if certified is not None:
             sets = None if any(s.is_empty() for s in certified.sets.values()) else {
@@ -194,6 +199,7 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
     if sets is not None:
         domains.update({q: sets[q] for loop, _ in reduced.indicatrix_loops
                         if _binding_strokes(loop, domains) for q in loop.joints})
+    budget.stage("searching a closing configuration")
     values = None if sets is None or steps is None else _rigid_witness(
         equations, steps, cut, sets, domains)
     if values is None and sets is not None and exact:
@@ -261,6 +267,7 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
                        for (lo, hi), pair in zip(sets[q].arcs, pairs)]
                    for q, pairs in reached_at.items()}
     else:
+        budget.stage("verifying the ends of the enclosures")
         reached, reached_at = (_reached(mechanism, equations, sets, domains, trace,
                                         [configuration, *isolated] if res < reach.RESIDUAL
                                         else list(isolated), cut, steps, precision, beside)
@@ -327,6 +334,18 @@ def _refine_rigid(mechanism: Mechanism, equations, shared, own, cut: str, steps,
 def _wrap(x: float) -> float:
     """An angle difference wrapped to [-pi, pi)."""
     return (x + math.pi) % TAU - math.pi
+
+
+def _propagating(mechanism: Mechanism, domains) -> str:
+    """The propagation stage, named by the loop with the most limited joints: "propagating
+    loop 'L' (line 7): 20 joints, 20 limited" (and how many loops, if several)."""
+    def limited(loop: Loop) -> int:
+        return sum(not domains[q].is_full() for q in loop.joints)
+
+    loop = max(mechanism.loops, key=lambda lp: (limited(lp), len(lp.joints)))
+    more = f" (of {len(mechanism.loops)} loops)" if len(mechanism.loops) > 1 else ""
+    return (f"propagating loop '{loop.name}' (line {loop.line}){more}: {len(loop.joints)} "
+            f"joints, {limited(loop)} limited")
 
 
 def _certified(mechanism: Mechanism, steps, cut: str, enclosure, limits):

@@ -1,0 +1,61 @@
+"""Generated families of mechanisms whose cost grows with their size (issue: bounded cost).
+
+- ``limited_loop(n, seed)``: one spherical loop of n joints, random twists in
+  [20, 100] degrees, every joint limited to +-40 degrees about a closing
+  configuration (the solver's witness of the same loop without limits, verified
+  by its loop product), so every one assembles;
+- ``four_bar_chain(n)``: n copies of the shipped spherical four-bar, each loop's
+  rocker the next one's crank, no limits.
+
+Each returns the mechanism file's text (YAML, degrees).
+"""
+
+from __future__ import annotations
+
+import math
+import random
+
+from linkage_cli import spec
+from linkage_cli.solver import solve
+
+#: half the width of each joint's limits about the closing configuration (degrees)
+HALF_RANGE = 40.0
+
+
+def _loop_text(name: str, twists: list[float], limits: dict[str, tuple[float, float]]) -> str:
+    names = [f"q{k}" for k in range(len(twists))]
+    joints = "\n".join(f"  {q}: {{limits: [{limits[q][0]!r}, {limits[q][1]!r}]}}" if q in limits
+                       else f"  {q}: {{}}" for q in names)
+    links = "\n".join(f"      - {{joint: {q}, twist: {t!r}}}" for q, t in zip(names, twists))
+    return f"name: {name}\nunits: deg\njoints:\n{joints}\nloops:\n  - name: L\n    links:\n{links}\n"
+
+
+def limited_loop(n: int, seed: int = 0) -> str:
+    """One spherical loop of n joints, every joint limited about a closing configuration."""
+    rng = random.Random(seed)
+    for _ in range(100):
+        twists = [rng.uniform(20.0, 100.0) for _ in range(n)]
+        free = solve(spec.loads(_loop_text("free", twists, {})))
+        if free.witness is not None:
+            break
+    else:
+        raise RuntimeError(f"no closing {n}-joint loop drawn from seed {seed}")
+    limits = {}
+    for q, value in free.witness.items():
+        centre = math.degrees(value)
+        limits[q] = (centre - HALF_RANGE, centre + HALF_RANGE)
+    return _loop_text(f"{n}-joint spherical loop, every joint limited (seed {seed})", twists,
+                      limits)
+
+
+def four_bar_chain(n: int) -> str:
+    """n spherical four-bars in a chain (loop i: s_i 20, e_i 60, w_i 45, s_{i+1} 70)."""
+    joints = [f"  s{i}: {{}}" for i in range(n + 1)]
+    joints += [f"  {q}{i}: {{}}" for i in range(n) for q in ("e", "w")]
+    loops = []
+    for i in range(n):
+        loops.append(f"  - name: L{i}\n    links:\n"
+                     f"      - {{joint: s{i}, twist: 20}}\n      - {{joint: e{i}, twist: 60}}\n"
+                     f"      - {{joint: w{i}, twist: 45}}\n      - {{joint: s{i + 1}, twist: 70}}")
+    return (f"name: chain of {n} spherical four-bars\nunits: deg\njoints:\n" + "\n".join(joints)
+            + "\nloops:\n" + "\n".join(loops) + "\n")
