@@ -179,19 +179,13 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
     beside = None  # what was found beside the union over blocks (``_refine_rigid``)
     if sets is not None and not exact:
         budget.stage(f"scanning the cut {cuts[0] if cuts else ''} of the cycle of equations")
+    certified = None  # exact sets over the rigid cut (``branches``), verified
     if sets is not None and steps is not None:
-        sets, beside = _refine_rigid(mechanism, equations, sets, domains, cut, steps,
-                                     precision, trace, blocks)
+        sets, beside, certified = _refine_rigid(mechanism, equations, sets, domains, cut, steps,
+                                                precision, trace, blocks, set(fix) <= {cut})
     elif sets is not None and not exact:
         sets = graph.refine(equations, sets, precision, own_limits=domains, trace=trace,
                             blocks=blocks)
-    certified = None  # exact sets over the rigid cut (``branches``), verified
-    if sets is not None and steps is not None and set(fix) <= {cut}:
-        budget.stage(f"computing exact sets over the cut {cut}")
-        certified = _certified(mechanism, steps, cut, sets, domains)
-        if certified is not None:
-            sets = None if any(s.is_empty() for s in certified.sets.values()) else {
-                **sets, **certified.sets}
     exact_sets = exact or certified is not None
     stroked, cut_loops = _within_strokes(mechanism, reduced, sets, domains)
     if stroked is not sets:  # what was found beside the union was sought in other sets
@@ -298,18 +292,30 @@ class _BesideUnion:
 
 
 def _refine_rigid(mechanism: Mechanism, equations, shared, own, cut: str, steps,
-                  precision: float, trace: list, blocks: list):
-    """``graph.refine`` where the single cut leaves the equations rigid (``steps``), from
-    ``shared`` (the shared variables' propagation), and a ``_BesideUnion``: the cut
-    scanned (``graph.scan``); then, while the union over blocks of it runs, in a second
-    process where there is one (``forked.meanwhile``), the private variables'
-    projections under the shared domains (``graph.private_projections``: they cut the
-    union's sets), the isolated configurations of the scanned domains so cut (each
-    verified: they need no tighter domains) and reach's configurations in closed form.
-    (None, None) when the sets are empty."""
+                  precision: float, trace: list, blocks: list, certify: bool):
+    """The sets where the single cut leaves the equations rigid (``steps``), from
+    ``shared`` (the shared variables' propagation): ``(sets, beside, certified)``.
+
+    The cut is scanned (``graph.scan``: its set's enclosure).  With ``certify``, the
+    exact sets over it are sought first (``_certified``): when found they are the sets
+    (None where one is empty: proved), and nothing else is computed.  Otherwise
+    ``graph.refine``'s enclosure: the union over blocks of the cut, and a
+    ``_BesideUnion`` computed while it runs, in a second process where there is one
+    (``forked.meanwhile``): the private variables' projections under the shared
+    domains (``graph.private_projections``: they cut the union's sets), the isolated
+    configurations of the scanned domains so cut (each verified: they need no tighter
+    domains) and reach's configurations in closed form.  (None, None, None) when the
+    sets are empty."""
     scanned = graph.scan(equations, shared, cut, precision, own=own, trace=trace, steps=steps)
     if scanned is None:
-        return None, None
+        return None, None, None
+    if certify:
+        budget.stage(f"computing exact sets over the cut {cut}")
+        certified = _certified(mechanism, steps, cut, scanned, own)
+        if certified is not None:
+            empty = any(s.is_empty() for s in certified.sets.values())
+            return (None if empty else {**scanned, **certified.sets}), None, certified
+        budget.stage(f"enclosing the sets over the cut {cut}")
 
     def beside_union():
         private = graph.private_projections(equations, shared)
@@ -324,11 +330,11 @@ def _refine_rigid(mechanism: Mechanism, equations, shared, own, cut: str, steps,
         sets = graph.union_over_blocks(equations, scanned, cut, precision, graph.BLOCK, own,
                                        blocks, steps)
         if sets is None:
-            return None, None
+            return None, None, None
         private, beside = done()
     if private is None:
-        return None, None
-    return {**sets, **{q: sets[q] & p for q, p in private.items()}}, beside
+        return None, None, None
+    return {**sets, **{q: sets[q] & p for q, p in private.items()}}, beside, None
 
 
 def _wrap(x: float) -> float:
