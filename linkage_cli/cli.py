@@ -17,7 +17,7 @@ import click
 from rich.console import Console
 from rich.text import Text
 
-from . import budget, report, spec
+from . import budget, spec
 from .errors import LinkageError
 from .expressions import ExpressionError, evaluate
 
@@ -66,6 +66,8 @@ def budgeted(command):
             with budget.limited(budget_seconds, memory), budget.progress(err_console):
                 return command(*args, **kwargs)
         except budget.BudgetSpent as exc:
+            from . import report
+
             file = kwargs.get("file", "")
             if kwargs.get("as_json"):
                 click.echo(json.dumps(report.undecided_json(file, str(exc)), indent=2,
@@ -144,6 +146,7 @@ def solve(file: str, as_json: bool, units: str | None, fixes: tuple[str, ...], p
     Exit code 0: it assembles; 1: it cannot be assembled (proved); 2: invalid file or usage;
     3: undecided.
     """
+    from . import report
     from .solver import solve as solve_mechanism
 
     if as_json and units:
@@ -302,6 +305,7 @@ def check(paths: tuple[str, ...], as_json: bool, junit: str | None, jobs: int | 
     import os
 
     from . import check as batch
+    from . import report
 
     files = batch.find_files(list(paths))
     if not files:
@@ -373,6 +377,7 @@ def draw(file: str, output: str | None, fixes: tuple[str, ...], sweep_joint: str
     Exit code 0: drawn; 1: the mechanism cannot be assembled; 2: invalid file or usage;
     3: undecided (no verified configuration to draw, no proof that none exists).
     """
+    from . import report
     from .solver import solve as solve_mechanism
 
     if sweep_joint and at_limits:

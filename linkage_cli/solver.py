@@ -9,9 +9,8 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from . import branches, budget, graph, reach, rigid_cut
+from . import budget, graph, reach, rigid_cut
 from .arcs import TAU, ArcSet, IntervalSet
-from .conformations import isolated_configurations
 from .equation import Equation
 from .errors import UnsupportedMechanism
 from .forked import meanwhile
@@ -253,8 +252,7 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
     auxiliary = tuple((a, sets[a]) for a in reduced.auxiliary)
     isolated = () if not assembles else tuple(
         beside.isolated if beside is not None else
-        isolated_configurations(mechanism, equations, sets, cut, precision) if cut is not None
-        else ())
+        _isolated(mechanism, equations, sets, cut, precision) if cut is not None else ())
     if certified is not None and assembles:
         reached_at = {q: list(pairs) for q, pairs in certified.ends.items()}
         reached = {q: [(lo + _wrap(pair[0][q] - lo), hi + _wrap(pair[1][q] - hi))
@@ -323,7 +321,7 @@ def _refine_rigid(mechanism: Mechanism, equations, shared, own, cut: str, steps,
             return None, None
         values = _cut_values_built(scanned[cut], trace, cut)
         return private, _BesideUnion(
-            isolated_configurations(mechanism, equations, {**scanned, **private}, cut, precision),
+            _isolated(mechanism, equations, {**scanned, **private}, cut, precision),
             values, rigid_cut.points(steps, cut, values, own))
 
     with meanwhile(beside_union) as done:
@@ -335,6 +333,13 @@ def _refine_rigid(mechanism: Mechanism, equations, shared, own, cut: str, steps,
     if private is None:
         return None, None, None
     return {**sets, **{q: sets[q] & p for q, p in private.items()}}, beside, None
+
+
+def _isolated(mechanism: Mechanism, equations, sets, cut: str, precision: float):
+    """``conformations.isolated_configurations`` (imported here: cycles only)."""
+    from .conformations import isolated_configurations
+
+    return isolated_configurations(mechanism, equations, sets, cut, precision)
 
 
 def _wrap(x: float) -> float:
@@ -358,6 +363,8 @@ def _certified(mechanism: Mechanism, steps, cut: str, enclosure, limits):
     """``branches.exact_sets`` from the enclosure, when every configuration it reports
     at an end of a set closes every loop (``relative_residual`` below WITNESS_RESIDUAL,
     as a witness must); else None."""
+    from . import branches  # cycles only (and slopes with it): not paid by other solves
+
     found = branches.exact_sets(steps, cut, enclosure, limits)
     if found is None:
         return None
