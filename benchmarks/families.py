@@ -5,7 +5,9 @@
   configuration (the solver's witness of the same loop without limits, verified
   by its loop product), so every one assembles;
 - ``four_bar_chain(n)``: n copies of the shipped spherical four-bar, each loop's
-  rocker the next one's crank, no limits.
+  rocker the next one's crank, no limits;
+- ``four_bar_ring(n)``: the same closed into a ring (the last rocker is the first
+  crank), n >= 2: a cycle of loops.
 
 Each returns the mechanism file's text (YAML, degrees).
 """
@@ -58,4 +60,17 @@ def four_bar_chain(n: int) -> str:
                      f"      - {{joint: s{i}, twist: 20}}\n      - {{joint: e{i}, twist: 60}}\n"
                      f"      - {{joint: w{i}, twist: 45}}\n      - {{joint: s{i + 1}, twist: 70}}")
     return (f"name: chain of {n} spherical four-bars\nunits: deg\njoints:\n" + "\n".join(joints)
+            + "\nloops:\n" + "\n".join(loops) + "\n")
+
+
+def four_bar_ring(n: int) -> str:
+    """n spherical four-bars in a ring: ``four_bar_chain``'s loops with s_n = s_0."""
+    joints = [f"  s{i}: {{}}" for i in range(n)]
+    joints += [f"  {q}{i}: {{}}" for i in range(n) for q in ("e", "w")]
+    loops = []
+    for i in range(n):
+        loops.append(f"  - name: L{i}\n    links:\n"
+                     f"      - {{joint: s{i}, twist: 20}}\n      - {{joint: e{i}, twist: 60}}\n"
+                     f"      - {{joint: w{i}, twist: 45}}\n      - {{joint: s{(i + 1) % n}, twist: 70}}")
+    return (f"name: ring of {n} spherical four-bars\nunits: deg\njoints:\n" + "\n".join(joints)
             + "\nloops:\n" + "\n".join(loops) + "\n")

@@ -7,6 +7,7 @@ result order is the sorted file order, whatever the number of jobs.
 
 from __future__ import annotations
 
+import math
 import multiprocessing
 import os
 import time
@@ -17,7 +18,7 @@ from xml.etree import ElementTree
 
 from . import budget, forked
 from .arcs import ArcSet, IntervalSet, angle_distance
-from .errors import LinkageError
+from .errors import LinkageError, located
 from .model import JointExpectation, Mechanism
 
 #: slack of the set comparisons of ``covers`` and ``within`` (radians or length units)
@@ -28,9 +29,14 @@ SET_ATOL = 1e-9
 class AssertionResult:
     name: str  # e.g. "assembles", "joints.t1.covers"
     passed: bool
-    expected: str
+    expected: str  # for people, in the file's units
     measured: str
     line: int
+    #: the same as numbers (radians, as the rest of the JSON): a bool, a value, or a set
+    #: as [[lo, hi], ...] (null for an unbounded end); measured: a joint's
+    #: {"feasible": set, "exact": bool}, the witness's residual, or null when undecided
+    expected_value: object = None
+    measured_value: object = None
 
 
 @dataclass
@@ -41,6 +47,12 @@ class FileResult:
     error: str = ""  # why the file could not be checked (invalid, unsupported, timeout)
     line: int = 0
     seconds: float = 0.0
+
+    @property
+    def reason(self) -> str:
+        """``error`` without the file's name in front (where the file is said already:
+        under its header, in an annotation's ``file=``)."""
+        return self.error.removeprefix(f"{self.file}: ")
 
     def to_json(self) -> dict:
         return asdict(self)
@@ -76,13 +88,19 @@ def evaluate(mechanism: Mechanism, solution) -> list[AssertionResult]:
         measured = f"undecided ({solution.undecided})" if solution.undecided else \
             YES_NO[solution.assembles]
         results.append(AssertionResult("assembles", not solution.undecided and
-                                       solution.assembles == wanted, YES_NO[wanted], measured, line))
+                                       solution.assembles == wanted, YES_NO[wanted], measured, line,
+                                       wanted, None if solution.undecided else solution.assembles))
     by_name = {r.joint.name: r for r in solution.joints}
     for item in expect.joints if expect else ():
         joint = mechanism.joint(item.joint)
-        passed, measured = judge(item, by_name[item.joint], solution, units)
+        result = by_name[item.joint]
+        passed, measured = judge(item, result, solution, units)
+        measured_value = None if solution.undecided else {
+            "feasible": _pieces(result.feasible) if solution.assembles else [],
+            "exact": result.exact}
         results.append(AssertionResult(f"joints.{item.joint}.{item.kind}", passed,
-                                       _expected_text(item, joint, units), measured, item.line))
+                                       _expected_text(item, joint, units), measured, item.line,
+                                       _value(item.value), measured_value))
     if expect is not None and expect.witness is not None:
         has = solution.witness is not None  # verified: closes to WITNESS_RESIDUAL of the scale
         if has:
@@ -92,8 +110,19 @@ def evaluate(mechanism: Mechanism, solution) -> list[AssertionResult]:
         else:
             measured = "no closing configuration (proved)"
         results.append(AssertionResult("witness", has == expect.witness and not solution.undecided,
-                                       YES_NO[expect.witness], measured, expect.witness_line))
+                                       YES_NO[expect.witness], measured, expect.witness_line,
+                                       expect.witness, solution.residual if has else None))
     return results
+
+
+def _pieces(s: ArcSet | IntervalSet) -> list[list[float | None]]:
+    """A set as [[lo, hi], ...] in radians (None for an unbounded end)."""
+    return [[None if math.isinf(lo) else lo, None if math.isinf(hi) else hi] for lo, hi in s]
+
+
+def _value(value) -> object:
+    """An expectation's value as JSON: a set's pieces, a number or a bool."""
+    return _pieces(value) if isinstance(value, (ArcSet, IntervalSet)) else value
 
 
 YES_NO = {True: "true", False: "false"}
@@ -217,7 +246,7 @@ def check_file(path: str, seconds: float | None = None, memory: int | None = Non
                           seconds=time.perf_counter() - start)
     except LinkageError as exc:
         line = getattr(exc, "line", None) or 0
-        return FileResult(path, False, error=str(exc), line=line,
+        return FileResult(path, False, error=located(path, exc), line=line,
                           seconds=time.perf_counter() - start)
     except Exception as exc:  # an internal error fails this file only
         return FileResult(path, False, error=f"internal error: {exc!r}",
@@ -306,7 +335,7 @@ def github_annotations(results: list[FileResult]) -> list[str]:
     out = []
     for r in results:
         if r.error:
-            out.append(_annotation(r.file, r.line or 1, "linkage check", r.error))
+            out.append(_annotation(r.file, r.line or 1, "linkage check", r.reason))
         for a in r.assertions:
             if not a.passed:
                 out.append(_annotation(r.file, a.line or 1, a.name, failure_text(a)))

@@ -18,7 +18,7 @@ from rich.console import Console
 from rich.text import Text
 
 from . import budget, spec
-from .errors import LinkageError
+from .errors import LinkageError, located
 from .expressions import ExpressionError, evaluate
 
 
@@ -161,7 +161,7 @@ def solve(file: str, as_json: bool, units: str | None, fixes: tuple[str, ...], p
     except click.BadParameter:
         raise
     except LinkageError as exc:
-        _fail(str(exc), debug)
+        _fail(located(file, exc), debug)
     except MemoryError:  # the memory ceiling: ``budgeted`` says so, exit 3
         raise
     except Exception as exc:  # an internal error still gets one clear line
@@ -237,7 +237,7 @@ def plot_succ(file: str, output: str | None, variable: str | None, samples: int,
         path = Path(output or f"{Path(file).stem}-succ.png")
         cut, written = figures.succ_plot(mechanism, path, variable, samples)
     except LinkageError as exc:
-        _fail(str(exc), debug)
+        _fail(located(file, exc), debug)
     click.echo(f"cut variable: {cut}")
     click.echo(str(written))
 
@@ -270,7 +270,7 @@ def plot_map(file: str, source: str, target: str, output: str | None, samples: i
         path = Path(output or f"{Path(file).stem}-map-{source}-{target}.png")
         written = figures.map_plot(mechanism, source, target, path, samples)
     except LinkageError as exc:
-        _fail(str(exc), debug)
+        _fail(located(file, exc), debug)
     click.echo(str(written))
 
 
@@ -396,7 +396,7 @@ def draw(file: str, output: str | None, fixes: tuple[str, ...], sweep_joint: str
     except click.BadParameter:
         raise
     except LinkageError as exc:
-        _fail(str(exc), debug)
+        _fail(located(file, exc), debug)
     if solution.undecided:
         click.echo(f"{file}: undecided, nothing to draw: {solution.undecided}", err=True)
         sys.exit(3)

@@ -35,7 +35,22 @@ class MechanismFileError(LinkageError):
 
 
 class UnsupportedMechanism(LinkageError):
-    """A valid mechanism outside what the exact method (or this version) solves."""
+    """A valid mechanism outside what the exact method (or this version) solves.  Its
+    message names the loop or joint with its line, "loop 'L' (line 7) ..."."""
+
+    @property
+    def line(self) -> int | None:
+        """The first line the message names, for annotations (None if none)."""
+        import re
+
+        found = re.search(r"\(line (\d+)", str(self))
+        return int(found.group(1)) if found else None
+
+
+def located(file: str, error: Exception) -> str:
+    """An error's message with the file's name in front (once)."""
+    text = str(error)
+    return text if text.startswith(f"{file}:") else f"{file}: {text}"
 
 
 class UsageError(LinkageError):

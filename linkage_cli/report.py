@@ -64,10 +64,20 @@ def kind(result: JointResult) -> str:
 
 
 def span(result: JointResult, units: str) -> str:
-    m = result.feasible.measure()
-    if math.isinf(m):
+    """How far the joint moves: each arc's width, ``a + b`` for several (the mechanism
+    cannot move from one arc to another: ``SEPARATE_ARCS``); 0 for isolated values."""
+    if kind(result) == "isolated values":
+        return format_value(0.0, result.joint, units)
+    widths = [hi - lo for lo, hi in result.feasible]
+    if any(math.isinf(w) for w in widths):
         return "∞"
-    return format_value(m, result.joint, units)
+    return " + ".join(format_value(w, result.joint, units) for w in widths) or format_value(
+        0.0, result.joint, units)
+
+
+#: said once under a table where some set has several arcs
+SEPARATE_ARCS = ("a set of several arcs: the joint cannot move from one arc to another (the "
+                 "values between them are unreachable); each arc's span is given")
 
 
 def solution_table(solution: Solution, units: str) -> Group:
@@ -86,6 +96,9 @@ def solution_table(solution: Solution, units: str) -> Group:
         table.add_row(Text(j.name), j.type, Text(limits), Text(reachable),
                       span(r, units), kind(r), Text(wval))
     lines = [table]
+    if solution.assembles and any(len(r.feasible) > 1 and kind(r) != "isolated values"
+                                  for r in solution.joints):
+        lines.append(Text(SEPARATE_ARCS))
     if solution.assembles:
         lines.append(Text(f"assembles: yes    mobility: {solution.mobility}    "
                           f"witness residual: {solution.residual:.1e}"))
@@ -277,7 +290,7 @@ def check_failures(results) -> list[Text]:
             continue
         lines = [Text(r.file, style="bold")]
         if r.error:
-            lines.append(Text(f"  {r.error}"))
+            lines.append(Text(f"  {r.reason}"))
         for a in r.assertions:
             if not a.passed:
                 lines.append(Text(f"  line {a.line}: {a.name}"))

@@ -205,9 +205,10 @@ def triangulate(loop: Loop, names: tuple[str, str, str]) -> Triangulated:
         left = "; ".join(", ".join(s.origin) for s in steps if s.axis == "t")
         raise UnsupportedMechanism(
             f"loop '{loop.name}' (line {loop.line}) is not triangulable: {count} translations "
-            f"remain after merging what eqs. 19-20 allow ({left}); a joint between twists "
-            "separates each pair. The exact method needs at most three (Bennett linkages and "
-            "general 7R loops with link lengths are outside it)")
+            f"(lengths and offsets) remain after merging those that can be merged ({left}); "
+            "a joint between twists separates each pair. The exact method needs at most three, "
+            "which make a triangle (Bennett linkages and general 7R loops with link lengths "
+            "are outside it)")
     if count == 0:  # the translations cancel: a spherical loop
         return Triangulated((normalize([Factor(s.axis, s.terms, s.const) for s in steps]),),
                             (), (), ())

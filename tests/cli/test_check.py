@@ -109,6 +109,17 @@ def test_json_counts_and_assertions(designs):
     covers = failing["joints.rocker.covers"]
     assert not covers["passed"] and covers["line"] == 13
     assert covers["expected"] == "covers [80°, 142°]" and covers["measured"] == "[84.11°, 142.1°]"
+    # the same as numbers, in radians: the asked set, and the measured set with its kind
+    import math
+
+    (want_lo, want_hi), = covers["expected_value"]
+    assert (want_lo, want_hi) == pytest.approx((math.radians(80), math.radians(142)))
+    (lo, hi), = covers["measured_value"]["feasible"]
+    assert math.degrees(lo) == pytest.approx(84.11, abs=0.01)
+    assert math.degrees(hi) == pytest.approx(142.1, abs=0.05)
+    assert covers["measured_value"]["exact"] is True
+    assert failing["assembles"]["expected_value"] is True
+    assert failing["assembles"]["measured_value"] is True
     assert not failing["joints.wrist.full"]["passed"]
     assert failing["assembles"]["passed"]
     assert files["plain.yml"]["passed"]  # no expect: parses and assembles
@@ -158,8 +169,13 @@ def test_github_annotations_point_at_the_failing_lines(designs):
     assert f"::error file={failing},line=13,title=joints.rocker.covers::" in "\n".join(lines)
     assert any(ln.startswith(f"::error file={failing},line=14,title=joints.wrist.full::")
                for ln in lines)
-    assert any(f"file={designs / 'invalid.yaml'},line=4," in ln for ln in lines)
+    invalid = str(designs / "invalid.yaml")
+    (line,) = [ln for ln in lines if f"file={invalid},line=4," in ln]
+    assert invalid not in line.split("::")[-1]  # the file is the annotation's, not repeated
     assert len(lines) == 4
+    # under the file's header its error is not prefixed with its name again
+    text = plain.output.splitlines()
+    assert text.count(invalid) == 1 and not any(ln.startswith(f"  {invalid}:") for ln in text)
 
 
 def test_a_slow_file_times_out_alone(designs):

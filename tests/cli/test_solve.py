@@ -160,8 +160,14 @@ def test_a_loop_outside_the_exact_method_is_refused_by_name(tmp_path):
                     " {joint: t4, length: 2, twist: 90}]\n")
     result = run("solve", path)
     assert result.exit_code == 2
-    assert "loop 'bennett' (line 4) is not triangulable: 4 translations remain" in result.output
+    assert (f"error: {path}: loop 'bennett' (line 4) is not triangulable: 4 translations "
+            "(lengths and offsets) remain") in result.output  # the file named, once
     assert "length 1 of link 1" in result.output and "length 2 of link 4" in result.output
+    assert "eqs." not in result.output  # no equation numbers of a paper the user has not read
+    from linkage_cli import check
+
+    (annotation,) = check.github_annotations([check.check_file(str(path))])
+    assert f"file={path},line=4," in annotation  # the line the message names
 
 
 def test_a_spatial_loop_with_one_translation_cannot_close(tmp_path):

@@ -127,3 +127,20 @@ def test_limits_likely_misread_are_warned_with_their_line(limits, units, warned)
 def test_fix_with_pi_in_a_degree_file_warns():
     result = run("solve", FOUR_BAR, "--fix", "crank=pi/4")
     assert "'pi' in a degree value means 3.14159 degrees" in result.output
+
+
+def test_the_span_is_given_per_arc_and_isolated_values_span_nothing():
+    """The six-bar's t4 swings 1.4248 rad on each of two arcs (not 2.85 in all), said
+    once under the table; Fig. 8's isolated values span 0."""
+    from linkage_cli.report import SEPARATE_ARCS
+
+    table = run("solve", EXAMPLES / "spatial-six-bar.yaml").output
+    (t4,) = [line for line in table.splitlines() if line.startswith("│ t4 ")]
+    assert "│ 1.4248 + 1.4248" in t4
+    assert table.count(SEPARATE_ARCS) == 1
+    fig8 = run("solve", EXAMPLES / "paper-fig8-loop.yaml").output
+    (t31,) = [line for line in fig8.splitlines() if line.startswith("│ t31 ")]
+    assert "│ 0 " in t31 and "isolated values" in t31
+    assert SEPARATE_ARCS not in fig8
+    four_bar = run("solve", EXAMPLES / "spherical-four-bar.yaml").output
+    assert SEPARATE_ARCS not in four_bar
