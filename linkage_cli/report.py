@@ -96,6 +96,10 @@ def solution_table(solution: Solution, units: str) -> Group:
         table.add_row(Text(j.name), j.type, Text(limits), Text(reachable),
                       span(r, units), kind(r), Text(wval))
     lines = [table]
+    if units == "rad" and any(r.joint.revolute for r in solution.joints):
+        lines.append(Text("angles in radians" + (" (slider values in the file's length unit)"
+                                                 if any(not r.joint.revolute for r in solution.joints)
+                                                 else "")))
     if solution.assembles and any(len(r.feasible) > 1 and kind(r) != "isolated values"
                                   for r in solution.joints):
         lines.append(Text(SEPARATE_ARCS))

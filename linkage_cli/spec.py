@@ -27,7 +27,7 @@ STANDARD_TAGS = {
     *(f"tag:yaml.org,2002:{t}" for t in ("str", "int", "float", "bool", "null", "map", "seq")),
 }
 TOP_KEYS = ("name", "units", "description", "joints", "loops", "expect")
-JOINT_KEYS = ("type", "limits")
+JOINT_KEYS = ("type", "limits", "forbidden")
 LOOP_KEYS = ("name", "links", "equation")
 ENTRY_KEYS = ("joint", "angle", "offset", "length", "twist", "slide")
 EXPECT_KEYS = ("assembles", "joints", "witness")
@@ -219,9 +219,12 @@ class _Reader:
                              where)
         return (self.number(items[0], where, angle), self.number(items[1], where, angle))
 
-    def arc(self, node, where: str) -> ArcSet:
+    def arc(self, node, where: str, limits: bool = False) -> ArcSet:
+        """An arc ``[lo, hi]``; of a joint's ``limits`` (or ``forbidden``), checked for a
+        likely misreading (``check_arc``; an ``expect`` arc says what it means)."""
         lo, hi = self.pair(node, where, angle=True)
-        self.check_arc(node, lo, hi, where)
+        if limits:
+            self.check_arc(node, lo, hi, where)
         if hi - lo >= TAU:
             return ArcSet.full()
         return ArcSet.closed(lo, hi)
@@ -252,6 +255,21 @@ class _Reader:
         else:
             return
         self.warnings.append(f"{self.file}: limits {shown} in {where} (line {line}) {problem}")
+
+    def ranges(self, node, where: str, kind: str) -> ArcSet | IntervalSet:
+        """``[lo, hi]``, or a union ``[[lo, hi], [lo, hi], ...]``: arcs of a revolute joint
+        (``arc``), intervals of a prismatic one (``interval``)."""
+        items = self.sequence(node, where)
+
+        def one(item, at: str):
+            return self.arc(item, at, limits=True) if kind == "revolute" else self.interval(item, at)
+
+        if items and isinstance(items[0], yaml.SequenceNode):
+            union = ArcSet.empty() if kind == "revolute" else IntervalSet.empty()
+            for k, item in enumerate(items):
+                union = union | one(item, f"{where}[{k}]")
+            return union
+        return one(node, where)
 
     def interval(self, node, where: str) -> IntervalSet:
         lo, hi = self.pair(node, where, angle=False)
@@ -306,12 +324,11 @@ class _Reader:
                     raise self.error(fields["type"][1], f"unknown joint type {kind!r}",
                                      f"{where}.type", suggest(kind, ("revolute", "prismatic"))
                                      or "expected 'revolute' or 'prismatic'")
+            limits = ArcSet.full() if kind == "revolute" else IntervalSet.real_line()
             if "limits" in fields:
-                lim_node = fields["limits"][1]
-                limits = (self.arc(lim_node, f"{where}.limits") if kind == "revolute"
-                          else self.interval(lim_node, f"{where}.limits"))
-            else:
-                limits = ArcSet.full() if kind == "revolute" else IntervalSet.real_line()
+                limits = self.ranges(fields["limits"][1], f"{where}.limits", kind)
+            if "forbidden" in fields:
+                limits = limits - self.ranges(fields["forbidden"][1], f"{where}.forbidden", kind)
             out[name] = Joint(name, kind, limits, key.start_mark.line + 1)
         return out
 

@@ -211,3 +211,61 @@ def test_links_and_equation_forms_agree():
         assert ra.feasible == rb.feasible
     assert a.assembles == b.assembles and a.mobility == b.mobility
     assert TAU > 0
+
+
+UNION_AND_FORBIDDEN = """\
+name: four-bar with a collision window
+units: deg
+joints:
+  crank: {}
+  elbow: {forbidden: [200, 220]}
+  wrist: {}
+  rocker: {limits: [[80, 100], [120, 150]], forbidden: [[90, 95]]}
+loops:
+  - name: four-bar
+    links:
+      - {joint: crank, twist: 20}
+      - {joint: elbow, twist: 60}
+      - {joint: wrist, twist: 45}
+      - {joint: rocker, twist: 70}
+"""
+
+
+def test_limits_may_be_a_union_and_forbidden_arcs_are_removed():
+    from linkage_cli.arcs import ArcSet
+
+    m = loads(UNION_AND_FORBIDDEN)
+    rocker = {j.name: j for j in m.joints}["rocker"].limits
+    r = math.radians
+    assert rocker == ArcSet([(r(80), r(90)), (r(95), r(100)), (r(120), r(150))])
+    elbow = {j.name: j for j in m.joints}["elbow"].limits
+    assert elbow == ArcSet([(r(220), r(200) + TAU)])
+
+
+def test_the_sets_respect_a_union_and_a_forbidden_window_least_squares_agrees():
+    """Every configuration least squares closes within the limits lies in the sets,
+    none of whose values is in a forbidden window; and the windows' edges bound them."""
+    import numpy as np
+
+    from linkage_cli.solver import solve
+
+    from .oracles.mechanism import solutions
+
+    m = loads(UNION_AND_FORBIDDEN)
+    solution = solve(m)
+    sets = {r.joint.name: r.feasible for r in solution.joints}
+    r = math.radians
+    assert not sets["rocker"].contains(r(92.5)) and not sets["elbow"].contains(r(210))
+    assert sets["rocker"].contains(r(97.5)) and sets["rocker"].contains(r(130))
+    found = solutions(m, np.random.default_rng(5), starts=40)
+    assert len(found) > 10
+    for config in found:
+        for q, v in config.items():
+            assert sets[q].contains(v, 1e-7), (q, v, sets[q])
+
+
+def test_a_union_with_a_stray_number_is_refused_with_its_place():
+    with pytest.raises(MechanismFileError) as err:
+        loads("name: x\njoints:\n  a: {limits: [[0, 1], 2]}\nloops:\n"
+              "  - links: [{joint: a, twist: 30}]\n")
+    assert "expected a list, found a number '2' in joints.a.limits[1] (line 3" in str(err.value)

@@ -144,3 +144,16 @@ def test_the_span_is_given_per_arc_and_isolated_values_span_nothing():
     assert SEPARATE_ARCS not in fig8
     four_bar = run("solve", EXAMPLES / "spherical-four-bar.yaml").output
     assert SEPARATE_ARCS not in four_bar
+
+
+def test_no_shipped_example_warns_and_an_expect_arc_through_0_is_not_a_misread_limit():
+    for path in sorted(EXAMPLES.glob("*.yaml")):
+        assert not spec.load(path).warnings, path
+
+
+def test_a_radian_table_says_its_unit_once():
+    table = run("solve", EXAMPLES / "spherical-four-bar.yaml", "--units", "rad").output
+    assert table.count("angles in radians") == 1
+    assert "angles in radians" not in run("solve", EXAMPLES / "spherical-four-bar.yaml").output
+    slider = run("solve", EXAMPLES / "planar-slider-crank.yaml", "--units", "rad").output
+    assert "angles in radians (slider values in the file's length unit)" in slider
