@@ -52,25 +52,24 @@ def limited_loop(n: int, seed: int = 0) -> str:
 
 def four_bar_chain(n: int) -> str:
     """n spherical four-bars in a chain (loop i: s_i 20, e_i 60, w_i 45, s_{i+1} 70)."""
-    joints = [f"  s{i}: {{}}" for i in range(n + 1)]
-    joints += [f"  {q}{i}: {{}}" for i in range(n) for q in ("e", "w")]
-    loops = []
-    for i in range(n):
-        loops.append(f"  - name: L{i}\n    links:\n"
-                     f"      - {{joint: s{i}, twist: 20}}\n      - {{joint: e{i}, twist: 60}}\n"
-                     f"      - {{joint: w{i}, twist: 45}}\n      - {{joint: s{i + 1}, twist: 70}}")
-    return (f"name: chain of {n} spherical four-bars\nunits: deg\njoints:\n" + "\n".join(joints)
-            + "\nloops:\n" + "\n".join(loops) + "\n")
+    return _four_bars(n, ring=False)
 
 
 def four_bar_ring(n: int) -> str:
     """n spherical four-bars in a ring: ``four_bar_chain``'s loops with s_n = s_0."""
-    joints = [f"  s{i}: {{}}" for i in range(n)]
+    return _four_bars(n, ring=True)
+
+
+def _four_bars(n: int, ring: bool) -> str:
+    shared = n if ring else n + 1
+    joints = [f"  s{i}: {{}}" for i in range(shared)]
     joints += [f"  {q}{i}: {{}}" for i in range(n) for q in ("e", "w")]
     loops = []
     for i in range(n):
         loops.append(f"  - name: L{i}\n    links:\n"
                      f"      - {{joint: s{i}, twist: 20}}\n      - {{joint: e{i}, twist: 60}}\n"
-                     f"      - {{joint: w{i}, twist: 45}}\n      - {{joint: s{(i + 1) % n}, twist: 70}}")
-    return (f"name: ring of {n} spherical four-bars\nunits: deg\njoints:\n" + "\n".join(joints)
+                     f"      - {{joint: w{i}, twist: 45}}\n"
+                     f"      - {{joint: s{(i + 1) % shared}, twist: 70}}")
+    kind = "ring" if ring else "chain"
+    return (f"name: {kind} of {n} spherical four-bars\nunits: deg\njoints:\n" + "\n".join(joints)
             + "\nloops:\n" + "\n".join(loops) + "\n")
