@@ -46,33 +46,39 @@ def _fail(message: str, debug: bool) -> None:
     sys.exit(2)
 
 
-def budgeted(command):
-    """The options ``--budget`` and ``--memory`` of a command that solves, and the
-    command run within them (``budget.limited``): when either is spent it stops with
-    ``undecided: FILE: ...`` on stderr and exit 3 (with ``--json``, the document says
-    so: ``report.undecided_json``)."""
+def budget_options(command):
+    """The options ``--budget`` (seconds) and ``--memory`` (GB) of a command that solves,
+    passed on as ``budget_seconds`` and ``memory`` (bytes; the default ceiling filled in)."""
     import functools
 
     @click.option("--budget", "budget_seconds", type=click.FloatRange(min=0, min_open=True),
                   default=budget.DEFAULT_SECONDS, show_default=True,
-                  help="Seconds the command may work; past them it stops, undecided (exit 3).")
+                  help="Seconds the command may work (per file); past them it stops, "
+                       "undecided (exit 3).")
     @click.option("--memory", "memory_gb", type=click.FloatRange(min=0, min_open=True),
                   default=None, help="Memory ceiling in GB (default: half the machine's); "
                   "reaching it stops the command, undecided (exit 3).")
     @functools.wraps(command)
-    def run(*args, budget_seconds: float, memory_gb: float | None, **kwargs):
+    def run(*args, memory_gb: float | None, **kwargs):
         memory = int(memory_gb * 2**30) if memory_gb else budget.default_memory()
+        return command(*args, memory=memory, **kwargs)
+
+    return run
+
+
+def budgeted(command):
+    """``budget_options``, and the command run within them (``budget.limited``): when
+    either is spent it stops with ``undecided: FILE: ...`` on stderr and exit 3."""
+    import functools
+
+    @budget_options
+    @functools.wraps(command)
+    def run(*args, budget_seconds: float, memory: int, **kwargs):
         try:
             with budget.limited(budget_seconds, memory), budget.progress(err_console):
                 return command(*args, **kwargs)
         except budget.BudgetSpent as exc:
-            from . import report
-
-            file = kwargs.get("file", "")
-            if kwargs.get("as_json"):
-                click.echo(json.dumps(report.undecided_json(file, str(exc)), indent=2,
-                                      ensure_ascii=False))
-            click.echo(f"undecided: {file}: {exc}", err=True)
+            click.echo(f"undecided: {kwargs.get('file', '')}: {exc}", err=True)
             sys.exit(3)
 
     return run
@@ -120,7 +126,7 @@ def main() -> None:
 
 
 @main.command()
-@click.argument("file", type=click.Path(dir_okay=False))
+@click.argument("files", nargs=-1, required=True, metavar="FILE...")
 @click.option("--json", "as_json", is_flag=True, help="Print the JSON document instead of the table.")
 @click.option("--units", type=click.Choice(["deg", "rad"]), help="Units of the table (default: the file's).")
 @click.option("--fix", "fixes", multiple=True, metavar="NAME=VALUE",
@@ -132,43 +138,73 @@ def main() -> None:
               help="Also write the Succ plot of every loop of rotation equations and the M_ij map "
                    "of every single-equation loop into this folder (PNG).")
 @click.option("--debug", is_flag=True, help="Show tracebacks of errors.")
-@budgeted
-def solve(file: str, as_json: bool, units: str | None, fixes: tuple[str, ...], precision: float,
-          plots_dir: str | None, debug: bool) -> None:
-    """Reachable set of every joint of the mechanism in FILE, and a closing configuration.
+@budget_options
+def solve(files: tuple[str, ...], as_json: bool, units: str | None, fixes: tuple[str, ...],
+          precision: float, plots_dir: str | None, debug: bool, budget_seconds: float,
+          memory: int) -> None:
+    """Reachable set of every joint of the mechanism in each FILE (- reads standard input),
+    and a closing configuration.
 
     \b
     Examples:
       linkage solve mechanisms/spherical-four-bar.yaml
       linkage solve mechanisms/fig4-equation.yaml --units rad --json
       linkage solve mechanisms/spherical-four-bar.yaml --fix crank=40
+      linkage solve mechanisms/*.yaml
+      cat design.yaml | linkage solve -
 
     Exit code 0: it assembles; 1: it cannot be assembled (proved); 2: invalid file or usage;
-    3: undecided.
+    3: undecided.  With several files: the first of 2, 3, 1 that any file gives, else 0.
     """
-    from . import report
-    from .solver import solve as solve_mechanism
-
     if as_json and units:
         raise click.UsageError("--units sets the table's units; the JSON document is always in "
                                "radians (leave out --units with --json)")
+    if len(files) > 1 and (fixes or plots_dir):
+        raise click.UsageError("--fix and --plots are of one mechanism: give one FILE with them")
+    codes, documents = [], []
+    for file in files:
+        if len(files) > 1 and not as_json:
+            out.print(Text(file, style="bold"))
+        code, document = _solve_file(file, as_json, units, fixes, precision, plots_dir, debug,
+                                     budget_seconds, memory)
+        codes.append(code)
+        documents.append(document)
+    if as_json and (len(files) > 1 or documents[0] is not None):
+        click.echo(json.dumps(documents[0] if len(files) == 1 else documents, indent=2,
+                              ensure_ascii=False))
+    sys.exit(next((c for c in (2, 3, 1) if c in codes), 0))
+
+
+def _solve_file(file: str, as_json: bool, units: str | None, fixes: tuple[str, ...],
+                precision: float, plots_dir: str | None, debug: bool, seconds: float,
+                memory: int) -> tuple[int, dict | None]:
+    """One file of ``solve`` within its budget: the table printed (or the JSON document
+    returned), messages on stderr; its exit code, never an exit.  An invalid file's
+    document is ``{"file": ..., "error": ...}``."""
+    from . import report
+    from .solver import solve as solve_mechanism
+
+    mechanism = None
     try:
-        mechanism = spec.load(file)
-        for warning in mechanism.warnings:
-            click.echo(f"warning: {warning}", err=True)
-        fixed = _parse_fix(mechanism, fixes)
-        solution = solve_mechanism(mechanism, fixed, precision)
+        with budget.limited(seconds, memory), budget.progress(err_console):
+            mechanism = spec.loads(sys.stdin.read(), "<stdin>") if file == "-" else spec.load(file)
+            for warning in mechanism.warnings:
+                click.echo(f"warning: {warning}", err=True)
+            fixed = _parse_fix(mechanism, fixes)
+            solution = solve_mechanism(mechanism, fixed, precision)
     except click.BadParameter:
         raise
+    except budget.BudgetSpent as exc:
+        click.echo(f"undecided: {file}: {exc}", err=True)
+        return 3, report.undecided_json(file, mechanism, str(exc))
     except LinkageError as exc:
-        _fail(located(file, exc), debug)
-    except MemoryError:  # the memory ceiling: ``budgeted`` says so, exit 3
-        raise
+        return 2, _error(located(file, exc), debug, file)
     except Exception as exc:  # an internal error still gets one clear line
-        _fail(f"internal error while solving {file}: {exc!r}", debug)
+        return 2, _error(f"internal error while solving {file}: {exc!r}", debug, file)
     shown_units = units or mechanism.units
+    document = None
     if as_json:
-        click.echo(json.dumps(report.solution_json(solution), indent=2, ensure_ascii=False))
+        document = report.solution_json(solution)
         if solution.blocked_by is not None:
             click.echo(report.blocked_message(solution, shown_units), err=True)
     else:
@@ -183,7 +219,15 @@ def solve(file: str, as_json: bool, units: str | None, fixes: tuple[str, ...], p
             click.echo(f"note: {note}", err=True)
     if solution.undecided:
         click.echo(f"undecided: {file}: {solution.undecided}", err=True)
-    sys.exit(verdict_code(solution))
+    return verdict_code(solution), document
+
+
+def _error(message: str, debug: bool, file: str) -> dict:
+    """``_fail``'s line without the exit (one file among several); the file's document."""
+    if debug:
+        click.echo(traceback.format_exc(), err=True)
+    click.echo(f"error: {message}", err=True)
+    return {"file": file, "error": message}
 
 
 #: the formats of pictures and plots (a --sweep is a GIF)

@@ -304,21 +304,20 @@ def check_failures(results) -> list[Text]:
     return blocks
 
 
-def undecided_json(file: str, message: str) -> dict:
+def undecided_json(file: str, mechanism, message: str) -> dict:
     """``solve --json`` of a solve the work budget stopped: no answer, each joint's set
-    its limits (nothing outside them assembles), not exact."""
-    from . import spec
-
-    mechanism = spec.load(file)
+    its limits (nothing outside them assembles), not exact (no joints when the budget
+    ran out before the file was read)."""
+    joints = mechanism.joints if mechanism is not None else ()
     return {
-        "name": mechanism.name,
-        "file": mechanism.file,
+        "name": mechanism.name if mechanism is not None else None,
+        "file": mechanism.file if mechanism is not None else file,
         "assembles": None,
         "undecided": message,
         "mobility": None,
         "joints": [{"name": j.name, "type": j.type, "limits": _pieces(j.limits),
                     "feasible": _pieces(j.limits), "full": False, "exact": False}
-                   for j in mechanism.joints],
+                   for j in joints],
         "auxiliary": [],
         "isolated_configurations": [],
         "four_bars": [],

@@ -157,3 +157,28 @@ def test_a_radian_table_says_its_unit_once():
     assert "angles in radians" not in run("solve", EXAMPLES / "spherical-four-bar.yaml").output
     slider = run("solve", EXAMPLES / "planar-slider-crank.yaml", "--units", "rad").output
     assert "angles in radians (slider values in the file's length unit)" in slider
+
+
+def test_solve_takes_several_files_and_standard_input(tmp_path):
+    """Each file's table under its name, an invalid one fails alone; the exit code is the
+    first of 2, 3, 1 that a file gives; --json gives a list; - reads standard input."""
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: x\njoints:\n  a: {limits: [[0, 1], 2]}\nloops:\n"
+                   "  - links: [{joint: a, twist: 30}]\n")
+    four_bar, no = EXAMPLES / "spherical-four-bar.yaml", EXAMPLES / "unassemblable.yaml"
+    result = run("solve", four_bar, no)
+    assert result.exit_code == 1
+    assert str(four_bar) in result.output and "assembles: yes" in result.output
+    assert "assembles: no" in result.output
+    assert run("solve", four_bar, bad, no).exit_code == 2
+    doc = json.loads(run("solve", four_bar, no, "--json").output)
+    assert [d["assembles"] for d in doc] == [True, False]
+    with_bad = run("solve", bad, four_bar, "--json")
+    docs = json.loads(with_bad.stdout)
+    assert docs[0]["file"] == str(bad) and "line 3" in docs[0]["error"]
+    assert docs[1]["assembles"] is True
+    single = json.loads(run("solve", four_bar, "--json").output)
+    assert isinstance(single, dict)  # one file: one document, as before
+    piped = CliRunner().invoke(main, ["solve", "-"], input=four_bar.read_text())
+    assert piped.exit_code == 0 and "assembles: yes" in piped.output
+    assert run("solve", four_bar, no, "--fix", "crank=10").exit_code == 2
