@@ -106,9 +106,10 @@ def evaluate(steps: Sequence[rigid_cut.Step], cut: str, xs) -> _Eval:
         values.update(found)
         margin = np.minimum(np.tile(margin, copies), m)
         bad = np.tile(bad, copies) | np.tile(b, copies)
-        gap = np.tile(gap, copies) if gap is not None else None
-        if g is not None:
-            gap = np.tile(g, copies)
+        if g is not None:  # a two-gon: one copy of the rows
+            gap = g
+        elif gap is not None:
+            gap = np.tile(gap, copies)
         rows *= copies
     shape = (-1, n)
     return _Eval({q: v.reshape(shape) for q, v in values.items()}, margin.reshape(shape),
@@ -331,7 +332,7 @@ def _points_of_runs(branches: _Branches, xs, arc_of, e: _Eval, margin) -> _Piece
     runs = _split_at_dips(branches, runs, spans, xs, margin)
     roots = _two_gon_roots(branches, xs, arc_of, e, alive, margin) if e.gap is not None else []
     runs += [[(k, x, True)] for k, x in roots]
-    return _with_extrema(branches, runs)
+    return _with_extrema(branches, runs, xs, e)
 
 
 def _alive_on_two_gon(alive: np.ndarray, gap: np.ndarray) -> np.ndarray:
@@ -410,9 +411,10 @@ def _split_run(branches: _Branches, k: int, run, cuts: list[float]):
     return pieces
 
 
-def _with_extrema(branches: _Branches, runs) -> _Piece:
+def _with_extrema(branches: _Branches, runs, grid: np.ndarray, e: _Eval) -> _Piece:
     """The runs' points with, per variable, each local extremum of its lifted values
-    between samples refined (``_minimum``)."""
+    between samples refined (``_minimum``); the samples' values are the grid's (``e`` at
+    ``grid``, ascending: a run's samples are grid points)."""
     piece = _Piece([], [], [], [])
     for r, run in enumerate(runs):
         for k, x, end in run:
@@ -427,11 +429,11 @@ def _with_extrema(branches: _Branches, runs) -> _Piece:
             continue
         k = run[0][0]
         xs = np.array(samples)
-        e, _ = branches.at(xs)
+        index = np.searchsorted(grid, xs)
         for q, v in e.values.items():
             if q == branches.cut:
                 continue
-            lifted = np.unwrap(v[k])
+            lifted = np.unwrap(v[k, index])
             d = np.diff(lifted)
             for i in (np.flatnonzero(d[:-1] * d[1:] <= 0.0) + 1).tolist():
                 for sign in (1.0, -1.0):  # a minimum of q, a maximum (-q least)
@@ -558,15 +560,9 @@ def _certify(steps, cut: str, arcs, cell: float, sets: Mapping[str, ArcSet],
             return True
         if np.any(hi[split] - lo[split] < THINNEST):
             return False
-        lo, hi = _parts(lo[split], hi[split], min(MAX_SPLIT, max(SPLIT, CELLS // len(split))))
+        lo, hi = rigid_cut._blocks(lo[split], hi[split],
+                                  min(MAX_SPLIT, max(SPLIT, CELLS // len(split))))
     return True
-
-
-def _parts(lo: np.ndarray, hi: np.ndarray, parts: int):
-    """Each cell [lo, hi] cut into ``parts`` equal cells."""
-    f = np.linspace(0.0, 1.0, parts + 1)
-    w = (hi - lo)[:, None]
-    return (lo[:, None] + w * f[:-1]).ravel(), (lo[:, None] + w * f[1:]).ravel()
 
 
 def _inside(lo: np.ndarray, hi: np.ndarray, s: ArcSet) -> np.ndarray:

@@ -7,7 +7,6 @@ result order is the sorted file order, whatever the number of jobs.
 
 from __future__ import annotations
 
-import math
 import multiprocessing
 import os
 import time
@@ -79,6 +78,8 @@ def covers(feasible: ArcSet | IntervalSet, wanted: ArcSet | IntervalSet) -> bool
 def evaluate(mechanism: Mechanism, solution) -> list[AssertionResult]:
     """Every assertion of the file's ``expect`` block (or ``assembles: true`` without one),
     each judged from a proof (``judge``)."""
+    from .report import pieces
+
     units = mechanism.units
     expect = mechanism.expect
     results = []
@@ -96,7 +97,7 @@ def evaluate(mechanism: Mechanism, solution) -> list[AssertionResult]:
         result = by_name[item.joint]
         passed, measured = judge(item, result, solution, units)
         measured_value = None if solution.undecided else {
-            "feasible": _pieces(result.feasible) if solution.assembles else [],
+            "feasible": pieces(result.feasible) if solution.assembles else [],
             "exact": result.exact}
         results.append(AssertionResult(f"joints.{item.joint}.{item.kind}", passed,
                                        _expected_text(item, joint, units), measured, item.line,
@@ -115,14 +116,11 @@ def evaluate(mechanism: Mechanism, solution) -> list[AssertionResult]:
     return results
 
 
-def _pieces(s: ArcSet | IntervalSet) -> list[list[float | None]]:
-    """A set as [[lo, hi], ...] in radians (None for an unbounded end)."""
-    return [[None if math.isinf(lo) else lo, None if math.isinf(hi) else hi] for lo, hi in s]
-
-
 def _value(value) -> object:
     """An expectation's value as JSON: a set's pieces, a number or a bool."""
-    return _pieces(value) if isinstance(value, (ArcSet, IntervalSet)) else value
+    from .report import pieces
+
+    return pieces(value) if isinstance(value, (ArcSet, IntervalSet)) else value
 
 
 YES_NO = {True: "true", False: "false"}

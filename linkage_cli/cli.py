@@ -39,11 +39,18 @@ err_console = Console(stderr=True, highlight=False)
 
 
 def _fail(message: str, debug: bool) -> None:
-    """One unwrapped line on stderr (editors and CI read ``file ... line``), exit 2."""
+    """``_error``'s line, then exit 2."""
+    _error(message, debug)
+    sys.exit(2)
+
+
+def _error(message: str, debug: bool, file: str = "") -> dict:
+    """One unwrapped line on stderr (editors and CI read ``file ... line``), the traceback
+    first with ``--debug``; the document of a file that could not be solved."""
     if debug:
         click.echo(traceback.format_exc(), err=True)
     click.echo(f"error: {message}", err=True)
-    sys.exit(2)
+    return {"file": file, "error": message}
 
 
 def budget_options(command):
@@ -220,14 +227,6 @@ def _solve_file(file: str, as_json: bool, units: str | None, fixes: tuple[str, .
     if solution.undecided:
         click.echo(f"undecided: {file}: {solution.undecided}", err=True)
     return verdict_code(solution), document
-
-
-def _error(message: str, debug: bool, file: str) -> dict:
-    """``_fail``'s line without the exit (one file among several); the file's document."""
-    if debug:
-        click.echo(traceback.format_exc(), err=True)
-    click.echo(f"error: {message}", err=True)
-    return {"file": file, "error": message}
 
 
 #: the formats of pictures and plots (a --sweep is a GIF)

@@ -217,7 +217,8 @@ def blocked_message(solution: Solution, units: str) -> str:
 TOGETHER = "the fixed values cannot be taken together: no configuration closes with all of them"
 
 
-def _pieces(s: ArcSet | IntervalSet) -> list[list[float | None]]:
+def pieces(s: ArcSet | IntervalSet) -> list[list[float | None]]:
+    """A set as JSON: [[lo, hi], ...] in radians (None for an unbounded end)."""
     out = []
     for lo, hi in s:
         out.append([None if math.isinf(lo) else lo, None if math.isinf(hi) else hi])
@@ -242,8 +243,8 @@ def solution_json(solution: Solution) -> dict:
         joints.append({
             "name": j.name,
             "type": j.type,
-            "limits": _pieces(j.limits),
-            "feasible": _pieces(r.feasible) if solution.assembles or solution.undecided else [],
+            "limits": pieces(j.limits),
+            "feasible": pieces(r.feasible) if solution.assembles or solution.undecided else [],
             "full": bool(solution.assembles and r.feasible.is_full()),
             "exact": r.exact,
             **_reached_fields(solution, j.name, r.feasible),
@@ -256,7 +257,7 @@ def solution_json(solution: Solution) -> dict:
         "mobility": solution.mobility,
         "joints": joints,
         "auxiliary": [{"name": a,
-                       "feasible": _pieces(s) if solution.assembles or solution.undecided else [],
+                       "feasible": pieces(s) if solution.assembles or solution.undecided else [],
                        "full": bool(solution.assembles and s.is_full()),
                        "exact": all(r.exact for r in solution.joints),
                        **_reached_fields(solution, a, s)}
@@ -315,8 +316,8 @@ def undecided_json(file: str, mechanism, message: str) -> dict:
         "assembles": None,
         "undecided": message,
         "mobility": None,
-        "joints": [{"name": j.name, "type": j.type, "limits": _pieces(j.limits),
-                    "feasible": _pieces(j.limits), "full": False, "exact": False}
+        "joints": [{"name": j.name, "type": j.type, "limits": pieces(j.limits),
+                    "feasible": pieces(j.limits), "full": False, "exact": False}
                    for j in joints],
         "auxiliary": [],
         "isolated_configurations": [],

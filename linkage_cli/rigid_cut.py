@@ -165,8 +165,8 @@ def step_configurations(step: Step, values: Mapping[str, np.ndarray], rows: int)
     configuration): the least of the half-angle products m, p of its three vertices, >= 0
     where it closes; its angles are computed from m cut at 0, so that where it does
     not close both copies are the flat triangle nearest (a fold's two branches meet).
-    ``gap`` (two-gons, else None): s1 - s2, 0 where it closes (their margin is inf).  ``bad``: the rows whose
-    pinning is degenerate (a side of 0 or pi)."""
+    ``gap`` (two-gons, else None): s1 - s2, 0 where it closes (their margin is inf).
+    ``bad``: the rows whose pinning is degenerate (a side of 0 or pi)."""
     vertices = [[v.terms[0][0], v.terms[0][1], np.full(rows, v.const)]
                 for v in step.equation.vertices]
     sides = [np.full(rows, s) for s in step.equation.sides]

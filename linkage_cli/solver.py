@@ -255,7 +255,8 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
         _isolated(mechanism, equations, sets, cut, precision) if cut is not None else ())
     if certified is not None and assembles:
         reached_at = {q: list(pairs) for q, pairs in certified.ends.items()}
-        reached = {q: [(lo + _wrap(pair[0][q] - lo), hi + _wrap(pair[1][q] - hi))
+        reached = {q: [(lo + math.remainder(pair[0][q] - lo, TAU),
+                        hi + math.remainder(pair[1][q] - hi, TAU))
                        for (lo, hi), pair in zip(sets[q].arcs, pairs)]
                    for q, pairs in reached_at.items()}
     else:
@@ -340,11 +341,6 @@ def _isolated(mechanism: Mechanism, equations, sets, cut: str, precision: float)
     from .conformations import isolated_configurations
 
     return isolated_configurations(mechanism, equations, sets, cut, precision)
-
-
-def _wrap(x: float) -> float:
-    """An angle difference wrapped to [-pi, pi)."""
-    return (x + math.pi) % TAU - math.pi
 
 
 def _propagating(mechanism: Mechanism, domains) -> str:
