@@ -3,21 +3,25 @@
 ``limited(seconds, memory)`` runs a block under both: the address space is capped
 with ``resource.setrlimit(RLIMIT_AS)`` (an allocation past it raises MemoryError in
 this process and in the helpers it forks, long before the kernel would kill
-anything), and ``signal.setitimer`` raises ``BudgetSpent`` in the main thread when
-the seconds are up.  Both become one ``BudgetSpent``, whose message names the stage
-the solve was in (``stage``: "propagating loop 'L' (line 7): 20 joints, 20
-limited"), so that the command stops cleanly with exit 3 (undecided).
+anything), and when the seconds are up ``BudgetSpent`` is raised in the thread that
+runs the block: by ``signal.setitimer`` in the main thread, by a timer thread
+(``PyThreadState_SetAsyncExc``, delivered at the block's next Python instruction)
+in any other (a Dask worker's).  Both become one ``BudgetSpent``, whose message
+names the stage the solve was in (``stage``: "propagating loop 'L' (line 7): 20
+joints, 20 limited"), so that the command stops cleanly with exit 3 (undecided).
 
-``stage(text)`` is cheap (a module variable): the solver calls it as it enters each
-stage; a progress display (``progress``) shows it on a terminal.
+``stage(text)`` is cheap (an attribute of the thread's budget): the solver calls it
+as it enters each stage; a progress display (``progress``) shows it on a terminal.
 """
 
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import os
 import resource
 import signal
+import threading
 import time
 
 #: the default budget of a command (seconds)
@@ -33,19 +37,33 @@ class BudgetSpent(BaseException):
     for one of theirs, as none takes KeyboardInterrupt."""
 
 
-_stage = "starting"
-_started = 0.0
+class _Work:
+    """The stage a thread's work is in, and when its budget started."""
+
+    def __init__(self) -> None:
+        self.stage = "starting"
+        self.started = time.perf_counter()
+
+
+_local = threading.local()
+
+
+def _work() -> _Work:
+    work = getattr(_local, "work", None)
+    if work is None:
+        work = _local.work = _Work()
+    return work
 
 
 def stage(text: str) -> None:
     """Record the stage the work is in (for the budget's message and the progress)."""
-    global _stage
-    _stage = text
+    _work().stage = text
 
 
 def current() -> tuple[str, float]:
-    """The current stage and the seconds since the budget started."""
-    return _stage, time.perf_counter() - _started
+    """The current stage of this thread's work and the seconds since its budget started."""
+    work = _work()
+    return work.stage, time.perf_counter() - work.started
 
 
 def machine_memory() -> int:
@@ -74,34 +92,82 @@ def _gigabytes(n: int) -> str:
 @contextlib.contextmanager
 def limited(seconds: float | None = DEFAULT_SECONDS, memory: int | None = None):
     """Run the block within ``seconds`` and ``memory`` bytes of address space (None: no
-    limit); raise ``BudgetSpent`` naming the stage when either runs out."""
-    global _started
-    _started = time.perf_counter()
-    stage("starting")
+    limit); raise ``BudgetSpent`` naming the stage when either runs out.  The memory
+    ceiling is the whole process's: give it only where one block runs at a time."""
+    work = _local.work = _Work()
     old_limit = resource.getrlimit(resource.RLIMIT_AS)
     if memory is not None:
         hard = old_limit[1]
         cap = memory if hard == resource.RLIM_INFINITY else min(memory, hard)
         resource.setrlimit(resource.RLIMIT_AS, (cap, hard))
 
-    def out_of_time(signum, frame):
-        raise BudgetSpent(f"the work budget of {seconds:g} s was spent while {_stage}")
+    def spent() -> BudgetSpent:
+        return BudgetSpent(f"the work budget of {seconds:g} s was spent while {work.stage}")
 
-    timed = seconds is not None and hasattr(signal, "setitimer")
-    old_handler = signal.signal(signal.SIGALRM, out_of_time) if timed else None
-    if timed:
-        signal.setitimer(signal.ITIMER_REAL, seconds)
     try:
-        yield
+        with _alarm(seconds, spent):
+            yield
     except MemoryError:
         raise BudgetSpent(f"the memory ceiling of {_gigabytes(memory or 0)} was reached while "
-                          f"{_stage}") from None
+                          f"{work.stage}") from None
     finally:
-        if timed:
-            signal.setitimer(signal.ITIMER_REAL, 0)
-            signal.signal(signal.SIGALRM, old_handler)
         if memory is not None:
             resource.setrlimit(resource.RLIMIT_AS, old_limit)
+
+
+@contextlib.contextmanager
+def _alarm(seconds: float | None, spent):
+    """Raise ``spent()`` in this thread after ``seconds`` (None: never)."""
+    if seconds is None:
+        yield
+        return
+    if threading.current_thread() is threading.main_thread() and hasattr(signal, "setitimer"):
+        def out_of_time(signum, frame):
+            raise spent()
+
+        old_handler = signal.signal(signal.SIGALRM, out_of_time)
+        signal.setitimer(signal.ITIMER_REAL, seconds)
+        try:
+            yield
+        finally:
+            signal.setitimer(signal.ITIMER_REAL, 0)
+            signal.signal(signal.SIGALRM, old_handler)
+        return
+    with _timer_thread(seconds, spent):
+        yield
+
+
+@contextlib.contextmanager
+def _timer_thread(seconds: float, spent):
+    """Off the main thread (no signals there): a timer thread sets ``BudgetSpent`` as
+    this thread's asynchronous exception; the class is raised, and turned into
+    ``spent()`` (with its message) here.  An exception set just as the block ended is
+    withdrawn, so none escapes into the code after it."""
+    target = ctypes.c_ulong(threading.get_ident())
+    lock = threading.Lock()
+    state = {"armed": True, "fired": False}
+
+    def fire() -> None:
+        with lock:
+            if state["armed"]:
+                state["fired"] = True
+                ctypes.pythonapi.PyThreadState_SetAsyncExc(target, ctypes.py_object(BudgetSpent))
+
+    timer = threading.Timer(seconds, fire)
+    timer.daemon = True
+    timer.start()
+    try:
+        yield
+    except BudgetSpent as exc:
+        if exc.args:
+            raise
+        raise spent() from None
+    finally:
+        timer.cancel()
+        with lock:
+            state["armed"] = False
+            if state["fired"]:
+                ctypes.pythonapi.PyThreadState_SetAsyncExc(target, None)
 
 
 #: a solve shorter than this shows no progress
@@ -116,8 +182,7 @@ def progress(console):
     if not console.is_terminal:
         yield
         return
-    import threading
-
+    work = _work()
     done = threading.Event()
 
     def show() -> None:
@@ -125,8 +190,7 @@ def progress(console):
             return
         with console.status("") as status:
             while not done.wait(0.2):
-                text, seconds = current()
-                status.update(f"{text} ({seconds:.0f} s)")
+                status.update(f"{work.stage} ({time.perf_counter() - work.started:.0f} s)")
 
     thread = threading.Thread(target=show, daemon=True)
     thread.start()

@@ -470,3 +470,9 @@ def draw(file: str, output: str | None, fixes: tuple[str, ...], sweep_joint: str
         written = pictures.draw_configuration(
             mechanism, solution.witness, path, f"{what}: residual {solution.residual:.1e}")
     click.echo(str(written))
+
+
+from .sweep.cli import plot_sweep, sweep  # noqa: E402  (after main: commands of its group)
+
+main.add_command(sweep)
+main.add_command(plot_sweep)

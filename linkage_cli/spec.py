@@ -60,11 +60,15 @@ def load(path: str | Path) -> Mechanism:
 
 def loads(text: str, file: str = "<string>") -> Mechanism:
     """Validate a mechanism given as YAML text (``file`` names it in messages)."""
-    root = _compose(text, file)
+    return read(compose(text, file), file)
+
+
+def read(root: yaml.Node, file: str) -> Mechanism:
+    """Validate a composed YAML tree (``compose``) as a mechanism."""
     return _Reader(file).mechanism(root)
 
 
-def _compose(text: str, file: str) -> yaml.Node:
+def compose(text: str, file: str) -> yaml.Node:
     try:
         depth = 0
         for count, event in enumerate(yaml.parse(text, Loader=yaml.SafeLoader)):
@@ -129,7 +133,7 @@ class _Reader:
 
     def mapping(self, node, where: str, allowed) -> dict[str, tuple[yaml.Node, yaml.Node]]:
         if not isinstance(node, yaml.MappingNode):
-            raise self.error(node, f"expected a mapping, found {_kind(node)}", where)
+            raise self.error(node, f"expected a mapping, found {kind(node)}", where)
         out: dict[str, tuple[yaml.Node, yaml.Node]] = {}
         for key, value in node.value:
             if not isinstance(key, yaml.ScalarNode):
@@ -145,17 +149,17 @@ class _Reader:
 
     def sequence(self, node, where: str) -> list[yaml.Node]:
         if not isinstance(node, yaml.SequenceNode):
-            raise self.error(node, f"expected a list, found {_kind(node)}", where)
+            raise self.error(node, f"expected a list, found {kind(node)}", where)
         return list(node.value)
 
     def string(self, node, where: str) -> str:
         if not isinstance(node, yaml.ScalarNode) or node.tag != "tag:yaml.org,2002:str":
-            raise self.error(node, f"expected text, found {_kind(node)}", where)
+            raise self.error(node, f"expected text, found {kind(node)}", where)
         return node.value
 
     def boolean(self, node, where: str) -> bool:
         if not isinstance(node, yaml.ScalarNode) or node.tag != "tag:yaml.org,2002:bool":
-            raise self.error(node, f"expected true or false, found {_kind(node)}", where)
+            raise self.error(node, f"expected true or false, found {kind(node)}", where)
         return node.value.lower() in ("true", "yes", "on")
 
     def number(self, node, where: str, angle: bool = False) -> float:
@@ -163,7 +167,7 @@ class _Reader:
         if not isinstance(node, yaml.ScalarNode) or node.tag in (
             "tag:yaml.org,2002:bool", "tag:yaml.org,2002:null",
         ):
-            raise self.error(node, f"expected a number, found {_kind(node)}", where)
+            raise self.error(node, f"expected a number, found {kind(node)}", where)
         try:
             value = evaluate(node.value)
         except ExpressionError as exc:
@@ -498,7 +502,7 @@ def _text(node) -> str:
     return "{...}"
 
 
-def _kind(node) -> str:
+def kind(node) -> str:
     if isinstance(node, yaml.MappingNode):
         return "a mapping"
     if isinstance(node, yaml.SequenceNode):
