@@ -121,11 +121,11 @@ class IntervalSet:
 
     @classmethod
     def empty(cls) -> IntervalSet:
-        return cls()
+        return _EMPTY_INTERVALS
 
     @classmethod
     def real_line(cls) -> IntervalSet:
-        return cls([(-math.inf, math.inf)])
+        return _REAL_LINE
 
     @property
     def intervals(self) -> tuple[tuple[float, float], ...]:
@@ -301,11 +301,13 @@ class ArcSet:
 
     @classmethod
     def empty(cls) -> ArcSet:
-        return cls()
+        return _EMPTY_ARCS
 
     @classmethod
     def full(cls) -> ArcSet:
-        return cls([(0.0, TAU)])
+        """The full circle (one shared instance: sets are immutable, and the solver asks
+        for it tens of times per equation)."""
+        return _FULL_CIRCLE
 
     @property
     def arcs(self) -> tuple[tuple[float, float], ...]:
@@ -465,3 +467,9 @@ def _wrap_touch(
     if (a_end and b_start) or (a_start and b_end):
         return [(0.0, 0.0)]
     return []
+
+
+_EMPTY_INTERVALS = IntervalSet()
+_REAL_LINE = IntervalSet([(-math.inf, math.inf)])
+_EMPTY_ARCS = ArcSet()
+_FULL_CIRCLE = ArcSet([(0.0, TAU)])

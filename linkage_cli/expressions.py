@@ -123,8 +123,18 @@ class _Parser:
         return value
 
 
+#: a plain decimal number (the grammar's NUMBER with an optional sign), read by ``float``
+_PLAIN = re.compile(r"\s*[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?\s*")
+
+
 def evaluate(text: str) -> float:
-    """The value of a number expression such as ``2*pi/3`` or ``180 - 35.5``."""
+    """The value of a number expression such as ``2*pi/3`` or ``180 - 35.5``.  A plain
+    number is read by ``float`` (a sweep reads every number of every variant: the parser
+    cost a tenth of a four-bar's solve); anything else by the parser."""
+    if len(text) < 40 and _PLAIN.fullmatch(text):
+        value = float(text)
+        if math.isfinite(value):
+            return value
     parser = _Parser(text)
     return parser.finish(parser.expr())
 

@@ -25,28 +25,26 @@ def rz(a: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-def _homogeneous(rotation: np.ndarray | None = None, translation=(0.0, 0.0, 0.0)) -> np.ndarray:
-    m = np.eye(4)
-    if rotation is not None:
-        m[:3, :3] = rotation
-    m[:3, 3] = translation
-    return m
-
-
 def rx4(t: float) -> np.ndarray:
-    return _homogeneous(rx(t))
+    c, s = math.cos(t), math.sin(t)
+    return np.array([[1.0, 0.0, 0.0, 0.0], [0.0, c, -s, 0.0], [0.0, s, c, 0.0],
+                     [0.0, 0.0, 0.0, 1.0]])
 
 
 def rz4(a: float) -> np.ndarray:
-    return _homogeneous(rz(a))
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, -s, 0.0, 0.0], [s, c, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0],
+                     [0.0, 0.0, 0.0, 1.0]])
 
 
 def tx4(d: float) -> np.ndarray:
-    return _homogeneous(translation=(d, 0.0, 0.0))
+    return np.array([[1.0, 0.0, 0.0, d], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0],
+                     [0.0, 0.0, 0.0, 1.0]])
 
 
 def tz4(a: float) -> np.ndarray:
-    return _homogeneous(translation=(0.0, 0.0, a))
+    return np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, a],
+                     [0.0, 0.0, 0.0, 1.0]])
 
 
 def transforms(kind: str, x: np.ndarray) -> np.ndarray:

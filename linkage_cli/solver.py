@@ -78,7 +78,7 @@ def factor_matrix(f, values: Mapping[str, float]) -> np.ndarray:
 
 def loop_matrix(loop: Loop, values: Mapping[str, float]) -> np.ndarray:
     """The 4x4 product of a loop's factors at the given joint values."""
-    m = np.eye(4)
+    m = _EYE4
     for f in loop.factors:
         m = m @ factor_matrix(f, values)
     return m
@@ -97,20 +97,30 @@ def loop_matrices(loop: Loop, values: Mapping[str, np.ndarray]) -> np.ndarray:
 
 def residual(mechanism: Mechanism, values: Mapping[str, float]) -> float:
     """Largest absolute entry of (loop product - I) over all loops (the contract's residual)."""
-    return max(float(np.max(np.abs(loop_matrix(loop, values) - np.eye(4))))
-               for loop in mechanism.loops)
+    return residuals(mechanism, values)[0]
 
 
 def relative_residual(mechanism: Mechanism, values: Mapping[str, float]) -> float:
     """``residual`` with the translations measured in the mechanism's length scale:
     max over loops of |R - I| (entries) and |t| / ``length_scale``.  A witness counts
     when this is below WITNESS_RESIDUAL, whatever the units of the lengths."""
+    return residuals(mechanism, values)[1]
+
+
+def residuals(mechanism: Mechanism, values: Mapping[str, float]) -> tuple[float, float]:
+    """(``residual``, ``relative_residual``) from one product per loop."""
     scale = mechanism.length_scale
-    worst = 0.0
+    absolute = relative = 0.0
     for loop in mechanism.loops:
-        m = loop_matrix(loop, values) - np.eye(4)
-        worst = max(worst, float(np.max(np.abs(m[:3, :3]))), float(np.max(np.abs(m[:3, 3]))) / scale)
-    return worst
+        m = np.abs(loop_matrix(loop, values) - _EYE4)
+        rotation, translation = float(np.max(m[:3, :3])), float(np.max(m[:3, 3]))
+        absolute = max(absolute, rotation, translation)
+        relative = max(relative, rotation, translation / scale)
+    return absolute, relative
+
+
+_EYE4 = np.eye(4)
+_EYE4.flags.writeable = False
 
 
 #: a configuration is a witness when its ``relative_residual`` is below this
@@ -212,7 +222,7 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
             rotation = equations[reduced.loops[mechanism.loops.index(loop)][0]]
             values = {**values, **_stroke_witness(loop, rotation, sets, domains)}
     undecided = ""
-    closure = relative_residual(mechanism, values) if values is not None else 0.0
+    absolute, closure = residuals(mechanism, values) if values is not None else (0.0, 0.0)
     if closure >= WITNESS_RESIDUAL:
         undecided = f"the configuration found closes only to {closure:.1e} of the length scale"
         values = None
@@ -245,7 +255,7 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
             inexact.update(loop.joints)
     results = tuple(JointResult(j, sets[j.name], exact_sets and j.name not in inexact)
                     for j in mechanism.joints)
-    res = residual(mechanism, values) if assembles else None
+    res = absolute if assembles else None
     mobility = _mobility(mechanism, values, sets, fix) if assembles else None
     four_bars = tuple(fb for loop, (lo, hi) in zip(mechanism.loops, reduced.loops)
                       if hi - lo == 1 and (fb := four_bar(loop.name, equations[lo])) is not None)

@@ -5,11 +5,13 @@ modules imported and the file composed once per chunk, never per variant).  Both
 engines hand each finished chunk to ``on_chunk(chunk, rows)`` as it arrives, and
 neither lets a variant end the sweep:
 
-- **local** (``run_local``): up to ``jobs`` child processes (``fork``), each solving
-  one chunk and sending each row back as it is done.  Each variant runs under the
-  work budget and the memory ceiling (``budget.limited``).  A child that dies (the
+- **local** (``run_local``): ``jobs`` worker processes, forked once from a parent that
+  has solved the file itself (modules imported, caches warm), each fed chunk after
+  chunk and sending each row back as it is done.  Each variant runs under the work
+  budget and the memory ceiling (``budget.limited``).  A worker that dies (the
   kernel's out-of-memory killer, a signal) costs the variant it was solving, which
-  becomes a row with that error; the rest of its chunk goes to a new child.
+  becomes a row with that error; the rest of its chunk goes back in the queue, and a
+  new worker takes its place.
 - **Dask** (``run_dask``): the chunks are tasks on an existing ``distributed``
   cluster; the scheduler retries a task whose worker was lost.  A chunk that fails
   anyway is split into tasks of one variant each, and a variant that fails alone is
@@ -84,11 +86,17 @@ def died_row(work: Work, number: int, values, why: str) -> dict:
             "assembles": None, "mobility": None, "error": why}
 
 
-def _child(conn, template: Template, work: Work, job: Job) -> None:
+def _worker(conn, template: Template, work: Work) -> None:
+    """A local worker: solve the jobs the parent sends (None: stop), sending each row as
+    it is done and None after each job."""
     os.environ[forked.JOBS_VARIABLE] = "1"
     try:
-        for n, v in zip(job.numbers, job.values):
-            conn.send(solve_variant(template, n, v, work.seconds, work.memory))
+        while (job := conn.recv()) is not None:
+            for n, v in zip(job.numbers, job.values):
+                conn.send(solve_variant(template, n, v, work.seconds, work.memory))
+            conn.send(None)
+    except (EOFError, OSError):  # the parent is gone
+        pass
     finally:
         conn.close()
 
@@ -104,46 +112,74 @@ def _warm(template: Template, work: Work) -> None:
     """Solve the first variant here, unrecorded, before any fork: the children inherit the
     solver's modules imported and its caches filled (importing them in each child cost
     a third of a four-bar sweep's time)."""
-    os.environ[forked.JOBS_VARIABLE] = "1"
-    solve_variant(template, -1, [evaluate(n.value) for n in template.nodes], work.seconds,
-                  work.memory)
+    before = os.environ.get(forked.JOBS_VARIABLE)
+    os.environ[forked.JOBS_VARIABLE] = "1"  # as in the workers, and then as it was
+    try:
+        solve_variant(template, -1, [evaluate(n.value) for n in template.nodes], work.seconds,
+                      work.memory)
+    finally:
+        if before is None:
+            del os.environ[forked.JOBS_VARIABLE]
+        else:
+            os.environ[forked.JOBS_VARIABLE] = before
 
 
 def run_local(jobs: list[Job], work: Work, processes: int,
               on_chunk: Callable[[int, list[dict]], None]) -> None:
-    """Solve every job in up to ``processes`` child processes at once."""
+    """Solve every job on up to ``processes`` worker processes, each forked once and fed
+    job after job (a worker lost is replaced)."""
     context = multiprocessing.get_context("fork")
     template = Template(work.text, work.file, list(work.paths))
     _warm(template, work)
     collector = Collector(jobs, on_chunk)
     pending = deque(jobs)
-    running: dict = {}  # connection -> (process, job, numbers received)
+    idle: list = []
+    busy: dict = {}  # connection -> (process, job, numbers received)
+
+    def start():
+        mine, theirs = context.Pipe()
+        process = context.Process(target=_worker, args=(theirs, template, work), daemon=True)
+        process.start()
+        theirs.close()
+        return mine, process
+
+    workers = dict(start() for _ in range(min(processes, len(jobs))))
+    idle.extend(workers)
     try:
-        while pending or running:
-            while pending and len(running) < processes:
+        while pending or busy:
+            while pending and idle:
+                conn = idle.pop()
                 job = pending.popleft()
-                receive, send = context.Pipe(duplex=False)
-                process = context.Process(target=_child, args=(send, template, work, job),
-                                          daemon=True)
-                process.start()
-                send.close()
-                running[receive] = (process, job, [])
-            for conn in wait(list(running)):
-                process, job, received = running[conn]
+                conn.send(job)
+                busy[conn] = (workers[conn], job, [])
+            for conn in wait(list(busy)):
+                process, job, received = busy[conn]
                 try:
                     row = conn.recv()
                 except (EOFError, OSError):
-                    del running[conn]
+                    del busy[conn], workers[conn]
                     conn.close()
                     process.join()
                     _after_death(job, received, process.exitcode, work, collector, pending)
+                    fresh, replacement = start()
+                    workers[fresh] = replacement
+                    idle.append(fresh)
+                    continue
+                if row is None:  # the job is done
+                    del busy[conn]
+                    idle.append(conn)
                     continue
                 received.append(row["variant"])
                 collector.add(job.chunk, [row])
+        for conn in workers:
+            conn.send(None)
     finally:
-        for process, _, _ in running.values():
-            process.kill()
-            process.join()
+        for conn, process in workers.items():
+            process.join(timeout=1)
+            if process.is_alive():
+                process.kill()
+                process.join()
+            conn.close()
 
 
 def _after_death(job: Job, received: list[int], exitcode, work: Work,
