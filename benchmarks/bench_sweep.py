@@ -55,7 +55,7 @@ def main() -> None:
             return
         with distributed.LocalCluster(n_workers=workers, threads_per_worker=1,
                                       processes=True, protocol="tcp", host="127.0.0.1",
-                                      dashboard_address=None) as cluster:
+                                      dashboard_address=":0") as cluster:
             n, remote = timed(folder / "dask", variants, scheduler=cluster.scheduler_address)
         ratio = local / remote
         print(f"dask LocalCluster, {workers} workers: {n} variants in {remote:5.1f} s "

@@ -4,7 +4,7 @@
 with ``resource.setrlimit(RLIMIT_AS)`` (an allocation past it raises MemoryError in
 this process and in the helpers it forks, long before the kernel would kill
 anything), and when the seconds are up ``BudgetSpent`` is raised in the thread that
-runs the block: by ``signal.setitimer`` in the main thread, by a timer thread
+runs the block: by ``signal.setitimer`` in the main thread, by a watchdog thread
 (``PyThreadState_SetAsyncExc``, delivered at the block's next Python instruction)
 in any other (a Dask worker's).  Both become one ``BudgetSpent``, whose message
 names the stage the solve was in (``stage``: "propagating loop 'L' (line 7): 20
@@ -137,25 +137,59 @@ def _alarm(seconds: float | None, spent):
         yield
 
 
+class _Watchdog:
+    """One thread per process that raises ``BudgetSpent`` in threads whose deadline has
+    passed (``PyThreadState_SetAsyncExc``): a thread per budget would cost a sweep's
+    variants a thread start each."""
+
+    def __init__(self) -> None:
+        self.lock = threading.Condition()
+        self.deadlines: dict[int, float] = {}  # thread ident -> deadline (perf_counter)
+        self.fired: set[int] = set()
+        self.thread: threading.Thread | None = None
+
+    def arm(self, ident: int, seconds: float) -> None:
+        with self.lock:
+            self.deadlines[ident] = time.perf_counter() + seconds
+            if self.thread is None or not self.thread.is_alive():
+                self.thread = threading.Thread(target=self._watch, daemon=True,
+                                               name="linkage-budget")
+                self.thread.start()
+            self.lock.notify()
+
+    def disarm(self, ident: int) -> None:
+        """Forget the deadline; an exception set just as the block ended is withdrawn, so
+        none escapes into the code after it."""
+        with self.lock:
+            self.deadlines.pop(ident, None)
+            if ident in self.fired:
+                self.fired.discard(ident)
+                ctypes.pythonapi.PyThreadState_SetAsyncExc(ctypes.c_ulong(ident), None)
+
+    def _watch(self) -> None:
+        with self.lock:
+            while True:
+                now = time.perf_counter()
+                for ident, deadline in list(self.deadlines.items()):
+                    if deadline <= now:
+                        del self.deadlines[ident]
+                        self.fired.add(ident)
+                        ctypes.pythonapi.PyThreadState_SetAsyncExc(
+                            ctypes.c_ulong(ident), ctypes.py_object(BudgetSpent))
+                soonest = min(self.deadlines.values(), default=None)
+                self.lock.wait(None if soonest is None else max(soonest - now, 0.0))
+
+
+_watchdog = _Watchdog()
+
+
 @contextlib.contextmanager
 def _timer_thread(seconds: float, spent):
-    """Off the main thread (no signals there): a timer thread sets ``BudgetSpent`` as
-    this thread's asynchronous exception; the class is raised, and turned into
-    ``spent()`` (with its message) here.  An exception set just as the block ended is
-    withdrawn, so none escapes into the code after it."""
-    target = ctypes.c_ulong(threading.get_ident())
-    lock = threading.Lock()
-    state = {"armed": True, "fired": False}
-
-    def fire() -> None:
-        with lock:
-            if state["armed"]:
-                state["fired"] = True
-                ctypes.pythonapi.PyThreadState_SetAsyncExc(target, ctypes.py_object(BudgetSpent))
-
-    timer = threading.Timer(seconds, fire)
-    timer.daemon = True
-    timer.start()
+    """Off the main thread (no signals there): the watchdog sets ``BudgetSpent`` as this
+    thread's asynchronous exception; the class is raised, and turned into ``spent()``
+    (with its message) here."""
+    ident = threading.get_ident()
+    _watchdog.arm(ident, seconds)
     try:
         yield
     except BudgetSpent as exc:
@@ -163,11 +197,7 @@ def _timer_thread(seconds: float, spent):
             raise
         raise spent() from None
     finally:
-        timer.cancel()
-        with lock:
-            state["armed"] = False
-            if state["fired"]:
-                ctypes.pythonapi.PyThreadState_SetAsyncExc(target, None)
+        _watchdog.disarm(ident)
 
 
 #: a solve shorter than this shows no progress

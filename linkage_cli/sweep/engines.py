@@ -195,13 +195,17 @@ def _after_death(job: Job, received: list[int], exitcode, work: Work,
         pending.appendleft(Job(job.chunk, tuple(n for n, _ in rest), tuple(v for _, v in rest)))
 
 
+#: seconds to reach a Dask scheduler before giving up (an OSError)
+CONNECT_SECONDS = 10.0
+
+
 def run_dask(address: str, jobs: list[Job], work: Work,
-             on_chunk: Callable[[int, list[dict]], None], timeout: float = 30.0) -> None:
+             on_chunk: Callable[[int, list[dict]], None]) -> None:
     """Solve every job as a task on the Dask cluster whose scheduler is at ``address``."""
     from distributed import Client, as_completed
 
     collector = Collector(jobs, on_chunk)
-    with Client(address, timeout=timeout) as client:
+    with Client(address, timeout=CONNECT_SECONDS) as client:
         futures = {}
         for job in jobs:
             future = client.submit(solve_chunk, work, job.numbers, job.values, pure=False)

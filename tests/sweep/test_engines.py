@@ -36,7 +36,7 @@ def _without_seconds(table) -> list[dict]:
 def cluster():
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   protocol="tcp", host="127.0.0.1",
-                                  dashboard_address=None) as c:
+                                  dashboard_address=":0") as c:
         yield c
 
 
@@ -113,3 +113,15 @@ def test_the_budget_stops_work_off_the_main_thread_and_nothing_after_it():
         assert not thread.is_alive()
     assert caught == ["the work budget of 0.05 s was spent while spinning",
                       "no alarm after the block"]
+
+
+def test_a_scheduler_that_cannot_be_reached_is_a_usage_error_naming_it(tmp_path, monkeypatch):
+    from click.testing import CliRunner
+
+    from linkage_cli.cli import main
+
+    monkeypatch.setattr(engines, "CONNECT_SECONDS", 1.0)
+    result = CliRunner().invoke(main, ["sweep", CRANK_ROCKER, "--vary", GRID[0], "--out",
+                                       str(tmp_path / "s"), "--scheduler", "tcp://127.0.0.1:1"])
+    assert result.exit_code == 2
+    assert result.stderr.startswith("error: --scheduler tcp://127.0.0.1:1: ")
