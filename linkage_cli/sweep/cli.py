@@ -154,6 +154,9 @@ def _run_with_progress(plan, jobs: int, scheduler: str | None):
             sys.exit(130)
         except OSError as exc:  # a scheduler that cannot be reached
             _fail(f"--scheduler {scheduler}: {exc}")
+        except ImportError as exc:
+            _fail(f"--scheduler needs dask and distributed ({exc}): "
+                  "python -m pip install 'linkage-cli[cluster]'")
 
 
 def _summary(console: Console, plan, rows: list[dict], solved: int, seconds: float) -> None:

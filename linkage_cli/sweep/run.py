@@ -58,7 +58,7 @@ def plan(file: str, parameters: list[Parameter], out: str | Path, samples: int |
         "parameters": [{"path": p.path, "low": p.low, "high": p.high, "count": p.count}
                        for p in parameters],
         "samples": samples, "seed": seed if samples else None, "variants": len(values),
-        "chunk": size, "budget_seconds": seconds, "memory": memory,
+        "chunk": size, "budget_seconds": seconds,
         "units": mechanism.units,
         "joints": [j.name for j in mechanism.joints],
         "joint_types": {j.name: j.type for j in mechanism.joints},

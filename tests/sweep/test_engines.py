@@ -125,3 +125,17 @@ def test_a_scheduler_that_cannot_be_reached_is_a_usage_error_naming_it(tmp_path,
                                        str(tmp_path / "s"), "--scheduler", "tcp://127.0.0.1:1"])
     assert result.exit_code == 2
     assert result.stderr.startswith("error: --scheduler tcp://127.0.0.1:1: ")
+
+
+def test_a_scheduler_without_dask_installed_says_how_to_install_it(tmp_path, monkeypatch):
+    import sys
+
+    from click.testing import CliRunner
+
+    from linkage_cli.cli import main
+
+    monkeypatch.setitem(sys.modules, "distributed", None)
+    result = CliRunner().invoke(main, ["sweep", CRANK_ROCKER, "--vary", GRID[0], "--out",
+                                       str(tmp_path / "s"), "--scheduler", "tcp://127.0.0.1:1"])
+    assert result.exit_code == 2
+    assert "pip install 'linkage-cli[cluster]'" in result.stderr

@@ -187,7 +187,7 @@ def test_a_rerun_goes_on_from_the_chunks_done_and_refuses_another_sweep(tmp_path
     assert len(chunks) == 4
     chunks[1].unlink()
     (out / "results.parquet").unlink()
-    again = sweep(*args)
+    again = sweep(*args, "--jobs", "1")  # other jobs (and so another memory share): the same sweep
     assert again.exit_code == 0 and "2 solved" in again.output
     assert "6 from an earlier run" in again.output
     strip = [{k: v for k, v in r.items() if k != "seconds"} for r in first]
