@@ -229,3 +229,20 @@ def test_plot_sweep_draws_a_heat_map_a_line_and_refuses_what_it_cannot(tmp_path)
             ("rocker.spam", [], "did you mean 'rocker.span'?")):
         done = runner.invoke(main, ["plot-sweep", str(out), column, *args])
         assert done.exit_code == 2 and message in done.stderr
+
+
+def test_a_limit_and_a_spherical_twist_can_be_swept(tmp_path):
+    out = tmp_path / "limit"
+    assert sweep(CRANK_ROCKER, "--vary", "joints.rocker.limits[1]=100..180:5", "--out",
+                 str(out)).exit_code == 0
+    for row in rows(out):
+        top = row["joints.rocker.limits[1]"]
+        ((lo, hi),) = json.loads(row["rocker.arcs"])
+        assert hi <= top + 1e-9 and row["rocker.span"] == pytest.approx(hi - lo)
+    spans = [r["rocker.span"] for r in rows(out)]
+    assert spans == sorted(spans) and spans[0] < spans[-1]  # a higher stop, a wider swing
+    out = tmp_path / "twist"
+    assert sweep("mechanisms/spherical-four-bar.yaml", "--vary",
+                 "loops[0].links[1].twist=50..70:3", "--out", str(out)).exit_code == 0
+    assert [r["assembles"] for r in rows(out)] == [True, True, True]
+    assert len({r["wrist.span"] for r in rows(out)}) == 3
