@@ -21,8 +21,8 @@ import numpy as np
 from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 
-from linkage_cli import spec
-from linkage_cli.solver import solve
+from linkage_cli.mechanism import spec
+from linkage_cli.solve.solver import solve
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -22,8 +22,9 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import least_squares
 
-from linkage_cli import forked, propagation, spec
-from linkage_cli.solver import loop_matrix, solve
+from linkage_cli.mechanism import spec
+from linkage_cli.solve import forked, propagation
+from linkage_cli.solve.solver import loop_matrix, solve
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -17,8 +17,8 @@ from __future__ import annotations
 import math
 import random
 
-from linkage_cli import spec
-from linkage_cli.solver import solve
+from linkage_cli.mechanism import spec
+from linkage_cli.solve.solver import solve
 
 #: half the width of each joint's limits about the closing configuration (degrees)
 HALF_RANGE = 40.0

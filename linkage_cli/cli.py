@@ -17,9 +17,10 @@ import click
 from rich.console import Console
 from rich.text import Text
 
-from . import budget, spec
-from .errors import LinkageError, located
-from .expressions import ExpressionError, evaluate
+from .mechanism import spec
+from .mechanism.errors import LinkageError, located
+from .mechanism.expressions import ExpressionError, evaluate
+from .solve import budget
 
 
 def _console() -> Console:
@@ -188,8 +189,8 @@ def _solve_file(file: str, as_json: bool, units: str | None, fixes: tuple[str, .
     """One file of ``solve`` within its budget: the table printed (or the JSON document
     returned), messages on stderr; its exit code, never an exit.  An invalid file's
     document is ``{"file": ..., "error": ...}``."""
-    from . import report
-    from .solver import solve as solve_mechanism
+    from .show import report
+    from .solve.solver import solve as solve_mechanism
 
     mechanism = None
     try:
@@ -217,7 +218,7 @@ def _solve_file(file: str, as_json: bool, units: str | None, fixes: tuple[str, .
     else:
         out.print(report.solution_table(solution, shown_units))
     if plots_dir:
-        from . import figures
+        from .show import figures
 
         written, skipped = figures.all_plots(mechanism, solution, plots_dir)
         for path in written:
@@ -275,7 +276,7 @@ def plot_succ(file: str, output: str | None, variable: str | None, samples: int,
     _check_output(output, PICTURES)
     try:
         mechanism = spec.load(file)
-        from . import figures
+        from .show import figures
 
         path = Path(output or f"{Path(file).stem}-succ.png")
         cut, written = figures.succ_plot(mechanism, path, variable, samples)
@@ -308,7 +309,7 @@ def plot_map(file: str, source: str, target: str, output: str | None, samples: i
     _check_output(output, PICTURES)
     try:
         mechanism = spec.load(file)
-        from . import figures
+        from .show import figures
 
         path = Path(output or f"{Path(file).stem}-map-{source}-{target}.png")
         written = figures.map_plot(mechanism, source, target, path, samples)
@@ -347,8 +348,8 @@ def check(paths: tuple[str, ...], as_json: bool, junit: str | None, jobs: int | 
     """
     import os
 
-    from . import check as batch
-    from . import report
+    from .show import check as batch
+    from .show import report
 
     files = batch.find_files(list(paths))
     if not files:
@@ -420,8 +421,8 @@ def draw(file: str, output: str | None, fixes: tuple[str, ...], sweep_joint: str
     Exit code 0: drawn; 1: the mechanism cannot be assembled; 2: invalid file or usage;
     3: undecided (no verified configuration to draw, no proof that none exists).
     """
-    from . import report
-    from .solver import solve as solve_mechanism
+    from .show import report
+    from .solve.solver import solve as solve_mechanism
 
     if sweep_joint and at_limits:
         raise click.UsageError("--sweep and --at-limits make different pictures: choose one")
@@ -448,8 +449,8 @@ def draw(file: str, output: str | None, fixes: tuple[str, ...], sweep_joint: str
         click.echo(f"{file}: cannot be assembled, nothing to draw{': ' + reason if reason else ''}",
                    err=True)
         sys.exit(1)
-    from . import draw as pictures
-    from . import motion
+    from .show import draw as pictures
+    from .show import motion
 
     stem = Path(file).stem
     if sweep_joint:

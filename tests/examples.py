@@ -4,8 +4,8 @@ of equations take seconds; several test modules check the same solution)."""
 from functools import cache
 from pathlib import Path
 
-from linkage_cli import spec
-from linkage_cli.solver import solve
+from linkage_cli.mechanism import spec
+from linkage_cli.solve.solver import solve
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "mechanisms"
 

@@ -4,7 +4,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from linkage_cli.arcs import ATOL, TAU, ArcSet, IntervalSet, wrap_angle
+from linkage_cli.geometry.arcs import ATOL, TAU, ArcSet, IntervalSet, wrap_angle
 
 angle = st.floats(-20, 20, allow_nan=False)
 span = st.floats(0, 7, allow_nan=False)

@@ -18,9 +18,9 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from linkage_cli import spec
-from linkage_cli.arcs import TAU
-from linkage_cli.solver import solve
+from linkage_cli.geometry.arcs import TAU
+from linkage_cli.mechanism import spec
+from linkage_cli.solve.solver import solve
 
 from .oracles.mechanism import closure_residual, extremum, solutions
 from .test_rigid_cut import two_spherical_loops
@@ -97,9 +97,9 @@ def assert_boxes_hold_every_configuration(mech, width: float, seed: int) -> int:
     evaluate``: closing with a margin, a two-gon's gap below 1e-12, within the limits;
     a sample of them checked by the equations' residuals) lie in their branch's
     mean-value box over the cell (``slopes.boxes``), which is alive."""
-    from linkage_cli import branches, graph, rigid_cut, slopes
-    from linkage_cli.arcs import ArcSet
-    from linkage_cli.reduction import mechanism_equations
+    from linkage_cli.geometry.arcs import ArcSet
+    from linkage_cli.mechanism.reduction import mechanism_equations
+    from linkage_cli.solve import branches, graph, rigid_cut, slopes
 
     reduced = mechanism_equations(mech)
     equations = list(reduced.equations)

@@ -6,8 +6,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from linkage_cli.arcs import TAU
-from linkage_cli.equation import (
+from linkage_cli.geometry.arcs import TAU
+from linkage_cli.geometry.equation import (
     Factor,
     closes,
     closure_range,

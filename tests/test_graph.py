@@ -7,10 +7,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from linkage_cli import graph, spec
-from linkage_cli.arcs import ArcSet
-from linkage_cli.reduction import mechanism_equations
-from linkage_cli.solver import solve
+from linkage_cli.geometry.arcs import ArcSet
+from linkage_cli.mechanism import spec
+from linkage_cli.mechanism.reduction import mechanism_equations
+from linkage_cli.solve import graph
+from linkage_cli.solve.solver import solve
 
 from .oracles.mechanism import closure_residual, solutions
 
@@ -146,7 +147,7 @@ def test_chain_is_exact():
 def test_fig8_table_shows_isolated_values_exactly(fig8):
     from rich.console import Console
 
-    from linkage_cli import report
+    from linkage_cli.show import report
 
     _, sol = fig8
     console = Console(width=200, record=True)
@@ -160,7 +161,7 @@ def verified_configurations_at(mechanism, equations, domains, x, p):
     """Configurations with the cut x at ``p`` that close every loop's 4x4 product
     (formed by the oracle): along each trajectory there, one per value of each
     private joint (``reach``)."""
-    from linkage_cli import reach
+    from linkage_cli.solve import reach
 
     exact = graph.shared_domains_at(equations, domains, x, p, 1e-9, domains)
     if exact is None:
@@ -273,7 +274,7 @@ def test_a_rigid_cut_solve_gives_the_sets_of_the_whole_propagation_refined():
     """The solver propagates the shared joints only where the cut leaves the equations
     rigid, and cuts the union over blocks by the private joints' projections at the
     end (``solver._refine_rigid``): the same sets as refining the whole propagation."""
-    from linkage_cli import branches  # the enclosure, before it is made exact
+    from linkage_cli.solve import branches  # the enclosure, before it is made exact
 
     mechanism = load("cyclohexane")
     equations, limits = equations_and_limits(mechanism)

@@ -14,13 +14,13 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from linkage_cli import spec
-from linkage_cli.equation import Factor, normalize
-from linkage_cli.errors import UnsupportedMechanism
-from linkage_cli.grashof import classify
-from linkage_cli.planar import split_rigid
-from linkage_cli.reduction import loop_equation
-from linkage_cli.solver import residual, solve
+from linkage_cli.geometry.equation import Factor, normalize
+from linkage_cli.geometry.grashof import classify
+from linkage_cli.geometry.planar import split_rigid
+from linkage_cli.mechanism import spec
+from linkage_cli.mechanism.errors import UnsupportedMechanism
+from linkage_cli.mechanism.reduction import loop_equation
+from linkage_cli.solve.solver import residual, solve
 
 from .examples import solved
 from .oracles.mechanism import closure_residual, solutions
@@ -223,7 +223,7 @@ def test_six_bars_agree_with_least_squares(name):
 @given(st.lists(st.tuples(st.sampled_from("xzy"), st.floats(-4, 4)), min_size=1, max_size=6))
 def test_a_rigid_planar_stretch_is_turn_step_turn(steps):
     """Planar eq. 20: prod(steps) = Rx(u) Tz(d) Rx(w), checked with 4x4 transforms."""
-    from linkage_cli.rotations import rx4, tz4
+    from linkage_cli.geometry.rotations import rx4, tz4
 
     def ty4(h):
         m = np.eye(4)
@@ -250,7 +250,7 @@ def test_a_stretch_with_a_slider_keeps_its_product(before, after, value):
                + [Factor("x", (("b", 1),), -0.2), Factor("z", (), 1.3)])
     eq = normalize(factors, planar=True)
     values = {"a": 0.7, "b": -1.1, "s": value}
-    from linkage_cli.rotations import rx4, tz4
+    from linkage_cli.geometry.rotations import rx4, tz4
     product = np.eye(4)
     for f in factors:
         arg = f.const + sum(sign * values[q] for q, sign in f.terms)

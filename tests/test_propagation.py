@@ -6,8 +6,8 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from linkage_cli.arcs import TAU, ArcSet
-from linkage_cli.propagation import (
+from linkage_cli.geometry.arcs import TAU, ArcSet
+from linkage_cli.solve.propagation import (
     Candidate,
     _boxes,
     _sets_meet_limits,

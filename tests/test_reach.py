@@ -8,10 +8,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from linkage_cli import spec
-from linkage_cli.arcs import ATOL, ArcSet, IntervalSet
-from linkage_cli.reach import JOIN, TRIES, approach, join_slivers, nearest_ends, place, tightness
-from linkage_cli.solver import solve
+from linkage_cli.geometry.arcs import ATOL, ArcSet, IntervalSet
+from linkage_cli.mechanism import spec
+from linkage_cli.solve.reach import JOIN, TRIES, approach, join_slivers, nearest_ends, place, tightness
+from linkage_cli.solve.solver import solve
 
 from .examples import solved
 from .oracles.mechanism import solutions
@@ -124,7 +124,7 @@ def test_a_fixed_shared_joint_reaches_every_isolated_value():
 def test_pictures_at_the_limits_of_an_enclosure_use_the_reached_configurations():
     """``draw --at-limits`` of a cycle: the configurations at the reached ends
     (an enclosure's own ends may be unreachable), each closing the 4x4 loops."""
-    from linkage_cli import motion
+    from linkage_cli.show import motion
 
     from .oracles.mechanism import closure_residual
 

@@ -8,11 +8,12 @@ import numpy as np
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from linkage_cli import graph, rigid_cut, spec
-from linkage_cli.arcs import TAU, ArcSet
-from linkage_cli.equation import solve_triangle
-from linkage_cli.reduction import mechanism_equations
-from linkage_cli.rotations import decompose_xzx, rx, rz
+from linkage_cli.geometry.arcs import TAU, ArcSet
+from linkage_cli.geometry.equation import solve_triangle
+from linkage_cli.geometry.rotations import decompose_xzx, rx, rz
+from linkage_cli.mechanism import spec
+from linkage_cli.mechanism.reduction import mechanism_equations
+from linkage_cli.solve import graph, rigid_cut
 
 from .test_spatial import EXAMPLES, seven_r_loops
 
@@ -136,7 +137,7 @@ def test_a_side_of_its_cosine_holds_the_sine_of_every_angle_there(c, w, near, sc
 @settings(max_examples=300, derandomize=True, deadline=None)
 @given(sides, sides, sides, fractions)
 def test_a_triangle_on_intervals_holds_both_configurations_of_every_point(x, y, z, fracs):
-    from linkage_cli.equation import Equation, Vertex
+    from linkage_cli.geometry.equation import Equation, Vertex
 
     box = [side(s[0], min(s[0] + s[1], math.pi)) for s in (x, y, z)]
     angles, closes = rigid_cut._triangle(box, 1)

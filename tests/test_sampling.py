@@ -9,8 +9,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from linkage_cli.arcs import ArcSet
-from linkage_cli.sampling import (
+from linkage_cli.geometry.arcs import ArcSet
+from linkage_cli.solve.sampling import (
     _product_and_axes,
     _rotation_vector,
     contains_many,

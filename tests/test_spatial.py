@@ -9,13 +9,14 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from linkage_cli import graph, spec
-from linkage_cli.arcs import TAU, ArcSet, IntervalSet
-from linkage_cli.conformations import _distinct_offsets
-from linkage_cli.reduction import mechanism_equations
-from linkage_cli.rotations import rx4, rz4, transforms, tx4, tz4
-from linkage_cli.solver import _closing_each, loop_matrices, loop_matrix, solve
-from linkage_cli.triangulation import merge_pair
+from linkage_cli.geometry.arcs import TAU, ArcSet, IntervalSet
+from linkage_cli.geometry.rotations import rx4, rz4, transforms, tx4, tz4
+from linkage_cli.mechanism import spec
+from linkage_cli.mechanism.reduction import mechanism_equations
+from linkage_cli.mechanism.triangulation import merge_pair
+from linkage_cli.solve import graph
+from linkage_cli.solve.conformations import _distinct_offsets
+from linkage_cli.solve.solver import _closing_each, loop_matrices, loop_matrix, solve
 
 from .examples import solved
 from .oracles.mechanism import closure_residual, solutions
@@ -235,7 +236,7 @@ def test_a_crossing_is_narrowed_onto_the_root_of_its_branch(frac, slope, bend):
     0) and a branch whose offset ``slope * (p - r) + bend * (p - r)**2`` crosses it at
     r; by halving and about the secant's root, each to within BRACKET of r, or where its
     offset is within ON_DIAGONAL, the family's (then polished onto the equations)."""
-    from linkage_cli.conformations import BRACKET, ON_DIAGONAL, _about_secant, _bisect, _middle
+    from linkage_cli.solve.conformations import BRACKET, ON_DIAGONAL, _about_secant, _bisect, _middle
 
     lo, hi = 1.0, 1.1
     root = lo + frac * (hi - lo)
@@ -396,7 +397,7 @@ def test_a_slider_limit_beyond_its_bound_does_not_assemble(moving):
     ("      - {joint: z, twist: 40}", "      - {twist: 40}"),
 ])
 def test_prismatic_loops_outside_the_method_are_refused(change, message):
-    from linkage_cli.errors import UnsupportedMechanism
+    from linkage_cli.mechanism.errors import UnsupportedMechanism
 
     text = (EXAMPLES / "spatial-three-sliders.yaml").read_text().split("expect:")[0]
     assert change in text
@@ -425,7 +426,7 @@ def test_fixing_a_slider_selects_its_configuration():
 
 
 def test_fixing_a_slider_of_moving_rotations_is_refused_with_a_reason():
-    from linkage_cli.errors import UnsupportedMechanism
+    from linkage_cli.mechanism.errors import UnsupportedMechanism
 
     with pytest.raises(UnsupportedMechanism, match="fixed slider value"):
         solve(three_sliders(moving=True), fix={"x": -0.5})

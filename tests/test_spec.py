@@ -5,9 +5,9 @@ import time
 
 import pytest
 
-from linkage_cli.arcs import TAU
-from linkage_cli.errors import MechanismFileError
-from linkage_cli.spec import load, loads
+from linkage_cli.geometry.arcs import TAU
+from linkage_cli.mechanism.errors import MechanismFileError
+from linkage_cli.mechanism.spec import load, loads
 
 GOOD = """\
 name: demo
@@ -197,7 +197,7 @@ def test_huge_file_is_refused(tmp_path):
 
 
 def test_links_and_equation_forms_agree():
-    from linkage_cli.solver import solve
+    from linkage_cli.solve.solver import solve
 
     links = loads(GOOD, "links")
     eq = loads(GOOD.replace(
@@ -232,7 +232,7 @@ loops:
 
 
 def test_limits_may_be_a_union_and_forbidden_arcs_are_removed():
-    from linkage_cli.arcs import ArcSet
+    from linkage_cli.geometry.arcs import ArcSet
 
     m = loads(UNION_AND_FORBIDDEN)
     rocker = {j.name: j for j in m.joints}["rocker"].limits
@@ -247,7 +247,7 @@ def test_the_sets_respect_a_union_and_a_forbidden_window_least_squares_agrees():
     none of whose values is in a forbidden window; and the windows' edges bound them."""
     import numpy as np
 
-    from linkage_cli.solver import solve
+    from linkage_cli.solve.solver import solve
 
     from .oracles.mechanism import solutions
 

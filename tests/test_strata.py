@@ -6,10 +6,10 @@ import math
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from linkage_cli import strata
-from linkage_cli.arcs import ArcSet
-from linkage_cli.equation import Factor, _pin_between_sides, normalize
-from linkage_cli.propagation import _binding, _boxes, _key, _pinned_strata, _strata, slots
+from linkage_cli.geometry.arcs import ArcSet
+from linkage_cli.geometry.equation import Factor, _pin_between_sides, normalize
+from linkage_cli.solve import strata
+from linkage_cli.solve.propagation import _binding, _boxes, _key, _pinned_strata, _strata, slots
 
 from .oracles.strategies import limits_for, raw_equations, to_arcsets, to_equation
 

@@ -15,8 +15,8 @@ import click
 from rich.console import Console
 from rich.text import Text
 
-from .. import budget
-from ..errors import LinkageError
+from ..mechanism.errors import LinkageError
+from ..solve import budget
 
 #: rows of the selection shown under --where (all of them are in selected.csv)
 SHOWN = 20
@@ -114,7 +114,7 @@ def _condition(where: str | None, plan):
 
 
 def _plot_column_known(column: str, plan) -> None:
-    from .. import spec
+    from ..mechanism import spec
     from . import rows as sweep_rows
 
     names = sweep_rows.columns(plan.store.paths, plan.store.joints)

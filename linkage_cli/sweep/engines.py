@@ -29,8 +29,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from multiprocessing.connection import wait
 
-from .. import forked
-from ..expressions import evaluate
+from ..mechanism.expressions import evaluate
+from ..solve import forked
 from .rows import solve_variant
 from .variants import Template
 

@@ -23,7 +23,7 @@ from matplotlib.collections import LineCollection, PatchCollection  # noqa: E402
 from matplotlib.colors import ListedColormap  # noqa: E402
 from matplotlib.patches import Patch, Rectangle  # noqa: E402
 
-from ..errors import UsageError  # noqa: E402
+from ..mechanism.errors import UsageError  # noqa: E402
 from .query import Condition  # noqa: E402
 
 FEASIBLE = "#2ca02c"
@@ -65,7 +65,7 @@ def plot_column(manifest: dict, table, column: str, path: Path, where: str | Non
     names = table.column_names
     paths = [p["path"] for p in manifest["parameters"]]
     if column not in names:
-        from .. import spec
+        from ..mechanism import spec
 
         hint = spec.suggest(column, names)
         raise UsageError(f"no column {column!r} in the sweep" + (f": {hint}" if hint else ""))

@@ -19,8 +19,8 @@ from __future__ import annotations
 import ast
 import operator
 
-from .. import spec
-from ..errors import UsageError
+from ..mechanism import spec
+from ..mechanism.errors import UsageError
 
 _COMPARE = {ast.Lt: operator.lt, ast.LtE: operator.le, ast.Gt: operator.gt,
             ast.GtE: operator.ge, ast.Eq: operator.eq, ast.NotEq: operator.ne}

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import spec
+from ..mechanism import spec
 from .engines import Job, Work, run_dask, run_local
 from .store import Store, digest
 from .variants import Parameter, Template, grid_values, latin_hypercube

@@ -20,7 +20,7 @@ import json
 import os
 from pathlib import Path
 
-from ..errors import UsageError
+from ..mechanism.errors import UsageError
 from . import rows as sweep_rows
 
 MANIFEST = "sweep.json"

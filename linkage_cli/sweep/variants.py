@@ -17,10 +17,10 @@ from dataclasses import dataclass
 import numpy as np
 import yaml
 
-from .. import spec
-from ..errors import UsageError
-from ..expressions import ExpressionError, evaluate
-from ..model import Mechanism
+from ..mechanism import spec
+from ..mechanism.errors import UsageError
+from ..mechanism.expressions import ExpressionError, evaluate
+from ..mechanism.model import Mechanism
 
 _FLOAT_TAG = "tag:yaml.org,2002:float"
 _STEP = re.compile(r"\.?([^.\[\]]+)|\[(\d+)\]")

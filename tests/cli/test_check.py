@@ -215,8 +215,8 @@ def test_exact_sets_over_a_cycle_decide_covers_and_reaches(tmp_path):
 
     import numpy as np
 
-    from linkage_cli import spec
-    from linkage_cli.check import UNDECIDED, check_file
+    from linkage_cli.mechanism import spec
+    from linkage_cli.show.check import UNDECIDED, check_file
 
     from ..oracles.mechanism import solutions
 

@@ -7,10 +7,11 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from linkage_cli import motion, spec
-from linkage_cli.arcs import angle_distance
 from linkage_cli.cli import main
-from linkage_cli.solver import residual, solve
+from linkage_cli.geometry.arcs import angle_distance
+from linkage_cli.mechanism import spec
+from linkage_cli.show import motion
+from linkage_cli.solve.solver import residual, solve
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "mechanisms"
 FOUR_BAR = EXAMPLES / "spherical-four-bar.yaml"
@@ -133,7 +134,7 @@ def test_a_joint_shared_by_two_loops_is_drawn_at_one_place(tmp_path):
                                   "planar-stephenson-six-bar"])
 def test_planar_mechanisms_are_drawn_in_their_plane(tmp_path, name):
     """A 2-D picture; joints shared by two loops are placed at one point."""
-    from linkage_cli import draw
+    from linkage_cli.show import draw
 
     from ..examples import solved
 
@@ -164,7 +165,7 @@ def test_a_planar_sweep_keeps_the_stroke_unwrapped():
 
 def test_a_spatial_loop_is_drawn_as_bars_and_axes(tmp_path):
     """Cyclohexane (a triangulated loop): 3-D bars through the atoms, closing."""
-    from linkage_cli import draw
+    from linkage_cli.show import draw
 
     from ..examples import solved
 
@@ -191,7 +192,7 @@ def test_a_spatial_drawing_labels_sliders_and_shares_labels_of_coincident_joints
     them) share one label, and every other joint has its own."""
     import matplotlib.pyplot as plt
 
-    from linkage_cli import draw
+    from linkage_cli.show import draw
 
     from ..examples import solved
 

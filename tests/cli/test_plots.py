@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from linkage_cli import spec
-from linkage_cli.arcs import ArcSet
 from linkage_cli.cli import main
-from linkage_cli.mappings import equation_mapping, succ_mapping
-from linkage_cli.reduction import loop_equation
-from linkage_cli.solver import solve
+from linkage_cli.geometry.arcs import ArcSet
+from linkage_cli.mechanism import spec
+from linkage_cli.mechanism.reduction import loop_equation
+from linkage_cli.show.mappings import equation_mapping, succ_mapping
+from linkage_cli.solve.solver import solve
 
 from ..oracles.mechanism import solutions
 from ..oracles.spherical import RawFactor, sample_configurations
@@ -36,7 +36,7 @@ def fig8_solution():
 
 @pytest.mark.parametrize("suffix", [".png", ".svg", ".pdf"])
 def test_plot_succ_writes_the_figure(tmp_path, suffix, monkeypatch, fig8_solution):
-    from linkage_cli import figures  # matplotlib only where a test plots
+    from linkage_cli.show import figures  # matplotlib only where a test plots
 
     monkeypatch.setattr(figures, "solve", lambda mechanism: fig8_solution)
     path = tmp_path / f"succ{suffix}"
@@ -47,7 +47,7 @@ def test_plot_succ_writes_the_figure(tmp_path, suffix, monkeypatch, fig8_solutio
 
 
 def test_the_fixed_points_drawn_are_the_computed_ones(tmp_path, monkeypatch, fig8_solution):
-    from linkage_cli import figures, plots
+    from linkage_cli.show import figures, plots
 
     drawn = []
     original = plots._save
@@ -88,7 +88,7 @@ def test_equation_mapping_contains_sampled_configurations():
     raw = [RawFactor(f.kind[1].lower(), f.const, f.joint, f.sign) for f in loop.factors]
     sampled = equation_mapping(eq, {}, "t1", "t5", samples=4)
     assert len(sampled.images) == 4
-    from linkage_cli.propagation import project
+    from linkage_cli.solve.propagation import project
 
     for config in sample_configurations(raw, np.random.default_rng(5), 40):
         image = project(eq, {"t1": ArcSet.point(config["t1"])}, "t5")

@@ -164,7 +164,7 @@ def test_a_loop_outside_the_exact_method_is_refused_by_name(tmp_path):
             "(lengths and offsets) remain") in result.output  # the file named, once
     assert "length 1 of link 1" in result.output and "length 2 of link 4" in result.output
     assert "eqs." not in result.output  # no equation numbers of a paper the user has not read
-    from linkage_cli import check
+    from linkage_cli.show import check
 
     (annotation,) = check.github_annotations([check.check_file(str(path))])
     assert f"file={path},line=4," in annotation  # the line the message names

@@ -11,8 +11,8 @@ import sys
 import pytest
 from click.testing import CliRunner
 
-from linkage_cli import spec
 from linkage_cli.cli import main
+from linkage_cli.mechanism import spec
 
 from ..examples import EXAMPLES
 
@@ -132,7 +132,7 @@ def test_fix_with_pi_in_a_degree_file_warns():
 def test_the_span_is_given_per_arc_and_isolated_values_span_nothing():
     """The six-bar's t4 swings 1.4248 rad on each of two arcs (not 2.85 in all), said
     once under the table; Fig. 8's isolated values span 0."""
-    from linkage_cli.report import SEPARATE_ARCS
+    from linkage_cli.show.report import SEPARATE_ARCS
 
     table = run("solve", EXAMPLES / "spatial-six-bar.yaml").output
     (t4,) = [line for line in table.splitlines() if line.startswith("│ t4 ")]

@@ -6,8 +6,8 @@ import math
 
 from hypothesis import strategies as st
 
-from linkage_cli.arcs import ArcSet
-from linkage_cli.equation import Factor, normalize
+from linkage_cli.geometry.arcs import ArcSet
+from linkage_cli.geometry.equation import Factor, normalize
 
 from .spherical import RawFactor
 

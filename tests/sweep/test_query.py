@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from linkage_cli.errors import UsageError
+from linkage_cli.mechanism.errors import UsageError
 from linkage_cli.sweep.query import Condition
 
 COLUMNS = ["variant", "loops[0].links[1].length", "assembles", "crank.full", "rocker.span"]

@@ -26,8 +26,8 @@ from itertools import islice, product
 
 import numpy as np
 
-from .arcs import ATOL, TAU, ArcSet, IntervalSet
-from .equation import Equation, closes, vertex_set
+from ..geometry.arcs import ATOL, TAU, ArcSet, IntervalSet
+from ..geometry.equation import Equation, closes, vertex_set
 from .forked import halves
 from .graph import ISOLATED, shared_variables
 from .propagation import rigid_feasible, solve_all, witness

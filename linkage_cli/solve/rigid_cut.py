@@ -47,8 +47,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .arcs import ATOL, TAU, ArcSet
-from .equation import SIDE_ATOL, Equation
+from ..geometry.arcs import ATOL, TAU, ArcSet
+from ..geometry.equation import SIDE_ATOL, Equation
 from .strata import half_angle_bound
 
 #: every interval result is widened by this much (times 1 + its magnitude): far

@@ -16,10 +16,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import graph
-from .arcs import TAU, ArcSet
-from .equation import Equation
-from .propagation import project
+from ..geometry.arcs import TAU, ArcSet
+from ..geometry.equation import Equation
+from ..solve import graph
+from ..solve.propagation import project
 
 
 @dataclass(frozen=True)

@@ -9,21 +9,21 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from ..geometry.arcs import TAU, ArcSet, IntervalSet
+from ..geometry.equation import Equation
+from ..geometry.grashof import FourBar, four_bar
+from ..geometry.rotations import rx4, rz4, transforms, tx4, tz4
+from ..mechanism.errors import UnsupportedMechanism
+from ..mechanism.model import Joint, Loop, Mechanism
+from ..mechanism.prismatic import complete as prismatic_complete
+from ..mechanism.prismatic import configurations as prismatic_configurations
+from ..mechanism.prismatic import prismatic_joints, stroke_bounds
+from ..mechanism.reduction import mechanism_equations
 from . import budget, graph, reach, rigid_cut
-from .arcs import TAU, ArcSet, IntervalSet
-from .equation import Equation
-from .errors import UnsupportedMechanism
 from .forked import meanwhile
-from .grashof import FourBar, four_bar
-from .model import Joint, Loop, Mechanism
 from .polish import polish
-from .prismatic import complete as prismatic_complete
-from .prismatic import configurations as prismatic_configurations
-from .prismatic import prismatic_joints, stroke_bounds
 from .propagation import sampled_solutions
 from .reach import Trajectory
-from .reduction import mechanism_equations
-from .rotations import rx4, rz4, transforms, tx4, tz4
 
 _MATRIX = {"Rx": rx4, "Rz": rz4, "Tx": tx4, "Tz": tz4}
 

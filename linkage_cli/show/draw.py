@@ -22,7 +22,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .model import Mechanism  # noqa: E402
+from ..mechanism.model import Mechanism  # noqa: E402
+from ..mechanism.reduction import is_planar  # noqa: E402
 from .motion import (  # noqa: E402
     joint_axes,
     loop_frames,
@@ -31,7 +32,6 @@ from .motion import (  # noqa: E402
     polygon,
     spatial_points,
 )
-from .reduction import is_planar  # noqa: E402
 
 LINK_COLOURS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"]
 

@@ -31,8 +31,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .arcs import ATOL, TAU, ArcSet
-from .rotations import rz
+from ..geometry.arcs import ATOL, TAU, ArcSet
+from ..geometry.rotations import rz
 
 #: residual of the loop product above which a sample is discarded
 SAMPLE_RESIDUAL = 1e-9

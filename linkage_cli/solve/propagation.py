@@ -29,10 +29,9 @@ from functools import lru_cache
 
 import numpy as np
 
-from . import equation as equation_module
-from . import strata
-from .arcs import ATOL, TAU, ArcSet, IntervalSet, wrap_angle
-from .equation import (
+from ..geometry import equation as equation_module
+from ..geometry.arcs import ATOL, TAU, ArcSet, IntervalSet, wrap_angle
+from ..geometry.equation import (
     SIDE_ATOL,
     Equation,
     closes,
@@ -41,6 +40,7 @@ from .equation import (
     slide_set,
     vertex_set,
 )
+from . import strata
 from .polish import polish
 from .sampling import (
     DESCENT_STARTS,

@@ -8,10 +8,10 @@ from rich.console import Group
 from rich.table import Table
 from rich.text import Text
 
-from .arcs import TAU, ArcSet, IntervalSet
-from .model import Joint
-from .reach import tightness
-from .solver import JointResult, Solution
+from ..geometry.arcs import TAU, ArcSet, IntervalSet
+from ..mechanism.model import Joint
+from ..solve.reach import tightness
+from ..solve.solver import JointResult, Solution
 
 
 def to_units(value: float, joint: Joint, units: str) -> float:

@@ -34,10 +34,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .equation import Equation, Factor, normalize
+from ..geometry.equation import Equation, Factor, normalize
+from ..geometry.rotations import decompose_xzx, rx, rz
 from .errors import UnsupportedMechanism
 from .model import Loop
-from .rotations import decompose_xzx, rx, rz
 
 #: translations shorter than this (length units, relative to the loop's size) are 0
 LENGTH_RTOL = 1e-12

@@ -15,10 +15,10 @@ from multiprocessing.connection import wait
 from pathlib import Path
 from xml.etree import ElementTree
 
-from . import budget, forked
-from .arcs import ArcSet, IntervalSet, angle_distance
-from .errors import LinkageError, located
-from .model import JointExpectation, Mechanism
+from ..geometry.arcs import ArcSet, IntervalSet, angle_distance
+from ..mechanism.errors import LinkageError, located
+from ..mechanism.model import JointExpectation, Mechanism
+from ..solve import budget, forked
 
 #: slack of the set comparisons of ``covers`` and ``within`` (radians or length units)
 SET_ATOL = 1e-9
@@ -186,8 +186,8 @@ def _verified_values(solution, name: str) -> list[float]:
 
 def _reaches_by_fixing(solution, joint, value: float, units: str, shown: str) -> tuple[bool, str]:
     """``reaches`` on an enclosure: solve again with the joint fixed at ``value``."""
+    from ..solve.solver import solve
     from .report import format_value
-    from .solver import solve
 
     fixed = {**solution.fixed, joint.name: value}
     at = solve(solution.mechanism, fixed, solution.precision)
@@ -230,8 +230,8 @@ def _expected_text(item: JointExpectation, joint, units: str) -> str:
 def check_file(path: str, seconds: float | None = None, memory: int | None = None) -> FileResult:
     """Load, solve and evaluate one file within the work budget (``budget.limited``); every
     failure becomes data, never an exception."""
-    from . import spec
-    from .solver import solve
+    from ..mechanism import spec
+    from ..solve.solver import solve
 
     start = time.perf_counter()
     try:

@@ -18,7 +18,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 
-from .arcs import TAU, ArcSet  # noqa: E402
+from ..geometry.arcs import TAU, ArcSet  # noqa: E402
 from .mappings import SampledMap  # noqa: E402
 
 SHADE = "#4c72b0"

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import yaml
 
-from .arcs import TAU, ArcSet, IntervalSet
+from ..geometry.arcs import TAU, ArcSet, IntervalSet
 from .errors import MechanismFileError
 from .expressions import ExpressionError, evaluate, parse_equation
 from .model import Expectations, Joint, JointExpectation, Loop, LoopFactor, Mechanism

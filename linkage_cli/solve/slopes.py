@@ -29,8 +29,8 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
+from ..geometry.arcs import TAU, ArcSet
 from . import rigid_cut
-from .arcs import TAU, ArcSet
 from .rigid_cut import CLOSING, ROUNDING, Pair
 
 #: the floating closed form at a cell's middle, trusted to this (radians)

@@ -21,10 +21,10 @@ from itertools import combinations, product
 
 import numpy as np
 
-from .arcs import IntervalSet
-from .equation import Equation, Factor, normalize
+from ..geometry.arcs import IntervalSet
+from ..geometry.equation import Equation, Factor, normalize
+from ..geometry.rotations import rx, rz
 from .model import Loop
-from .rotations import rx, rz
 
 #: |det| of three unit directions below this counts as coplanar
 COPLANAR = 1e-9
@@ -97,7 +97,7 @@ def complete(loop: Loop, values: Mapping[str, float]) -> dict[str, float] | None
     values (which close its rotation): the least-norm solution of the linear
     system, or None when it leaves a translation (directions not spanning R^3
     and the gap outside their span)."""
-    from .solver import loop_matrix
+    from ..solve.solver import loop_matrix
 
     names = prismatic_joints(loop)
     base = {**values, **{q: 0.0 for q in names}}

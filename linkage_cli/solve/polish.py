@@ -13,9 +13,9 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from .arcs import ArcSet, wrap_angle
-from .equation import Equation
-from .rotations import rotation_residual, rx, rz
+from ..geometry.arcs import ArcSet, wrap_angle
+from ..geometry.equation import Equation
+from ..geometry.rotations import rotation_residual, rx, rz
 
 #: residual (largest entry of M - I) below which a polished configuration is accepted
 ACCEPT = 1e-12

@@ -34,8 +34,8 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 
 import numpy as np
 
-from .arcs import ATOL, TAU, ArcSet, wrap_angle
-from .equation import CLOSURE_ATOL, HALF_SUM_ATOL, SIDE_ATOL, Equation, Vertex
+from ..geometry.arcs import ATOL, TAU, ArcSet, wrap_angle
+from ..geometry.equation import CLOSURE_ATOL, HALF_SUM_ATOL, SIDE_ATOL, Equation, Vertex
 
 #: how far below 0 a product of sines (``_half_angle_bound``) may round and still
 #: count as 0: the batch's sums of sides round differently from ``math.fsum``

@@ -20,11 +20,11 @@ from itertools import product
 
 import numpy as np
 
+from ..geometry.arcs import ATOL, TAU, ArcSet
+from ..geometry.equation import Equation
+from ..mechanism.model import Mechanism
 from . import graph, rigid_cut
-from .arcs import ATOL, TAU, ArcSet
-from .equation import Equation
 from .forked import halves
-from .model import Mechanism
 from .polish import polish
 
 #: offsets of Succ closer than this to 0 are the diagonal itself (the family): the

@@ -23,10 +23,10 @@ from dataclasses import replace
 
 import numpy as np
 
+from ..geometry.arcs import ATOL, TAU, ArcSet
+from ..geometry.equation import Equation, Vertex
+from ..mechanism.errors import UnsupportedMechanism
 from . import rigid_cut
-from .arcs import ATOL, TAU, ArcSet
-from .equation import Equation, Vertex
-from .errors import UnsupportedMechanism
 from .forked import halves
 from .polish import polish
 from .propagation import feasible, project, rigid_feasible, solve_some, witness

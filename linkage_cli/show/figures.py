@@ -4,16 +4,16 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from . import graph
-from .arcs import ArcSet
-from .errors import UnsupportedMechanism, UsageError
+from ..geometry.arcs import ArcSet
+from ..mechanism.errors import UnsupportedMechanism, UsageError
+from ..mechanism.model import Mechanism
+from ..mechanism.reduction import loop_equation, mechanism_equations
+from ..mechanism.spec import suggest
+from ..solve import graph
+from ..solve.propagation import project
+from ..solve.solver import solve
 from .mappings import cycle_cut, equation_mapping, succ_mapping
-from .model import Mechanism
 from .plots import plot_map, plot_succ
-from .propagation import project
-from .reduction import loop_equation, mechanism_equations
-from .solver import solve
-from .spec import suggest
 
 
 def _limits(mechanism: Mechanism, auxiliary=()) -> dict[str, ArcSet]:

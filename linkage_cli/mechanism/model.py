@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from .arcs import ArcSet, IntervalSet
+from ..geometry.arcs import ArcSet, IntervalSet
 
 
 @dataclass(frozen=True)

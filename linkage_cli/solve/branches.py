@@ -44,8 +44,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..geometry.arcs import ATOL, TAU, ArcSet
 from . import rigid_cut, slopes
-from .arcs import ATOL, TAU, ArcSet
 
 #: the widest cell of the sampling grid (radians of the cut)
 CELL = TAU / 4096

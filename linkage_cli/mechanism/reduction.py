@@ -21,7 +21,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .equation import Equation, Factor, normalize
+from ..geometry.equation import Equation, Factor, normalize
 from .errors import UnsupportedMechanism
 from .model import Loop, LoopFactor, Mechanism
 from .prismatic import fixed_spanning_triple, indicatrix, prismatic_joints, stroke_bounds
