@@ -23,8 +23,9 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from linkage_cli.mechanism import spec
+from linkage_cli.mechanism.closure import loop_matrix
 from linkage_cli.solve import forked, propagation
-from linkage_cli.solve.solver import loop_matrix, solve
+from linkage_cli.solve.solver import solve
 
 ROOT = Path(__file__).resolve().parents[1]
 

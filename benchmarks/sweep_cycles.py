@@ -36,8 +36,8 @@ import numpy as np
 os.environ.setdefault("LINKAGE_JOBS", "1")
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from linkage_cli.mechanism import spec  # noqa: E402
 from linkage_cli.geometry.arcs import TAU  # noqa: E402
+from linkage_cli.mechanism import spec  # noqa: E402
 from linkage_cli.solve.solver import solve  # noqa: E402
 from tests.oracles.mechanism import extremum, solutions  # noqa: E402
 

@@ -14,29 +14,13 @@ import traceback
 from pathlib import Path
 
 import click
-from rich.console import Console
 from rich.text import Text
 
 from .mechanism import spec
 from .mechanism.errors import LinkageError, located
 from .mechanism.expressions import ExpressionError, evaluate
+from .show.console import err_console, out
 from .solve import budget
-
-
-def _console() -> Console:
-    """stdout's console: as wide as the terminal; to a pipe or file (CI logs, ``| less``),
-    ``COLUMNS`` wide when set, else wide enough that no set wraps and no name is cut."""
-    if sys.stdout.isatty() or os.environ.get("COLUMNS"):
-        return Console(highlight=False)
-    return Console(highlight=False, width=UNWRAPPED)
-
-
-#: the width of output to a pipe or file: tables take only the width they need
-UNWRAPPED = 1000
-
-out = _console()
-#: stderr's console (the progress of a long solve, on a terminal only)
-err_console = Console(stderr=True, highlight=False)
 
 
 def _fail(message: str, debug: bool) -> None:
@@ -346,7 +330,6 @@ def check(paths: tuple[str, ...], as_json: bool, junit: str | None, jobs: int | 
     Exit code 0: everything passed; 1: some assertion or file failed; 2: no mechanism file found
     or bad usage.  Under GitHub Actions each failure is also an ::error annotation.
     """
-    import os
 
     from .show import check as batch
     from .show import report
@@ -359,7 +342,7 @@ def check(paths: tuple[str, ...], as_json: bool, junit: str | None, jobs: int | 
     if sys.stderr.isatty() and not as_json:
         from rich.progress import Progress
 
-        progress = Progress(console=Console(stderr=True), transient=True)
+        progress = Progress(console=err_console, transient=True)
         task = progress.add_task("checking", total=len(files))
         progress.start()
     jobs = jobs or os.cpu_count() or 1

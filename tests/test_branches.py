@@ -94,7 +94,7 @@ def test_the_enclosures_loose_ends_are_gone():
 
 def assert_boxes_hold_every_configuration(mech, width: float, seed: int) -> int:
     """Configurations of every branch at random points of random cells (``branches.
-    evaluate``: closing with a margin, a two-gon's gap below 1e-12, within the limits;
+    branch_values``: closing with a margin, a two-gon's gap below 1e-12, within the limits;
     a sample of them checked by the equations' residuals) lie in their branch's
     mean-value box over the cell (``slopes.boxes``), which is alive."""
     from linkage_cli.geometry.arcs import ArcSet
@@ -115,7 +115,7 @@ def assert_boxes_hold_every_configuration(mech, width: float, seed: int) -> int:
     boxes, alive = slopes.boxes(steps, cut, lo, hi, limits)
     n, checked = len(lo), 0
     for t in (0.0, 0.3, 0.5, 0.9, 1.0):
-        e = branches.evaluate(steps, cut, lo + t * (hi - lo))
+        e = rigid_cut.branch_values(steps, cut, lo + t * (hi - lo))
         real = (e.margin > 1e-9) & ~e.bad
         if e.gap is not None:
             real &= np.abs(e.gap) <= 1e-12

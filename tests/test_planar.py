@@ -18,9 +18,10 @@ from linkage_cli.geometry.equation import Factor, normalize
 from linkage_cli.geometry.grashof import classify
 from linkage_cli.geometry.planar import split_rigid
 from linkage_cli.mechanism import spec
+from linkage_cli.mechanism.closure import residual
 from linkage_cli.mechanism.errors import UnsupportedMechanism
 from linkage_cli.mechanism.reduction import loop_equation
-from linkage_cli.solve.solver import residual, solve
+from linkage_cli.solve.solver import solve
 
 from .examples import solved
 from .oracles.mechanism import closure_residual, solutions

@@ -13,7 +13,8 @@ from linkage_cli.geometry.equation import solve_triangle
 from linkage_cli.geometry.rotations import decompose_xzx, rx, rz
 from linkage_cli.mechanism import spec
 from linkage_cli.mechanism.reduction import mechanism_equations
-from linkage_cli.solve import graph, rigid_cut
+from linkage_cli.solve import cut_rows, graph, rigid_cut
+from linkage_cli.solve import intervals as iv
 
 from .test_spatial import EXAMPLES, seven_r_loops
 
@@ -32,7 +33,7 @@ def pair(lo: float, hi: float):
 
 def side(lo: float, hi: float):
     """A side of the rows (cos, sin, angles) over the angles [lo, hi]."""
-    return rigid_cut._Side.of_angles(pair(lo, hi))
+    return iv.Side.of_angles(pair(lo, hi))
 
 
 intervals = st.tuples(st.floats(-10, 10), st.floats(0, 7))
@@ -44,7 +45,7 @@ sides = st.tuples(st.floats(0.01, math.pi - 0.01), st.floats(0, 0.3))
 @given(intervals, fractions)
 def test_cos_and_sin_of_an_interval_hold_every_value_and_no_more(interval, fracs):
     lo, width = interval
-    c, s = rigid_cut._cos_sin(pair(lo, lo + width))
+    c, s = iv.cos_sin(pair(lo, lo + width))
     for f in fracs:
         t = lo + f * width
         assert c[0][0] <= math.cos(t) <= c[1][0]
@@ -59,7 +60,7 @@ def test_cos_and_sin_of_an_interval_hold_every_value_and_no_more(interval, fracs
 @settings(max_examples=100, derandomize=True, deadline=None)
 @given(st.floats(-10, 10))
 def test_cos_and_sin_of_a_constant_are_floats_about_it(t):
-    (clo, chi), (slo, shi) = rigid_cut._cos_sin((t, t))
+    (clo, chi), (slo, shi) = iv.cos_sin((t, t))
     assert all(isinstance(v, float) for v in (clo, chi, slo, shi))
     assert clo <= math.cos(t) <= chi and chi - clo < 1e-12
     assert slo <= math.sin(t) <= shi and shi - slo < 1e-12
@@ -72,8 +73,8 @@ def test_arithmetic_on_intervals_holds_every_result(a, b, fa, fb):
     x, y = pair(a[0], a[0] + a[1]), pair(b[0], b[0] + b[1])
     for f, g in zip(fa, fb):
         p, q = a[0] + f * a[1], b[0] + g * b[1]
-        for (lo, hi), value in ((rigid_cut._add(x, y), p + q), (rigid_cut._sub(x, y), p - q),
-                                (rigid_cut._mul(x, y), p * q)):
+        for (lo, hi), value in ((iv.add(x, y), p + q), (iv.sub(x, y), p - q),
+                                (iv.mul(x, y), p * q)):
             assert lo[0] <= value <= hi[0]
 
 
@@ -81,7 +82,7 @@ def test_arithmetic_on_intervals_holds_every_result(a, b, fa, fb):
 @given(st.tuples(st.floats(-2, 2), st.floats(0, 1.5)), st.tuples(st.floats(-2, 2), st.floats(0, 1.5)),
        fractions, fractions)
 def test_atan2_of_a_box_holds_the_angle_of_every_point(x, y, fx, fy):
-    lo, hi = rigid_cut._atan2(pair(y[0], y[0] + y[1]), pair(x[0], x[0] + x[1]))
+    lo, hi = iv.atan2(pair(y[0], y[0] + y[1]), pair(x[0], x[0] + x[1]))
     for f, g in zip(fx, fy):
         px, py = x[0] + f * x[1], y[0] + g * y[1]
         if px or py:
@@ -91,7 +92,7 @@ def test_atan2_of_a_box_holds_the_angle_of_every_point(x, y, fx, fy):
 @settings(max_examples=200, derandomize=True, deadline=None)
 @given(st.tuples(st.floats(-1.5, 1.5), st.floats(0, 1)), fractions)
 def test_acos_holds_every_angle_and_says_which_rows_have_one(c, fracs):
-    (lo, hi), closes = rigid_cut._acos(pair(c[0], c[0] + c[1]))
+    (lo, hi), closes = iv.acos(pair(c[0], c[0] + c[1]))
     inside = [c[0] + f * c[1] for f in fracs if -1 <= c[0] + f * c[1] <= 1]
     assert closes[0] or not inside
     for v in inside:
@@ -103,7 +104,7 @@ def test_acos_holds_every_angle_and_says_which_rows_have_one(c, fracs):
 def test_pinning_on_intervals_holds_the_matrix_decomposition_of_every_point(a, b, t, fracs):
     """``Rz(a) Rx(t) Rz(b) = Rx(u) Rz(p) Rx(w)``: u, p, w read from the matrix
     (``decompose_xzx``) lie in the intervals for every a, b, t inside theirs."""
-    p, u, w = rigid_cut._pin(side(a[0], min(a[0] + a[1], math.pi)),
+    p, u, w = iv.pin(side(a[0], min(a[0] + a[1], math.pi)),
                              side(b[0], min(b[0] + b[1], math.pi)), pair(t[0], t[0] + t[1]))
     (plo, phi), (clo, chi), (slo, shi) = p.angles(), p.cos, p.sin
     for f in fracs:
@@ -126,7 +127,7 @@ def test_a_side_of_its_cosine_holds_the_sine_of_every_angle_there(c, w, near, sc
     the sine's interval, and the angle in ``angles``."""
     lo = max(-1.0, 1.0 - near * scale) if c > 0 else c
     hi = min(1.0, lo + w * scale)
-    s = rigid_cut._Side.of_cosine(pair(lo, hi))
+    s = iv.Side.of_cosine(pair(lo, hi))
     (slo, shi), (alo, ahi) = s.sin, s.angles()
     for f in fracs + [0.0, 1.0]:
         angle = math.acos(lo + f * (hi - lo))
@@ -140,7 +141,7 @@ def test_a_triangle_on_intervals_holds_both_configurations_of_every_point(x, y, 
     from linkage_cli.geometry.equation import Equation, Vertex
 
     box = [side(s[0], min(s[0] + s[1], math.pi)) for s in (x, y, z)]
-    angles, closes = rigid_cut._triangle(box, 1)
+    angles, closes = iv.triangle(box, 1)
     for f in fracs:
         point = tuple(min(s[0] + f * s[1], math.pi - 1e-9) for s in (x, y, z))
         eq = Equation(tuple(Vertex(((q, 1),), 0.0) for q in "uvw"), point)
@@ -156,7 +157,7 @@ def test_a_triangle_on_intervals_holds_both_configurations_of_every_point(x, y, 
 def test_a_domain_cuts_an_interval_to_a_hull_of_what_it_keeps(interval, arcs, fracs):
     lo, width = interval
     domain = ArcSet((a, a + w) for a, w in arcs)
-    (clo, chi), meets = rigid_cut._clip(pair(lo, lo + width), domain)
+    (clo, chi), meets = iv.clip(pair(lo, lo + width), domain)
     for f in fracs:
         t = lo + f * width
         if domain.contains(t, 0.0):
@@ -172,7 +173,7 @@ def assert_rows_hold_every_configuration(mech, blocks: int, seed: int):
     domains = {**{j.name: j.limits for j in mech.joints},
                **{a: ArcSet.full() for a in reduced.auxiliary}}
     edges = np.linspace(0.0, TAU, blocks + 1)
-    values, origin = rigid_cut.rows(steps, cut, (edges[:-1], edges[1:]), domains)
+    values, origin = cut_rows.rows(steps, cut, (edges[:-1], edges[1:]), domains)
     xs = np.random.default_rng(seed).uniform(0, TAU, 200)
     found = rigid_cut.points(steps, cut, xs, domains)  # each value's, all in one batch
     checked = 0
@@ -272,8 +273,8 @@ def test_unions_by_piece_hold_each_pieces_intervals_and_nothing_else(rows):
     lo = np.array([r[0] for r in rows])
     hi = lo + np.array([r[1] for r in rows])
     piece = np.array([r[2] for r in rows])
-    found = rigid_cut._unions_by_piece(lo, hi, piece)
-    tol = 1e-12 + 3 * float(np.spacing(rigid_cut.GROUP * (piece.max() + 1.0)))  # slack + shift
+    found = cut_rows._unions_by_piece(lo, hi, piece)
+    tol = 1e-12 + 3 * float(np.spacing(cut_rows.GROUP * (piece.max() + 1.0)))  # slack + shift
     for k in set(piece.tolist()):
         union = ArcSet(found[k])
         mine = [(a, b) for a, b, p in zip(lo, hi, piece) if p == k]
@@ -292,11 +293,11 @@ def test_a_union_narrowed_to_shrunk_rows_holds_them_and_ends_at_theirs(rows):
     its row) stay inside the narrowed arcs, and each arc's ends are a shrunk row's."""
     lo = np.array([r[0] for r in rows])
     hi = lo + np.array([r[1] for r in rows])
-    before = rigid_cut.union_arcs(lo, hi)
+    before = cut_rows.union_arcs(lo, hi)
     width = hi - lo
     new_lo = lo + width * np.array([min(r[2], r[3]) for r in rows])
     new_hi = lo + width * np.array([max(r[2], r[3]) for r in rows])
-    narrowed = rigid_cut._narrowed((new_lo, new_hi), before)
+    narrowed = cut_rows._narrowed((new_lo, new_hi), before)
     for a, b in zip(new_lo, new_hi):
         assert all(narrowed.contains(v, 1e-9) for v in (a, 0.5 * (a + b), b))
     for a, b in narrowed.arcs:
@@ -332,7 +333,7 @@ def assert_pieces_hold_every_configuration(mech, seed: int) -> int:
                **{a: ArcSet.full() for a in reduced.auxiliary}}
     edges = np.linspace(0.0, TAU, 91)
     pieces = [ArcSet.closed(a - 1e-8, b + 1e-8) for a, b in zip(edges[:-1], edges[1:])]
-    found = rigid_cut.propagate_pieces(steps, cut, domains, pieces, 16, domains, graph.TINY)
+    found = cut_rows.propagate_pieces(steps, cut, domains, pieces, 16, domains, graph.TINY)
     union = found.union()
     xs = np.random.default_rng(seed).uniform(0, TAU, 200)
     at_xs = rigid_cut.points(steps, cut, xs, domains)  # each value's, all in one batch

@@ -12,11 +12,12 @@ from hypothesis import strategies as st
 from linkage_cli.geometry.arcs import TAU, ArcSet, IntervalSet
 from linkage_cli.geometry.rotations import rx4, rz4, transforms, tx4, tz4
 from linkage_cli.mechanism import spec
+from linkage_cli.mechanism.closure import loop_matrices, loop_matrix
 from linkage_cli.mechanism.reduction import mechanism_equations
 from linkage_cli.mechanism.triangulation import merge_pair
 from linkage_cli.solve import graph
 from linkage_cli.solve.conformations import _distinct_offsets
-from linkage_cli.solve.solver import _closing_each, loop_matrices, loop_matrix, solve
+from linkage_cli.solve.solver import _closing_each, solve
 
 from .examples import solved
 from .oracles.mechanism import closure_residual, solutions

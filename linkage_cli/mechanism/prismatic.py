@@ -97,7 +97,7 @@ def complete(loop: Loop, values: Mapping[str, float]) -> dict[str, float] | None
     values (which close its rotation): the least-norm solution of the linear
     system, or None when it leaves a translation (directions not spanning R^3
     and the gap outside their span)."""
-    from ..solve.solver import loop_matrix
+    from .closure import loop_matrix
 
     names = prismatic_joints(loop)
     base = {**values, **{q: 0.0 for q in names}}

@@ -15,9 +15,9 @@ import numpy as np
 
 from ..geometry.arcs import TAU, ArcSet, angle_distance
 from ..geometry.rotations import rx, rz
+from ..mechanism.closure import residual
 from ..mechanism.model import Loop, Mechanism
 from ..solve.graph import ISOLATED
-from ..solve.solver import residual
 
 
 def joint_axes(loop: Loop, values: Mapping[str, float]) -> list[tuple[str, np.ndarray]]:
@@ -62,7 +62,7 @@ def planar_points(loop: Loop, values: Mapping[str, float]
     Walks the loop's 4x4 product: returns each revolute joint's position, and each
     link as a segment (start, end, the slider's name when the segment is a slide).
     """
-    from ..solve.solver import factor_matrix
+    from ..mechanism.closure import factor_matrix
 
     m = np.eye(4)
     joints: list[tuple[str, np.ndarray]] = []
@@ -83,7 +83,7 @@ def spatial_points(loop: Loop, values: Mapping[str, float]
     """A spatial loop in its base frame, from its 4x4 product: each revolute joint's
     (name, position, axis direction), the polyline of the frame origin (N x 3), and
     each prismatic joint's (name, start, end) of the translation it is part of."""
-    from ..solve.solver import factor_matrix
+    from ..mechanism.closure import factor_matrix
 
     m = np.eye(4)
     joints, sliders = [], []
@@ -177,7 +177,7 @@ def loop_frames(mechanism: Mechanism, values: Mapping[str, float]) -> list[np.nd
 
 
 def _closure_vector(mechanism: Mechanism, values: Mapping[str, float]) -> np.ndarray:
-    from ..solve.solver import loop_matrix
+    from ..mechanism.closure import loop_matrix
 
     return np.concatenate([(loop_matrix(loop, values) - np.eye(4))[:3, :].ravel()
                            for loop in mechanism.loops])

@@ -45,7 +45,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..geometry.arcs import ATOL, TAU, ArcSet
-from . import rigid_cut, slopes
+from . import cut_rows, rigid_cut, slopes
 
 #: the widest cell of the sampling grid (radians of the cut)
 CELL = TAU / 4096
@@ -81,41 +81,6 @@ class BranchSets:
     ends: dict[str, list[tuple[dict[str, float], dict[str, float]]]]
 
 
-@dataclass
-class _Eval:
-    """Every branch at values of the cut: per variable a (B, n) array, and the margin,
-    the two-gon's gap (or None) and the degenerate pinnings, each (B, n)."""
-
-    values: dict[str, np.ndarray]
-    margin: np.ndarray
-    gap: np.ndarray | None
-    bad: np.ndarray
-
-
-def evaluate(steps: Sequence[rigid_cut.Step], cut: str, xs) -> _Eval:
-    """Every branch's configuration at each value of ``xs``, closing or not."""
-    xs = np.asarray(xs, dtype=float)
-    n = len(xs)
-    values = {cut: xs}
-    margin, bad, gap = np.full(n, np.inf), np.zeros(n, dtype=bool), None
-    rows = n
-    for step in steps:
-        found, m, g, b = rigid_cut.step_configurations(step, values, rows)
-        copies = len(m) // max(rows, 1)
-        values = {q: np.tile(v, copies) for q, v in values.items()}
-        values.update(found)
-        margin = np.minimum(np.tile(margin, copies), m)
-        bad = np.tile(bad, copies) | np.tile(b, copies)
-        if g is not None:  # a two-gon: one copy of the rows
-            gap = g
-        elif gap is not None:
-            gap = np.tile(gap, copies)
-        rows *= copies
-    shape = (-1, n)
-    return _Eval({q: v.reshape(shape) for q, v in values.items()}, margin.reshape(shape),
-                 gap.reshape(shape) if gap is not None else None, bad.reshape(shape))
-
-
 def limit_margin(v: np.ndarray, limit: ArcSet) -> np.ndarray:
     """Signed distance of angles into a set: > 0 inside, < 0 outside (radians)."""
     if limit.is_full():
@@ -137,9 +102,9 @@ class _Branches:
         self.steps, self.cut, self.limits = steps, cut, limits
         self.two_gon = any(s.equation.n - len(s.inputs) == 2 for s in steps)
 
-    def at(self, xs) -> tuple[_Eval, np.ndarray]:
+    def at(self, xs) -> tuple[rigid_cut.BranchValues, np.ndarray]:
         """All branches at xs, and their margin with the limits' (B, n)."""
-        e = evaluate(self.steps, self.cut, xs)
+        e = rigid_cut.branch_values(self.steps, self.cut, xs)
         margin = e.margin.copy()
         for q, v in e.values.items():
             if q != self.cut:  # within ATOL of a limit is within it (``ArcSet.contains``)
@@ -293,7 +258,7 @@ def _grid(arcs, cell: float) -> tuple[np.ndarray, np.ndarray]:
     return np.concatenate(xs), np.concatenate(arc_of)
 
 
-def _points_of_runs(branches: _Branches, xs, arc_of, e: _Eval, margin) -> _Piece | None:
+def _points_of_runs(branches: _Branches, xs, arc_of, e: rigid_cut.BranchValues, margin) -> _Piece | None:
     """The points whose values make up the images: for every branch, its samples where
     it lives, the located ends of its runs, the
     extrema of each variable inside a run; each tagged with its run."""
@@ -345,7 +310,7 @@ def _alive_on_two_gon(alive: np.ndarray, gap: np.ndarray) -> np.ndarray:
     return alive & paired
 
 
-def _two_gon_roots(branches: _Branches, xs, arc_of, e: _Eval, alive, margin):
+def _two_gon_roots(branches: _Branches, xs, arc_of, e: rigid_cut.BranchValues, alive, margin):
     """The isolated roots of the two-gon's gap where the rest of the branch lives: a
     sign change between neighbouring samples of one arc, by bisection."""
     living = margin >= 0.0
@@ -411,7 +376,7 @@ def _split_run(branches: _Branches, k: int, run, cuts: list[float]):
     return pieces
 
 
-def _with_extrema(branches: _Branches, runs, grid: np.ndarray, e: _Eval) -> _Piece:
+def _with_extrema(branches: _Branches, runs, grid: np.ndarray, e: rigid_cut.BranchValues) -> _Piece:
     """The runs' points with, per variable, each local extremum of its lifted values
     between samples refined (``_minimum``); the samples' values are the grid's (``e`` at
     ``grid``, ascending: a run's samples are grid points)."""
@@ -554,13 +519,13 @@ def _certify(steps, cut: str, arcs, cell: float, sets: Mapping[str, ArcSet],
         out = np.zeros(len(alive), dtype=bool)
         for q, (a, b) in values.items():
             out |= alive & ~_inside(a, b, widened[q])
-        split = rigid_cut.distinct(np.flatnonzero(out) % len(lo)) if out.any() else np.array(
+        split = cut_rows.distinct(np.flatnonzero(out) % len(lo)) if out.any() else np.array(
             [], dtype=int)
         if not len(split):
             return True
         if np.any(hi[split] - lo[split] < THINNEST):
             return False
-        lo, hi = rigid_cut._blocks(lo[split], hi[split],
+        lo, hi = cut_rows.blocks(lo[split], hi[split],
                                   min(MAX_SPLIT, max(SPLIT, CELLS // len(split))))
     return True
 

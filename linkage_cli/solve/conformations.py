@@ -187,7 +187,7 @@ def isolated_configurations(mechanism: Mechanism, equations: Sequence[Equation],
                             precision: float = 1e-9) -> list[dict[str, float]]:
     """Verified configurations at the crossings whose loop-closure Jacobian has full
     rank (isolated: nothing moves them), one per distinct configuration."""
-    from .solver import closure_rank, residual
+    from ..mechanism.closure import closure_rank, residual
 
     joints = [j.name for j in mechanism.joints]
     split, copy = graph.split_at(equations, x)

@@ -26,7 +26,7 @@ import numpy as np
 from ..geometry.arcs import ATOL, TAU, ArcSet
 from ..geometry.equation import Equation, Vertex
 from ..mechanism.errors import UnsupportedMechanism
-from . import rigid_cut
+from . import cut_rows, rigid_cut
 from .forked import halves
 from .polish import polish
 from .propagation import feasible, project, rigid_feasible, solve_some, witness
@@ -676,7 +676,7 @@ def union_over_blocks(equations, domains: Domains, x: str, precision: float,
     with x in the block (``_propagate_blocks``; the two halves of the blocks at
     once, ``forked.halves``).  ``steps``: x leaves the equations rigid
     (``rigid_cut.plan``): the pieces but those about an isolated value are given by
-    ``rigid_cut.propagate_pieces`` instead."""
+    ``cut_rows.propagate_pieces`` instead."""
     pieces = []
     for lo, hi in domains[x].arcs:
         count = max(1, int(-(-(hi - lo) // block)))
@@ -689,7 +689,7 @@ def union_over_blocks(equations, domains: Domains, x: str, precision: float,
     narrowed_blocks: list[Mapping[str, ArcSet] | None] = [None] * len(pieces)
     union: dict[str, list[tuple[float, float]]] = {q: [] for q in domains}
     if any(wide):
-        rows = rigid_cut.propagate_pieces(
+        rows = cut_rows.propagate_pieces(
             steps, x, domains, [p for p, w in zip(pieces, wide) if w], RIGID_BLOCKS,
             _with_own_limits(equations, domains, own), TINY)
         for j, k in enumerate(k for k, w in enumerate(wide) if w):

@@ -28,10 +28,10 @@ import numpy as np
 
 from ..geometry.arcs import ATOL, TAU, ArcSet, IntervalSet
 from ..geometry.equation import Equation, closes, vertex_set
+from .cut_rows import distinct
 from .forked import halves
 from .graph import ISOLATED, shared_variables
 from .propagation import rigid_feasible, solve_all, witness
-from .rigid_cut import distinct
 
 Domains = Mapping[str, ArcSet | IntervalSet]
 #: a reached value's configuration must close every loop to this (as witnesses do)

@@ -1,6 +1,6 @@
 """Every branch over cells of the cut, on intervals with their slopes: mean-value boxes.
 
-``rigid_cut.rows`` bounds each configuration over a cell [x - r, x + r] of the
+``cut_rows.rows`` bounds each configuration over a cell [x - r, x + r] of the
 cut by evaluating the closed forms on intervals (the natural extension): near an
 extremum of a joint it overestimates by about the cell's width times the joint's
 rate, so proving an end to a tolerance t takes cells of width t.  Here each
@@ -13,12 +13,12 @@ over the cell by
 
 whose overestimation is about r^2 times the second derivative: proving an end to
 1e-9 takes cells of about 1e-5 near it.  q(x) at the cell's middle is the floating
-closed form (``branches.evaluate``), taken to MIDDLE.  Where a derivative is
+closed form (``rigid_cut.branch_values``), taken to MIDDLE.  Where a derivative is
 unbounded (a triangle flat somewhere in the cell, a pinned side of 0 or pi, an
 angle of a point near the origin) the box is N alone.
 
-The branches are kept apart (not filtered, as ``rigid_cut.rows`` does): row
-``b * n + i`` is branch b over cell i, as in ``branches.evaluate``.  A row is
+The branches are kept apart (not filtered, as ``cut_rows.rows`` does): row
+``b * n + i`` is branch b over cell i, as in ``rigid_cut.branch_values``.  A row is
 *dead* where its triangles cannot close or a joint's box misses its limits.
 """
 
@@ -30,8 +30,8 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from ..geometry.arcs import TAU, ArcSet
-from . import rigid_cut
-from .rigid_cut import CLOSING, ROUNDING, Pair
+from . import intervals, rigid_cut
+from .intervals import CLOSING, ROUNDING, Pair
 
 #: the floating closed form at a cell's middle, trusted to this (radians)
 MIDDLE = 1e-12
@@ -79,21 +79,21 @@ def _over_positive(n: Pair, d_low, d_high) -> Pair:
 
 
 def add(a: Dual, b: Dual) -> Dual:
-    return rigid_cut._add(a[0], b[0]), _plus(a[1], b[1])
+    return intervals.add(a[0], b[0]), _plus(a[1], b[1])
 
 
 def sub(a: Dual, b: Dual) -> Dual:
-    return rigid_cut._sub(a[0], b[0]), _plus(a[1], _neg(b[1]))
+    return intervals.sub(a[0], b[0]), _plus(a[1], _neg(b[1]))
 
 
 def mul(a: Dual, b: Dual) -> Dual:
-    """a * b of sines, cosines and their products (the value's rule: ``rigid_cut._mul``)."""
-    return rigid_cut._mul(a[0], b[0]), _plus(_times(a[1], b[0]), _times(a[0], b[1]))
+    """a * b of sines, cosines and their products (the value's rule: ``intervals.mul``)."""
+    return intervals.mul(a[0], b[0]), _plus(_times(a[1], b[0]), _times(a[0], b[1]))
 
 
 def cos_sin(a: Dual) -> tuple[Dual, Dual]:
     """cos a and sin a: (cos)' = -sin a', (sin)' = cos a'."""
-    c, s = rigid_cut._cos_sin(a[0])
+    c, s = intervals.cos_sin(a[0])
     return (c, _times(_neg(s), a[1])), (s, _times(c, a[1]))
 
 
@@ -108,13 +108,13 @@ def _unit_sines(c: Pair):
 
 def acos(c: Dual) -> tuple[Dual, np.ndarray]:
     """acos c, (acos)' = -c' / sqrt(1 - c^2), and which rows may close (|c| <= 1)."""
-    value, closes = rigid_cut._acos(c[0])
+    value, closes = intervals.acos(c[0])
     return (value, _over_positive(_neg(c[1]), *_unit_sines(c[0]))), closes
 
 
 def side_of_cosine(c: Dual) -> tuple[Dual, Dual]:
     """(cos p, sin p) of the side p in [0, pi] with cosine c: (sin p)' = -c c' / sin p."""
-    side = rigid_cut._Side.of_cosine(c[0])
+    side = intervals.Side.of_cosine(c[0])
     slope = _over_positive(_neg(_times(c[0], c[1])), *_unit_sines(c[0]))
     return (side.cos, c[1]), (side.sin, slope)
 
@@ -122,7 +122,7 @@ def side_of_cosine(c: Dual) -> tuple[Dual, Dual]:
 def atan2(y: Dual, x: Dual) -> Dual:
     """The angle of (x, y): (atan2)' = (x y' - y x') / (x^2 + y^2), unbounded where the
     box may come near the origin."""
-    value = rigid_cut._atan2(y[0], x[0])
+    value = intervals.atan2(y[0], x[0])
     (xlo, xhi), (ylo, yhi) = (tuple(np.asarray(b, dtype=float) for b in p) for p in (x[0], y[0]))
     dx = np.maximum(np.maximum(xlo, -xhi), 0.0)  # the least |x| over the box
     dy = np.maximum(np.maximum(ylo, -yhi), 0.0)
@@ -134,7 +134,7 @@ def atan2(y: Dual, x: Dual) -> Dual:
 
 def divide_positive(n: Dual, d: Dual) -> Dual:
     """n / d for d > 0: (n / d)' = (n' d - n d') / d^2."""
-    value = rigid_cut._div_positive(n[0], d[0])
+    value = intervals.div_positive(n[0], d[0])
     numerator = _plus(_times(n[1], d[0]), _neg(_times(n[0], d[1])))
     low = np.maximum(np.asarray(d[0][0], dtype=float), 0.0)
     high = np.asarray(d[0][1], dtype=float)
@@ -186,15 +186,13 @@ def boxes(steps: Sequence[rigid_cut.Step], cut: str, lo: np.ndarray, hi: np.ndar
         if q == cut:
             continue
         out[q] = _mean_value(value, slope, at_middle[q], radius)
-        alive &= rigid_cut._clip(out[q], limits[q])[1]
+        alive &= intervals.clip(out[q], limits[q])[1]
     return out, alive
 
 
 def _middles(steps, cut: str, middle: np.ndarray) -> dict[str, np.ndarray]:
     """Every branch's floating closed form at the cells' middles, rows ``b * n + i``."""
-    from .branches import evaluate
-
-    e = evaluate(steps, cut, middle)
+    e = rigid_cut.branch_values(steps, cut, middle)
     return {q: v.ravel() for q, v in e.values.items()}
 
 
@@ -215,12 +213,12 @@ def _mean_value(value: Pair, slope: Pair, at_middle: np.ndarray, radius: np.ndar
 
 def _side_of_angle(a: float):
     """A constant side: (cos, sin, its angle), derivatives 0."""
-    c, s = rigid_cut._cos_sin((a, a))
+    c, s = intervals.cos_sin((a, a))
     return (c, (0.0, 0.0)), (s, (0.0, 0.0)), (a, a)
 
 
 def _step(step: rigid_cut.Step, duals: Mapping[str, Dual], n: int):
-    """One step on every row: each input pinned (``rigid_cut._pin``'s formulas), then
+    """One step on every row: each input pinned (``intervals.pin``'s formulas), then
     the triangle's two copies (``+|v|`` rows, then ``-|v|``) or the two-gon's one; the
     new variables' duals and which rows may close."""
     vertices = [[v.terms[0][0], v.terms[0][1], _constant(v.const)] for v in step.equation.vertices]
@@ -260,8 +258,8 @@ def _step(step: rigid_cut.Step, duals: Mapping[str, Dual], n: int):
 
 def _two_gon(sides, n: int):
     """A two-gon's angles (both pi, or the whole circle where a side may be 0 or pi:
-    ``rigid_cut._two_gon``) and which rows may close (its sides equal)."""
-    a, b = (s[2] if s[2] is not None else rigid_cut._acos(s[0][0])[0] for s in sides)
+    ``intervals.two_gon``) and which rows may close (its sides equal)."""
+    a, b = (s[2] if s[2] is not None else intervals.acos(s[0][0])[0] for s in sides)
     a, b = tuple(_each_row(v, n) for v in a), tuple(_each_row(v, n) for v in b)
     closes = (a[0] <= b[1] + CLOSING) & (b[0] <= a[1] + CLOSING)
     free = (np.minimum(a[0], b[0]) <= ROUNDING) | (np.maximum(a[1], b[1]) >= math.pi - ROUNDING)

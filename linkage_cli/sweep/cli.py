@@ -89,7 +89,7 @@ def sweep(file: str, varies: tuple[str, ...], samples: int | None, seed: int, ou
             _plot_column_known(column, plan)
     except LinkageError as exc:
         _fail(str(exc))
-    from ..cli import out as console
+    from ..show.console import out as console
 
     table, solved, seconds = _run_with_progress(plan, jobs, scheduler)
     rows = table.to_pylist()
