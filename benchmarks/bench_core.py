@@ -19,7 +19,7 @@ from scipy.spatial.transform import Rotation
 
 from linkage_cli.geometry.arcs import ArcSet
 from linkage_cli.geometry.equation import Factor, normalize
-from linkage_cli.solve import propagation
+from linkage_cli.solve import limits
 from linkage_cli.solve.propagation import solve_all
 
 FIG4 = [4.5, 3.5, 6.1, 1.1, 1.8]
@@ -39,7 +39,7 @@ def best_of(fn, repeat):
     (vertex sets by sides, sums of limits), as in a fresh process."""
     best = math.inf
     for _ in range(repeat):
-        propagation.clear_caches()
+        limits.clear_caches()
         start = time.perf_counter()
         fn()
         best = min(best, time.perf_counter() - start)

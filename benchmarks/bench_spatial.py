@@ -24,7 +24,7 @@ from scipy.optimize import least_squares
 
 from linkage_cli.mechanism import spec
 from linkage_cli.mechanism.closure import loop_matrix
-from linkage_cli.solve import forked, propagation
+from linkage_cli.solve import forked, limits
 from linkage_cli.solve.solver import solve
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -58,7 +58,7 @@ def cold_solve(mech, jobs: str, runs: int = 3):
     with the machine's minute."""
     best = None
     for _ in range(runs):
-        propagation.clear_caches()
+        limits.clear_caches()
         os.environ[forked.JOBS_VARIABLE] = jobs
         start = time.perf_counter()
         solution = solve(mech)

@@ -7,17 +7,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from linkage_cli.geometry.arcs import TAU, ArcSet
-from linkage_cli.solve.propagation import (
-    Candidate,
-    _boxes,
-    _sets_meet_limits,
-    _without,
-    feasible,
-    project,
-    solve_all,
-    vertex_limit,
-    witness,
-)
+from linkage_cli.solve.feasibility import _sets_meet_limits, feasible, slot_boxes
+from linkage_cli.solve.limits import vertex_limit
+from linkage_cli.solve.propagation import Candidate, _without, project, solve_all
+from linkage_cli.solve.witness import witness
 
 from .oracles.spherical import (
     RawFactor,
@@ -240,7 +233,7 @@ def test_dropping_a_candidate_merges_its_gaps_open_if_either_was():
 @settings(max_examples=80, derandomize=True, deadline=None)
 @given(st.data())
 def test_the_fast_pruning_of_strata_is_the_box_test(data):
-    """``_sets_meet_limits`` (no sets built) says what ``_boxes`` says, on random
+    """``_sets_meet_limits`` (no sets built) says what ``slot_boxes`` says, on random
     equations and on their pinnings at limit ends, where the strata are."""
     raw = data.draw(raw_equations(min_vars=3, max_vars=7))
     names = [f.var for f in raw if f.var]
@@ -253,4 +246,4 @@ def test_the_fast_pruning_of_strata_is_the_box_test(data):
     for e in equations:
         if e.n == 0 or e.planar or e.has_slides or any(s >= math.pi - 1e-12 for s in e.sides):
             continue
-        assert _sets_meet_limits(e, limits) == (_boxes(e, limits) is not None)
+        assert _sets_meet_limits(e, limits) == (slot_boxes(e, limits) is not None)

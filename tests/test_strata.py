@@ -1,5 +1,5 @@
 """The strata built level by level (``strata``) hold every stratum of the walk one at a
-time (``propagation._strata``): a stratum missing would lose the end points it gives."""
+time (``feasibility.each_stratum``): a stratum missing would lose the end points it gives."""
 
 import math
 
@@ -9,7 +9,8 @@ from hypothesis import strategies as st
 from linkage_cli.geometry.arcs import ArcSet
 from linkage_cli.geometry.equation import Factor, _pin_between_sides, normalize
 from linkage_cli.solve import strata
-from linkage_cli.solve.propagation import _binding, _boxes, _key, _pinned_strata, _strata, slots
+from linkage_cli.solve.feasibility import binding_slots, each_stratum, pinned_strata, slot_boxes
+from linkage_cli.solve.limits import slot_key, slots
 
 from .oracles.strategies import limits_for, raw_equations, to_arcsets, to_equation
 
@@ -29,18 +30,18 @@ def _same(a, b, tol=1e-9):
 
 
 def assert_holds_every_stratum(eq, limits):
-    boxes = _boxes(eq, limits)
+    boxes = slot_boxes(eq, limits)
     if boxes is None or not strata.applies(eq):
         return []
-    names = [_key(eq, slot) for slot in slots(eq)]
-    keys = [names[i] for i in _binding(boxes)]
+    names = [slot_key(eq, slot) for slot in slots(eq)]
+    keys = [names[i] for i in binding_slots(boxes)]
     walked = []
 
     def subtree(parent, slot, value, rest):
         walked.append(value)
-        return _pinned_strata(parent, limits, slot, value, rest)
+        return pinned_strata(parent, limits, slot, value, rest)
 
-    one_by_one = [_shape(s) for s in _strata(eq, limits, keys)]
+    one_by_one = [_shape(s) for s in each_stratum(eq, limits, keys)]
     batched = [_shape(s) for s in strata.Batch(eq, limits, keys, subtree).equations()]
     for shape in one_by_one:
         assert any(_same(shape, other) for other in batched), shape

@@ -27,9 +27,12 @@ from ..geometry.arcs import ATOL, TAU, ArcSet
 from ..geometry.equation import Equation, Vertex
 from ..mechanism.errors import UnsupportedMechanism
 from . import cut_rows, rigid_cut
+from .feasibility import feasible
 from .forked import halves
+from .limits import rigid_feasible
 from .polish import polish
-from .propagation import feasible, project, rigid_feasible, solve_some, witness
+from .propagation import project, solve_some
+from .witness import witness
 
 Domains = dict[str, ArcSet]
 

@@ -23,373 +23,44 @@ set of angles), a limit, and pinning; strata pin binding slides too.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Iterator, Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
-from functools import lru_cache
 
 import numpy as np
 
-from ..geometry import equation as equation_module
 from ..geometry.arcs import ATOL, TAU, ArcSet, IntervalSet, wrap_angle
 from ..geometry.equation import (
-    SIDE_ATOL,
     Equation,
-    closes,
-    exterior_range,
-    polygon_closes,
     slide_set,
     vertex_set,
 )
-from . import strata
-from .polish import polish
+from .feasibility import (
+    binding_slots,
+    descends,
+    each_stratum,
+    feasible,
+    slot_boxes,
+    strata_batch,
+    within_limits,
+)
+from .limits import (
+    Box,
+    Limits,
+    PointSet,
+    Slot,
+    pin_slot,
+    rigid_feasible,
+    slot_key,
+    slot_limit,
+    slot_named,
+    slot_set,
+    slots,
+)
 from .sampling import (
     DESCENT_STARTS,
-    descend,
     descend_within,
-    sample_solutions,
     start_pieces,
 )
-
-Limits = Mapping[str, ArcSet | IntervalSet]
-Slot = tuple[str, int]  # ("v", k): the angle of vertex k; ("s", k): the length of slide k
-PointSet = ArcSet | IntervalSet
-
-
-def slots(eq: Equation) -> list[Slot]:
-    """The equation's variable places: its vertices, then its slides."""
-    if eq.n == 0:
-        return []
-    return [("v", k) for k in range(eq.n)] + [("s", k) for k, sl in enumerate(eq.slides) if sl]
-
-
-def _key(eq: Equation, slot: Slot) -> str:
-    """A variable of the slot: it names the slot across pinnings."""
-    kind, k = slot
-    return (eq.vertices[k] if kind == "v" else eq.slides[k]).variables[0]
-
-
-def slot_named(eq: Equation, key: str) -> Slot | None:
-    if eq.n == 0:
-        return None
-    if eq.slides:
-        k = eq.slide_of(key)
-        if k is not None:
-            return ("s", k)
-    k = eq.vertex_index.get(key)
-    return None if k is None else ("v", k)
-
-
-def slot_set(eq: Equation, slot: Slot) -> PointSet:
-    kind, k = slot
-    return vertex_set(eq, k) if kind == "v" else slide_set(eq, k)
-
-
-def slot_limit(eq: Equation, slot: Slot, limits: Limits) -> PointSet:
-    kind, k = slot
-    return vertex_limit(eq, k, limits) if kind == "v" else slide_limit(eq, k, limits)
-
-
-def pin_slot(eq: Equation, slot: Slot, value: float) -> Equation:
-    kind, k = slot
-    return eq.pin_vertex(k, value) if kind == "v" else eq.pin_slide(k, value)
-
-
-def slide_limit(eq: Equation, k: int, limits: Limits) -> IntervalSet:
-    """Limit of the length of slide k: ``c + s * L_q``."""
-    slide = eq.slides[k]
-    ((name, sign),) = slide.terms
-    lim = limits.get(name)
-    if lim is None or lim.is_full():
-        return IntervalSet.real_line()
-    return lim.scale(sign).shift(slide.const)
-
-
-def rigid_feasible(eq: Equation, limits: Limits) -> bool:
-    """Whether an equation without vertices closes within the limits (a slide left
-    in it must then have length 0)."""
-    if not eq.rigid_closes:
-        return False
-    return all(slide_limit(eq, k, limits).contains(0.0) for k, sl in enumerate(eq.slides) if sl)
-
-
-def vertex_limit(eq: Equation, k: int, limits: Limits) -> ArcSet:
-    """Limit of the angle of vertex k: ``c + sum(s * L_q)`` (Minkowski sum)."""
-    vertex = eq.vertices[k]
-    if len(vertex.terms) == 1:  # most vertices: one variable's limit, turned
-        ((name, sign),) = vertex.terms
-        lim = limits.get(name)
-        if lim is None or lim.is_full():
-            return ArcSet.full()
-        return _turned(lim, sign, vertex.const)
-    signed = []
-    for name, sign in vertex.terms:
-        lim = limits.get(name)
-        if lim is None or lim.is_full():
-            return ArcSet.full()
-        signed.append((sign, lim))
-    return _signed_sum(tuple(signed)).shift(vertex.const)
-
-
-@lru_cache(maxsize=1 << 14)
-def _turned(lim: ArcSet, sign: int, const: float) -> ArcSet:
-    """``sign * L + const`` (cached: a vertex keeps its constant in most strata)."""
-    return lim.affine(sign, const)
-
-
-@lru_cache(maxsize=4096)
-def _signed_sum(signed: tuple[tuple[int, ArcSet], ...]) -> ArcSet:
-    """``sum(s * L)`` over (s, L) pairs (cached: the same vertices recur across strata)."""
-    total = ArcSet.point(0.0)
-    for sign, lim in signed:
-        total = total.minkowski_sum(lim.affine(sign, 0.0))
-    return total
-
-
-Box = tuple[PointSet, PointSet, PointSet]  # (S_k, L_k, S_k & L_k)
-
-
-def _boxes(eq: Equation, limits: Limits) -> list[Box] | None:
-    """``(S_k, L_k, S_k & L_k)`` of every slot (``slots``), or None when some
-    ``S_k & L_k`` is empty."""
-    if not closes(eq):
-        return None
-    boxes = []
-    for slot in slots(eq):
-        s = slot_set(eq, slot)
-        lim = slot_limit(eq, slot, limits)
-        both = s if lim.is_full() else s & lim
-        if both.is_empty():
-            return None
-        boxes.append((s, lim, both))
-    return boxes
-
-
-def _binding(boxes: list[Box]) -> list[int]:
-    """Slots whose limit actually cuts their solution set."""
-    return [k for k, (s, lim, both) in enumerate(boxes) if both != s]
-
-
-def feasible(eq: Equation, limits: Limits, descents: bool = True) -> bool:
-    """Whether the equation has a solution with every variable within its limits.
-
-    Exact decision (see module docstring).  With a binding vertex i, a
-    solution exists iff the projection onto i meets L_i; that closed set, if
-    non-empty, contains one of its boundary points, which is either an end
-    point of L_i or an end point of S_i in some stratum.  Each such point is
-    pinned and decided recursively (pinned equations have fewer variables).
-    Descents (``_evidence``) are tried first at the top only: where they find
-    nothing, the pinned equations of the search are at the edges of the limits
-    and descents there found nothing either (measured on the 7-joint loop).
-    """
-    if eq.n == 0:
-        return rigid_feasible(eq, limits)
-    configurations = eq.triangle_configurations
-    if configurations is not None:
-        return bool(_within_limits(eq, configurations, limits))
-    boxes = _boxes(eq, limits)
-    if boxes is None:
-        return False
-    binding = _binding(boxes)
-    if not binding or (descents and len(_evidence(eq, boxes))):
-        return True
-    if _greedy_proof(eq, limits, boxes):
-        return True
-    places = slots(eq)
-    for k, (_, _, both) in enumerate(boxes):
-        if both.is_finite_points():
-            return any(feasible(pin_slot(eq, places[k], lo), limits, False) for lo, _ in both)
-    i = min(binding, key=lambda k: len(boxes[k][1].endpoints()))
-    s_i, lim_i, _ = boxes[i]
-    for e in lim_i.endpoints():
-        if s_i.contains(e) and feasible(pin_slot(eq, places[i], e), limits, False):
-            return True
-    key = _key(eq, places[i])
-    others = [_key(eq, places[k]) for k in binding if k != i]
-    walked: Iterable[Equation] = _strata(eq, limits, others)
-    batch = _batch(eq, limits, others)
-    if batch is not None:
-        for _, check in batch.ends(i, boxes[i][2]):
-            if check is None:  # a rigid triangle's configuration within every limit
-                return True
-            stratum, st, end, _, _ = check
-            if feasible(pin_slot(stratum, st, end), limits, False):
-                return True
-        walked = batch.walked
-    for stratum in walked:
-        si = slot_named(stratum, key)
-        if si is None:
-            continue
-        for c in slot_set(stratum, si).endpoints():
-            if slot_limit(stratum, si, limits).contains(c) and feasible(
-                pin_slot(stratum, si, c), limits, False
-            ):
-                return True
-    return False
-
-
-def _within_limits(eq: Equation, configurations, limits: Limits) -> list[tuple[float, ...]]:
-    """The configurations (vertex angles of ``eq``) whose every angle is within its limit
-    (a vertex ``v = s*q + c`` of one variable: ``q = s*(v - c)`` within q's limit)."""
-    return [angles for angles in configurations
-            if all(_angle_within(eq, k, v, limits) for k, v in enumerate(angles))]
-
-
-def _angle_within(eq: Equation, k: int, angle: float, limits: Limits) -> bool:
-    vertex = eq.vertices[k]
-    if len(vertex.terms) != 1:
-        return vertex_limit(eq, k, limits).contains(angle)
-    ((name, sign),) = vertex.terms
-    lim = limits.get(name)
-    return lim is None or lim.contains(sign * (angle - vertex.const))
-
-
-def _may_hold(eq: Equation, limits: Limits) -> bool:
-    """False when ``eq`` surely has no solution within the limits: a rigid triangle
-    none of whose configurations is within them, or some vertex (or slide) whose
-    solution set misses its limit (``_boxes``, or ``_sets_meet_limits``)."""
-    configurations = eq.triangle_configurations
-    if configurations is not None:
-        return bool(_within_limits(eq, configurations, limits))
-    if eq.planar or eq.has_slides or any(side >= math.pi - SIDE_ATOL for side in eq.sides):
-        return _boxes(eq, limits) is not None
-    return _sets_meet_limits(eq, limits)
-
-
-def _sets_meet_limits(eq: Equation, limits: Limits) -> bool:
-    """Whether a spherical polygon (no slides, no side of pi) closes and every
-    vertex's solution set meets its limit; ``_boxes(eq, limits) is not None``
-    without building the sets.
-
-    With ``S_k = {inner <= |v| <= outer}`` and the vertex ``v = s*q + c`` of one
-    variable, S_k meets ``s*L_q + c`` iff L_q meets ``[d - outer, d - inner]`` or
-    ``[d + inner, d + outer]``, ``d = -s*c`` (as ``q = s*(v - c)``).
-    """
-    if not polygon_closes(eq.sides):
-        return False
-    for k, vertex in enumerate(eq.vertices):
-        reach = exterior_range(eq, k)
-        if reach is None:
-            return False
-        inner, outer = reach
-        if len(vertex.terms) != 1:
-            if (vertex_set(eq, k) & vertex_limit(eq, k, limits)).is_empty():
-                return False
-            continue
-        ((name, sign),) = vertex.terms
-        lim = limits.get(name)
-        if lim is None:
-            continue
-        d = -sign * vertex.const
-        if not (lim.meets_arc(d - outer, d - inner) or lim.meets_arc(d + inner, d + outer)):
-            return False
-    return True
-
-
-#: fewest vertices for which Gauss-Newton descents are tried (with four they, like
-#: samples, cost more than the exact searches they spare: measured on the six-bar
-#: and cyclohexane)
-DESCENT_VERTICES = 5
-
-
-def _descends(eq: Equation) -> bool:
-    """Whether Gauss-Newton descents are tried: spherical equations without slides
-    of DESCENT_VERTICES or more vertices (smaller ones rarely profit)."""
-    return not eq.planar and not eq.has_slides and eq.n >= DESCENT_VERTICES
-
-
-def _evidence(eq: Equation, boxes: list[Box]):
-    """Verified solutions within the limits tried before the exact decision: Gauss-Newton
-    descents (``sampling.descend``) where ``_descends``, else none.  (Random samples
-    are rarely within every limit: about 1 in 150 in a 7-joint loop.)"""
-    if not _descends(eq):
-        return ()
-    return descend(eq.sides, [both for _, _, both in boxes], [lim for _, lim, _ in boxes],
-                   enough=1)
-
-
-def sampled_solutions(eq: Equation, limits: Limits, count: int) -> list[dict[str, float]]:
-    """Verified solutions within the limits drawn at random (``sampling``), as the
-    variables' values; none for planar equations, slides and fewer than four vertices."""
-    boxes = _boxes(eq, limits)
-    if boxes is None or eq.planar or eq.has_slides or eq.n < 4:
-        return []
-    rows = sample_solutions(eq.sides, [both for _, _, both in boxes],
-                            [lim for _, lim, _ in boxes], count)
-    out = []
-    for row in rows:
-        values: dict[str, float] = {}
-        for vertex, angle in zip(eq.vertices, row):
-            values.update(split_compound(vertex.terms, float(angle) - vertex.const, limits))
-        out.append(values)
-    return out
-
-
-def _greedy_proof(eq: Equation, limits: Limits, boxes) -> bool:
-    """True when pinning binding vertices at the middle of their boxes reaches an
-    equation whose limits no longer bind (then every solution of it is within
-    the limits: a proof of feasibility).  False proves nothing."""
-    current = eq
-    while True:
-        binding = _binding(boxes)
-        if not binding:
-            return True
-        k = min(binding, key=lambda i: boxes[i][2].measure())
-        current = pin_slot(current, slots(current)[k], boxes[k][2].midpoint_of_largest())
-        if current.n == 0:
-            return rigid_feasible(current, limits)
-        boxes = _boxes(current, limits)
-        if boxes is None:
-            return False
-
-
-#: fewest vertices for which the strata of the candidates, and of a feasibility
-#: search, are built at once (``strata.Batch``) instead of one at a time.  With
-#: fewer they are too few to pay for numpy (cyclohexane's solve takes 15 % more
-#: instructions when four-vertex equations batch theirs); a search gives up
-#: stopping at its first stratum that succeeds, which pays where strata are many
-#: (in (ii)'s proofs that a gap is out, 8 ms instead of 11)
-BATCH_VERTICES = 6
-
-
-def _batch(eq: Equation, limits: Limits, keys: list[str]) -> strata.Batch | None:
-    """``_strata`` at once (``strata.Batch``), the rows that leave the batch walked;
-    None below BATCH_VERTICES or where the batch does not apply."""
-    if eq.n < BATCH_VERTICES or not strata.applies(eq):
-        return None
-    return strata.Batch(eq, limits, keys, lambda parent, slot, value, rest: (
-        _pinned_strata(parent, limits, slot, value, rest)))
-
-
-def _strata(eq: Equation, limits: Limits, keys: list[str]) -> Iterator[Equation]:
-    """``eq`` and every equation obtained by pinning a subset of the vertices named
-    by ``keys`` at end points of their limits, skipping those with no solution
-    inside the limits (``_may_hold``: their refinements have none either).  A rigid
-    triangle is not refined: pinning one of its vertices keeps a subset of its
-    configurations and adds no end point."""
-    yield eq
-    if eq.triangle_configurations is not None:
-        return
-    for idx, key in enumerate(keys):
-        slot = slot_named(eq, key)
-        if slot is None:
-            continue
-        s = slot_set(eq, slot)
-        for e in slot_limit(eq, slot, limits).endpoints():
-            if s.contains(e):
-                yield from _pinned_strata(eq, limits, slot, e, keys[idx + 1 :])
-
-
-def _pinned_strata(eq: Equation, limits: Limits, slot: Slot, value: float,
-                   keys: list[str]) -> Iterator[Equation]:
-    """``_strata`` of ``eq`` pinned at ``value``, or none when it surely has no
-    solution within the limits."""
-    pinned = pin_slot(eq, slot, value)
-    if pinned.n == 0:
-        if rigid_feasible(pinned, limits):
-            yield pinned
-    elif _may_hold(pinned, limits):
-        yield from _strata(pinned, limits, keys)
-
 
 #: how far inside its other limits a stratum's configuration must be to open a gap
 INTERIOR_MARGIN = 1e-7
@@ -442,15 +113,15 @@ def _candidates(eq: Equation, limits: Limits) -> list[list[Candidate]]:
     lie between gaps that are in (opened by verified solutions, or tested),
     where they need no test at all (``_settle_pending``).
     """
-    boxes = _boxes(eq, limits)
+    boxes = slot_boxes(eq, limits)
     assert boxes is not None
     places = slots(eq)
     lazy = not eq.has_slides
     out = [[Candidate(e) for e in lim.endpoints()] for _, lim, _ in boxes]
-    names = [_key(eq, slot) for slot in places]
-    keys = [names[i] for i in _binding(boxes)]
-    walked: Iterable[Equation] = _strata(eq, limits, keys)
-    batch = _batch(eq, limits, keys)
+    names = [slot_key(eq, slot) for slot in places]
+    keys = [names[i] for i in binding_slots(boxes)]
+    walked: Iterable[Equation] = each_stratum(eq, limits, keys)
+    batch = strata_batch(eq, limits, keys)
     if batch is not None:  # in numpy, but the rows that leave the batch
         for k, (_, _, box) in enumerate(boxes):
             out[k] += [Candidate(a, pending=[] if check is None else [check])
@@ -458,7 +129,7 @@ def _candidates(eq: Equation, limits: Limits) -> list[list[Candidate]]:
         walked = batch.walked
     for stratum in walked:
         configurations = stratum.triangle_configurations
-        inside = None if configurations is None else _within_limits(stratum, configurations, limits)
+        inside = None if configurations is None else within_limits(stratum, configurations, limits)
         for k, slot in enumerate(places):
             st = slot_named(stratum, names[k])
             if st is None:
@@ -468,7 +139,7 @@ def _candidates(eq: Equation, limits: Limits) -> list[list[Candidate]]:
             else:
                 out[k].extend(_stratum_ends(eq, slot, stratum, st, limits, boxes[k][2], lazy))
     found = [_dedupe(c, circular=slot[0] == "v") for c, slot in zip(out, places)]
-    if _descends(eq) and eq.n >= AIMED_VERTICES:
+    if descends(eq) and eq.n >= AIMED_VERTICES:
         aimed = _aimed_descents(eq, boxes, found)
         for k, cands in enumerate(found):
             _open_sampled_gaps(cands, aimed[:, k])
@@ -746,13 +417,13 @@ def project_slot(eq: Equation, limits: Limits, slot: Slot,
     anyway: a gap inside it is taken as in without a test, so the result S' is
     only guaranteed to satisfy ``S <= S' <= S | known``.
     """
-    boxes = _boxes(eq, limits)
+    boxes = slot_boxes(eq, limits)
     circular = slot[0] == "v"
     if boxes is None:
         return ArcSet.empty() if circular else IntervalSet.empty()
     index = slots(eq).index(slot)
     box = boxes[index][2]
-    binding = _binding(boxes)
+    binding = binding_slots(boxes)
     if not binding or binding == [index]:
         return box
     cands = (candidates or _candidates(eq, limits))[index]
@@ -851,130 +522,6 @@ def _spare(eq: Equation, variable: str, known: ArcSet | None) -> ArcSet | None:
     return known.affine(sign, vertex.const)
 
 
-def split_compound(terms, total: float, limits: Limits) -> dict[str, float]:
-    """Values of the variables of a compound vertex with ``sum(s*q) = total``, within limits."""
-    values: dict[str, float] = {}
-    remaining = total
-    for idx, (q, s) in enumerate(terms):
-        rest = ArcSet.point(0.0)
-        for q2, s2 in terms[idx + 1 :]:
-            rest = rest.minkowski_sum(limits.get(q2, ArcSet.full()).affine(s2, 0.0))
-        own = limits.get(q, ArcSet.full())
-        if idx == len(terms) - 1:
-            value = wrap_angle(s * remaining)
-        else:
-            allowed = own & rest.negate().shift(remaining).affine(s, 0.0)
-            value = allowed.midpoint_of_largest()
-        values[q] = value
-        remaining -= s * value
-    return values
-
-
-def witness(eq: Equation, limits: Limits) -> dict[str, float] | None:
-    """One solution within the limits, or None.
-
-    When the exact construction fails and some limits are single values (fixed
-    joints, or a value asked for) or arcs narrower than NARROW, a value that
-    close to a flat (singular) configuration or an isolated solution is only
-    known to rounding.  Then a rough solution is built
-    with those values widened by a growing room (POLISH_ROOMS, starting at ATOL,
-    the membership tolerance of arc sets) and polished by Gauss-Newton onto the
-    exact values (for a narrow arc, its value nearest the rough one: hypothesis
-    found an end point whose 8e-9 band the rough solutions all left); it is
-    accepted only when it closes within every limit.  With
-    no narrow limit, all limits are widened so (wider limits can still touch
-    at an isolated configuration, where the construction meets rounding too).
-    """
-    found = _construct(eq, limits)
-    if found is not None:
-        return found
-    narrow = {q: lim for q, lim in limits.items() if lim.measure() < NARROW}
-    # without narrow limits, limits that touch at an isolated configuration: widen them all
-    widen = narrow or {q: lim for q, lim in limits.items() if not lim.is_full()}
-    for room in POLISH_ROOMS:
-        rough = _construct(eq, {**limits, **{q: lim.widened(room) for q, lim in widen.items()}})
-        if rough is None:
-            continue
-        targets = {q: _nearest(lim, rough[q]) for q, lim in narrow.items()}
-        polished = polish([eq], rough, targets, limits)
-        if polished is not None and all(lim.contains(polished[q]) for q, lim in limits.items()):
-            return polished
-    return None
-
-
-def _nearest(lim: ArcSet, value: float) -> float:
-    """The value of ``lim`` nearest ``value``: itself when inside, else an end point."""
-    if lim.contains(value, 0.0):
-        return value
-    return min(lim.endpoints(), key=lambda e: lim.distance(e, value))
-
-
-#: how far from asked-for values the rough configurations of the polishing fallback may be
-POLISH_ROOMS = (ATOL, 1e-6, 1e-4, 1e-2)
-#: the value a vertex free to turn fully takes in a witness: not 0 or pi, where
-#: symmetric designs (parallelograms, equal sides) are flat and singular
-GENERIC_ANGLE = 1.0
-#: limits narrower than this are widened for the rough configuration of that fallback
-NARROW = 1e-6
-
-
-def _construct(eq: Equation, limits: Limits) -> dict[str, float] | None:
-    """One solution within the limits (§3's constructive procedure), or None.
-
-    Vertices are fixed one at a time.  While some limit binds, the most
-    constrained binding vertex goes to the middle of its box if the exact
-    decision says that it, and values INTERIOR_MARGIN to either side, still
-    extend to a solution (a value on the edge of the projection leaves an
-    ill-conditioned, isolated rest), else to the middle of the longest arc of
-    its exact projection.  Once no limit binds, any value of a
-    solution set extends to a solution.  So the procedure never backtracks.
-    """
-    values: dict[str, float] = {}
-    current = eq
-    for k in [k for k, sl in enumerate(eq.slides) if sl]:  # slides first, while vertices remain
-        if current.n == 0:
-            break
-        lengths = project_slot(current, limits, ("s", k))
-        if lengths.is_empty():
-            return None
-        length = lengths.midpoint_of_largest()
-        slide = current.slides[k]
-        ((q, sign),) = slide.terms
-        values[q] = sign * (length - slide.const)
-        current = current.pin_slide(k, length)
-    while current.n > 0:
-        boxes = _boxes(current, limits)
-        if boxes is None:
-            return None
-        binding = _binding(boxes)
-        if binding:
-            k = min(binding, key=lambda i: boxes[i][2].measure())
-            angle = boxes[k][2].midpoint_of_largest()
-            if not all(feasible(current.pin_vertex(k, angle + d), limits)
-                       for d in (0.0, -INTERIOR_MARGIN, INTERIOR_MARGIN)):
-                allowed = project_vertex(current, limits, k)
-                if allowed.is_empty():
-                    return None
-                angle = allowed.midpoint_of_largest()
-        else:
-            k = 0
-            free = boxes[0][0]
-            angle = GENERIC_ANGLE if free.is_full() else free.midpoint_of_largest()
-        vertex = current.vertices[k]
-        values.update(split_compound(vertex.terms, angle - vertex.const, limits))
-        current = current.pin_vertex(k, angle)
-    return values if current.rigid_closes else None
-
-
-def clear_caches() -> None:
-    """Empty the core's module-level caches (closed-form vertex sets of planar
-    equations and sides of pi, turned limits, sums of limits): a solve after it runs
-    as in a fresh process (benchmarks)."""
-    equation_module._cached_vertex_set.cache_clear()
-    _turned.cache_clear()
-    _signed_sum.cache_clear()
-
-
 def solve_all(eq: Equation, limits: Limits) -> dict[str, ArcSet]:
     """Projection onto every variable of the equation."""
     return solve_some(eq, limits, eq.variables)
@@ -986,12 +533,12 @@ def solve_some(eq: Equation, limits: Limits, variables,
     variable, a set the caller unites the projection with (``project_slot``)."""
     if not variables:
         return {}
-    boxes = _boxes(eq, limits)
+    boxes = slot_boxes(eq, limits)
     if boxes is None:
         return {q: ArcSet.empty() for q in variables}
-    candidates = _candidates(eq, limits) if _binding(boxes) else None
+    candidates = _candidates(eq, limits) if binding_slots(boxes) else None
     known = known or {}
-    if candidates is not None and _descends(eq) and eq.n >= AIMED_VERTICES:
+    if candidates is not None and descends(eq) and eq.n >= AIMED_VERTICES:
         _open_settled_gaps(eq, boxes, candidates, limits, {
             eq.vertex_of(q): _spare(eq, q, known.get(q)) for q in variables})
     return {q: project(eq, limits, q, candidates, known.get(q)) for q in variables}

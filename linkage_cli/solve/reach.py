@@ -31,7 +31,9 @@ from ..geometry.equation import Equation, closes, vertex_set
 from .cut_rows import distinct
 from .forked import halves
 from .graph import ISOLATED, shared_variables
-from .propagation import rigid_feasible, solve_all, witness
+from .limits import rigid_feasible
+from .propagation import solve_all
+from .witness import witness
 
 Domains = Mapping[str, ArcSet | IntervalSet]
 #: a reached value's configuration must close every loop to this (as witnesses do)
@@ -105,7 +107,7 @@ def configuration(equations: Sequence[Equation], combo: Mapping[str, float], own
                   q: str | None = None, value: float | None = None) -> dict[str, float] | None:
     """Every variable's value along the trajectory ``combo`` (shared values), with the
     private variable ``q`` at ``value``: each equation pinned at its shared values
-    and closed by ``propagation.witness``.  None when one does not close."""
+    and closed by ``witness.witness``.  None when one does not close."""
     values = dict(combo)
     for eq in equations:
         pinned = eq.pin({p: combo[p] for p in eq.variables if p in combo})

@@ -6,7 +6,7 @@ joints are limited.
 
 A verified solution within every limit proves that the equation is feasible
 and that each of its values lies in the projection onto its vertex.  The
-exact decision procedure (``propagation.feasible``) is needed only where
+exact decision procedure (``feasibility.feasible``) is needed only where
 such evidence is missing: where no solution exists, or in thin regions.
 
 Sampling (vectorised): the angles of all vertices but three are drawn

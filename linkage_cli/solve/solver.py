@@ -28,9 +28,9 @@ from ..mechanism.prismatic import configurations as prismatic_configurations
 from ..mechanism.prismatic import prismatic_joints, stroke_bounds
 from ..mechanism.reduction import mechanism_equations
 from . import budget, cut_rows, graph, reach, rigid_cut
+from .feasibility import sampled_solutions
 from .forked import meanwhile
 from .polish import polish
-from .propagation import sampled_solutions
 from .reach import Trajectory
 
 

@@ -1,12 +1,12 @@
 """Every stratum of a spherical equation at once, level by level (numpy).
 
-A *stratum* (``propagation._strata``) is the equation with a subset of its
+A *stratum* (``feasibility.each_stratum``) is the equation with a subset of its
 binding vertices pinned at end points of their limits.  ``propagation`` walks
 them one at a time; for the candidates of a projection it needs them all (and
 so does a search that proves an equation infeasible), and here each level
 (strata with the same number of pinned vertices) is computed in one batch: the
 pinnings, the closure test and the exterior ranges of every vertex, and the
-pruning test of ``propagation._may_hold``.  ``Batch.ends`` then gives the
+pruning test of ``feasibility.may_hold``.  ``Batch.ends`` then gives the
 candidate end points of a vertex's projection from all of them at once; an end
 of a four-vertex stratum is dropped there when pinning the stratum at it leaves
 a rigid triangle none of whose configurations is within the limits (the test
@@ -162,7 +162,7 @@ Subtree = Callable[[Equation, tuple[str, int], float, list[str]], Iterable[Equat
 
 class Batch:
     """Every stratum of ``eq`` under ``limits`` pinning ``keys`` (the strata
-    ``propagation._strata`` yields, or a superset), level by level.  A row that
+    ``feasibility.each_stratum`` yields, or a superset), level by level.  A row that
     leaves the batch is pinned and walked by ``subtree(parent, slot, angle, keys
     left)``; what that yields is ``walked``."""
 
@@ -267,7 +267,7 @@ class Batch:
     def _children(self, level: _Level, keys: Sequence[str], subtree: Subtree
                   ) -> _Level | None:
         """The next level: every row pinned at each end point of the limit of each
-        key from its ``start`` on that its set holds, kept where ``_may_hold``
+        key from its ``start`` on that its set holds, kept where ``may_hold``
         would keep it (rows whose pinning is not ordinary are walked instead)."""
         picked = []  # per key: (rows, places, angles, next keys)
         for i, v in enumerate(self.key_vertex):
@@ -354,7 +354,7 @@ def _set_ends(level: _Level, rows, at):
 
 
 def _may_hold_all(level: _Level, signs, limits, terms) -> np.ndarray:
-    """``propagation._may_hold`` of every row: the polygon closes, and every vertex's
+    """``feasibility.may_hold`` of every row: the polygon closes, and every vertex's
     set meets its limit (for a triangle: one of its two configurations is within
     every limit)."""
     n = level.ids.shape[1]
