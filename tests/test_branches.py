@@ -99,11 +99,11 @@ def assert_boxes_hold_every_configuration(mech, width: float, seed: int) -> int:
     mean-value box over the cell (``slopes.boxes``), which is alive."""
     from linkage_cli.geometry.arcs import ArcSet
     from linkage_cli.mechanism.reduction import mechanism_equations
-    from linkage_cli.solve import branches, graph, rigid_cut, slopes
+    from linkage_cli.solve import branches, cycles, rigid_cut, slopes
 
     reduced = mechanism_equations(mech)
     equations = list(reduced.equations)
-    cuts = graph.cut_variables(equations)
+    cuts = cycles.cut_variables(equations)
     if len(cuts) != 1 or (steps := rigid_cut.plan(equations, cuts[0])) is None:
         return 0
     cut = cuts[0]

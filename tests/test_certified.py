@@ -52,10 +52,10 @@ def test_a_chain_of_eleven_four_bars_assembles_with_a_verified_witness():
 def test_no_witness_and_no_proof_is_undecided_exit_3(monkeypatch, tmp_path):
     """Where no configuration is found and nothing proves there is none, the answer is
     'undecided' (exit 3), with the sets as outer enclosures, never 'no'."""
-    from linkage_cli.solve import graph
+    from linkage_cli.solve import cycles, graph
 
     monkeypatch.setattr(graph, "tree_witness", lambda *a, **k: None)
-    monkeypatch.setattr(graph, "mechanism_witness", lambda *a, **k: None)
+    monkeypatch.setattr(cycles, "mechanism_witness", lambda *a, **k: None)
     path = tmp_path / "chain.yaml"
     path.write_text(four_bar_chain(2))
     result = CliRunner().invoke(main, ["solve", str(path)])

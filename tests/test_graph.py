@@ -10,7 +10,7 @@ import pytest
 from linkage_cli.geometry.arcs import ArcSet
 from linkage_cli.mechanism import spec
 from linkage_cli.mechanism.reduction import mechanism_equations
-from linkage_cli.solve import graph
+from linkage_cli.solve import cycles, graph
 from linkage_cli.solve.solver import solve
 
 from .oracles.mechanism import closure_residual, solutions
@@ -31,14 +31,14 @@ def arc_witness(equations, sets, limits, name, lo, hi):
     """The solver's whole-mechanism witness with ``name`` in [lo, hi]; the
     domains are widened by the solver's proof margin when the exact ones fail
     (the end points of an enclosure of an isolated value are known to rounding)."""
-    margin = graph.PROOF_MARGIN
+    margin = cycles.PROOF_MARGIN
     widened = {q: v.widened(margin) for q, v in sets.items()}
     kind = type(sets[name])
     for doms, piece in ((sets, kind.closed(lo, hi)),
                         (widened, kind.closed(lo - margin, hi + margin))):
         narrowed = graph.propagate(equations, {**doms, name: piece})
         if narrowed is not None:
-            w = graph.mechanism_witness(equations, narrowed, limits={**limits, name: piece})
+            w = cycles.mechanism_witness(equations, narrowed, limits={**limits, name: piece})
             if w is not None:
                 return w
     return None
@@ -57,12 +57,12 @@ def assert_every_arc_has_a_witness(mechanism, sets, auxiliary=None):
     for name, s in joint_sets.items():
         for lo, hi in s:
             arc = type(s).closed(lo, hi)
-            w = next((w for w in found if arc.contains(w[name], 2 * graph.PROOF_MARGIN)), None)
+            w = next((w for w in found if arc.contains(w[name], 2 * cycles.PROOF_MARGIN)), None)
             if w is None:
                 w = arc_witness(equations, sets, limits, name, lo, hi)
             assert w is not None, (name, lo, hi)
             assert closure_residual(mechanism, w) < 1e-9
-            assert arc.contains(w[name], 2 * graph.PROOF_MARGIN)
+            assert arc.contains(w[name], 2 * cycles.PROOF_MARGIN)
             for q, v in w.items():
                 assert limits[q].contains(v, 1e-9)
             found.append(w)
@@ -163,7 +163,7 @@ def verified_configurations_at(mechanism, equations, domains, x, p):
     private joint (``reach``)."""
     from linkage_cli.solve import reach
 
-    exact = graph.shared_domains_at(equations, domains, x, p, 1e-9, domains)
+    exact = cycles.shared_domains_at(equations, domains, x, p, 1e-9, domains)
     if exact is None:
         return []
     found = []
@@ -189,7 +189,7 @@ def test_a_thin_block_of_the_cut_keeps_what_its_points_reach(name):
     domains = {**{j.name: j.limits for j in mechanism.joints},
                **{q: ArcSet.full() for q in reduced.auxiliary}}
     start = graph.propagate(equations, domains)
-    (x,) = graph.cut_variables(equations)
+    (x,) = cycles.cut_variables(equations)
     lo, hi = max(start[x].arcs, key=lambda arc: arc[1] - arc[0])
     checked = 0
     for p in np.linspace(lo, hi, 7)[1:-1]:
@@ -279,7 +279,7 @@ def test_a_rigid_cut_solve_gives_the_sets_of_the_whole_propagation_refined():
     mechanism = load("cyclohexane")
     equations, limits = equations_and_limits(mechanism)
     whole = graph.propagate(equations, limits, graph.CYCLE_PROGRESS)
-    refined = graph.refine(equations, whole, own_limits=limits)
+    refined = cycles.refine(equations, whole, own_limits=limits)
     with pytest.MonkeyPatch.context() as patch:
         patch.setattr(branches, "exact_sets", lambda *args: None)
         sol = solve(mechanism)

@@ -13,7 +13,7 @@ from linkage_cli.geometry.equation import solve_triangle
 from linkage_cli.geometry.rotations import decompose_xzx, rx, rz
 from linkage_cli.mechanism import spec
 from linkage_cli.mechanism.reduction import mechanism_equations
-from linkage_cli.solve import cut_rows, graph, rigid_cut
+from linkage_cli.solve import cut_rows, cycles, graph, rigid_cut
 from linkage_cli.solve import intervals as iv
 
 from .test_spatial import EXAMPLES, seven_r_loops
@@ -167,7 +167,7 @@ def test_a_domain_cuts_an_interval_to_a_hull_of_what_it_keeps(interval, arcs, fr
 def assert_rows_hold_every_configuration(mech, blocks: int, seed: int):
     reduced = mechanism_equations(mech)
     equations = list(reduced.equations)
-    (cut,) = graph.cut_variables(equations)
+    (cut,) = cycles.cut_variables(equations)
     steps = rigid_cut.plan(equations, cut)
     assert steps is not None
     domains = {**{j.name: j.limits for j in mech.joints},
@@ -196,7 +196,7 @@ def test_rows_of_random_triangulated_loops_hold_every_configuration(text, seed):
     by the equations' residuals) lie in a row of their block, with blocks of 1/4 degree
     and of 10 degrees."""
     mech = spec.loads(text)
-    assume(len(graph.cut_variables(mechanism_equations(mech).equations)) == 1)  # equal
+    assume(len(cycles.cut_variables(mechanism_equations(mech).equations)) == 1)  # equal
     # offsets can leave the loop a single equation
     checked = [assert_rows_hold_every_configuration(mech, blocks, seed) for blocks in (1440, 36)]
     assume(min(checked) > 0)  # a loop that does not assemble checks nothing: draw another
@@ -243,7 +243,7 @@ def test_configurations_at_a_cut_value_close_and_are_what_propagation_decides(te
     mech = spec.loads(text)
     reduced = mechanism_equations(mech)
     equations = list(reduced.equations)
-    (cut,) = graph.cut_variables(equations)
+    (cut,) = cycles.cut_variables(equations)
     steps = rigid_cut.plan(equations, cut)
     domains = {**{j.name: j.limits for j in mech.joints},
                **{a: ArcSet.full() for a in reduced.auxiliary}}
@@ -255,7 +255,7 @@ def test_configurations_at_a_cut_value_close_and_are_what_propagation_decides(te
             continue  # a degenerate pinning: left to propagation
         for config in found:
             assert max(eq.residual(config) for eq in equations) < 1e-9
-        exact = graph.shared_domains_at(equations, domains, cut, float(x), 1e-9)
+        exact = cycles.shared_domains_at(equations, domains, cut, float(x), 1e-9)
         for q in graph.shared_variables(equations) - {cut}:
             ours = ArcSet.points(c[q] for c in found)
             theirs = exact[q] if exact else ArcSet.empty()
@@ -309,7 +309,7 @@ def test_each_variables_values_by_cut_value_are_those_of_its_configurations():
     """``Points.each`` against ``Points.at``, on the six-bar at 200 values of its cut."""
     mech = spec.load(EXAMPLES / "spatial-six-bar.yaml")
     equations = list(mechanism_equations(mech).equations)
-    (cut,) = graph.cut_variables(equations)
+    (cut,) = cycles.cut_variables(equations)
     steps = rigid_cut.plan(equations, cut)
     domains = {q: ArcSet.full() for eq in equations for q in eq.variables}
     found = rigid_cut.points(steps, cut, np.linspace(0.0, TAU, 200), domains)
@@ -327,7 +327,7 @@ def assert_pieces_hold_every_configuration(mech, seed: int) -> int:
     of a piece holding that value."""
     reduced = mechanism_equations(mech)
     equations = list(reduced.equations)
-    (cut,) = graph.cut_variables(equations)
+    (cut,) = cycles.cut_variables(equations)
     steps = rigid_cut.plan(equations, cut)
     domains = {**{j.name: j.limits for j in mech.joints},
                **{a: ArcSet.full() for a in reduced.auxiliary}}
@@ -356,7 +356,7 @@ def assert_pieces_hold_every_configuration(mech, seed: int) -> int:
 @given(seven_r_loops(), st.integers(0, 2**16))
 def test_pieces_of_random_triangulated_loops_hold_every_configuration(text, seed):
     mech = spec.loads(text)
-    assume(len(graph.cut_variables(mechanism_equations(mech).equations)) == 1)
+    assume(len(cycles.cut_variables(mechanism_equations(mech).equations)) == 1)
     assume(assert_pieces_hold_every_configuration(mech, seed) > 0)
 
 

@@ -15,7 +15,7 @@ from linkage_cli.mechanism import spec
 from linkage_cli.mechanism.closure import loop_matrices, loop_matrix
 from linkage_cli.mechanism.reduction import mechanism_equations
 from linkage_cli.mechanism.triangulation import merge_pair
-from linkage_cli.solve import graph
+from linkage_cli.solve import cycles, graph
 from linkage_cli.solve.conformations import _distinct_offsets
 from linkage_cli.solve.solver import _closing_each, solve
 
@@ -98,7 +98,7 @@ def test_six_bar_at_a_equal_2_has_the_papers_configuration():
         assert at2[q].is_finite_points() and at2[q].contains(v, 2e-3), (q, at2[q])
     near = {**at2, **{q: at2[q] & ArcSet.closed(v - 0.01, v + 0.01) for q, v in PAPER.items()}}
     near = graph.propagate(equations, near)
-    config = graph.mechanism_witness(equations, near, limits=domains)
+    config = cycles.mechanism_witness(equations, near, limits=domains)
     assert config is not None and abs(config["a"] - 2.0) < 1e-9
     assert closure_residual(mech, config) < 1e-9
     assert max(abs(config[q] - v) for q, v in PAPER.items()) < 2e-3
@@ -123,7 +123,7 @@ def test_six_bar_at_a_fixed_every_value_of_every_domain_closes():
     for q in ("t1", "t5", "c"):
         for value, _ in at3[q].arcs:
             narrowed = graph.propagate(equations, {**at3, q: ArcSet.point(value)})
-            config = graph.mechanism_witness(equations, narrowed, limits=domains)
+            config = cycles.mechanism_witness(equations, narrowed, limits=domains)
             assert config is not None and closure_residual(mech, config) < 1e-9, (q, value)
     assert len(at3["t1"]) == 6 and len(at3["t5"]) == 3
 
@@ -291,7 +291,7 @@ def test_triangulation_of_random_loops_keeps_and_adds_no_configuration(text):
         assert max(eq.residual({**config, **aux}) for eq in equations) < 1e-7
     domains = graph.propagate(equations, free)
     if domains is not None:
-        built = graph.mechanism_witness(equations, domains, limits=free)
+        built = cycles.mechanism_witness(equations, domains, limits=free)
         if built is not None:
             assert closure_residual(mech, built) < 1e-9
 

@@ -18,7 +18,7 @@ import numpy as np
 
 from ..geometry.arcs import TAU, ArcSet
 from ..geometry.equation import Equation
-from ..solve import graph
+from ..solve import cycles, graph
 from ..solve.propagation import project
 
 
@@ -38,7 +38,7 @@ def succ_mapping(equations: Sequence[Equation], limits: Mapping[str, ArcSet], x:
     """Succ of the cut variable ``x`` at ``samples`` points of the circle (or at ``at``)."""
     if x not in graph.shared_variables(equations):
         raise ValueError(f"{x} is not shared by two equations")
-    split, copy = graph.split_at(equations, x)
+    split, copy = cycles.split_at(equations, x)
     wanted = graph.shared_variables(split) | {copy}
     grid = np.asarray(at, dtype=float) if at is not None else np.linspace(0.0, TAU, samples,
                                                                           endpoint=False)
@@ -61,5 +61,5 @@ def equation_mapping(eq: Equation, limits: Mapping[str, ArcSet], a: str, b: str,
 
 def cycle_cut(equations: Sequence[Equation]) -> str | None:
     """The solver's cut variable of the first cycle, or None when there is no cycle."""
-    cuts = graph.cut_variables(equations)
+    cuts = cycles.cut_variables(equations)
     return cuts[0] if cuts else None

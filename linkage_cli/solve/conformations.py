@@ -23,7 +23,7 @@ import numpy as np
 from ..geometry.arcs import ATOL, TAU, ArcSet
 from ..geometry.equation import Equation
 from ..mechanism.model import Mechanism
-from . import graph, rigid_cut
+from . import cycles, graph, rigid_cut
 from .forked import halves
 from .polish import polish
 
@@ -91,7 +91,7 @@ def crossings(equations: Sequence[Equation], domains: Mapping[str, ArcSet], x: s
     already the domain's isolated values).  The scan's points, then the brackets'
     bisections, run in two halves at once (``forked.halves``); where the cut graph is
     rigid, in one process, each a batch of closed forms (``_offsets``)."""
-    split, copy = graph.split_at(equations, x)
+    split, copy = cycles.split_at(equations, x)
     step = TAU / samples
     steps = rigid_cut.plan(split, x)
 
@@ -190,7 +190,7 @@ def isolated_configurations(mechanism: Mechanism, equations: Sequence[Equation],
     from ..mechanism.closure import closure_rank, residual
 
     joints = [j.name for j in mechanism.joints]
-    split, copy = graph.split_at(equations, x)
+    split, copy = cycles.split_at(equations, x)
     steps = rigid_cut.plan(split, x)
     out: list[dict[str, float]] = []
     for p in crossings(equations, domains, x, precision=precision):
@@ -216,10 +216,10 @@ def _polished_at(equations, steps, copy: str, domains: Mapping[str, ArcSet], x: 
                  p: float, precision: float) -> list[dict[str, float]]:
     """The configurations of the cut graph at x = p (``rigid_cut.points``) whose
     copy of x is within CROSSING_ROOM of p, polished onto the real equations (Gauss-Newton)
-    within the domains widened by ``graph.PROOF_MARGIN``: the family's and the crossing
+    within the domains widened by ``cycles.PROOF_MARGIN``: the family's and the crossing
     branch's (only the latter is isolated).  Where a pinning at p is degenerate, the
     witnesses of ``_witnesses_at``."""
-    room = {q: d.widened(graph.PROOF_MARGIN) for q, d in domains.items()}
+    room = {q: d.widened(cycles.PROOF_MARGIN) for q, d in domains.items()}
     found = rigid_cut.points(steps, x, [p], {**domains, copy: domains[x]}).at(0)
     if found is None:
         return _witnesses_at(equations, domains, x, p, precision)
@@ -258,7 +258,7 @@ def _witnesses_at(equations, domains: Mapping[str, ArcSet], x: str, p: float,
         pins = {q: ArcSet.closed(v - 1e-7, v + 1e-7) for q, v in zip(shared, combo)
                 if v is not None}
         doms = graph.propagate(equations, {**narrowed, **pins}, precision)
-        config = graph.mechanism_witness(equations, doms, precision) if doms else None
+        config = cycles.mechanism_witness(equations, doms, precision) if doms else None
         if config is not None:
             out.append(config)
     return out

@@ -6,7 +6,7 @@ holding every configuration with x in the block: a *row* (``rows``).  A row whos
 triangle cannot close, or whose variable misses its domain, is dropped.
 ``propagate_pieces``: the union of the rows over thin blocks, split further at the
 unions' ends, is an outer enclosure like the union of exact propagations over wider
-blocks (``graph.union_over_blocks``), and tighter: a row follows its curve, where a
+blocks (``cycles.union_over_blocks``), and tighter: a row follows its curve, where a
 block's propagation holds the box of every variable's range over the block.
 """
 
@@ -205,7 +205,7 @@ def propagate_pieces(steps: Sequence[Step], cut: str, domains: Mapping[str, ArcS
     """The rows of each piece of the cut (one arc each) over ``blocks_per_piece`` blocks
     (split further where they reach an end, ``_split_at_ends``), each variable's
     intervals cut by ``limits``: per piece, the union of its rows (``PieceRows.at``),
-    what ``graph._propagate_blocks`` gives, from thinner blocks (but not thinner than
+    what ``cycles._propagate_blocks`` gives, from thinner blocks (but not thinner than
     ``thin``, see ``rows``); and every variable's union over all pieces at once
     (``PieceRows.union``)."""
     ends = np.array([piece.arcs[0] for piece in pieces])
@@ -217,7 +217,7 @@ def propagate_pieces(steps: Sequence[Step], cut: str, domains: Mapping[str, ArcS
 class PieceRows:
     """The rows of ``propagate_pieces`` and the piece of each.  ``union`` merges each
     variable's rows over all pieces in one sort; a piece's domains (``at``) are merged
-    only when asked for (``graph.excluded`` revisits a few)."""
+    only when asked for (``cycles.excluded`` revisits a few)."""
 
     def __init__(self, cut: str, pieces: list[ArcSet], domains: Mapping[str, ArcSet],
                  values: dict[str, Pair], piece_of: np.ndarray):

@@ -1,7 +1,7 @@
 """How tight an enclosure is: the values inside it that verified configurations reach.
 
 When loops share joints in a cycle, every set is an outer enclosure
-(``graph.refine``): nothing reachable is left out, but an end may lie beyond
+(``cycles.refine``): nothing reachable is left out, but an end may lie beyond
 the truth.  For each arc of each variable's enclosure this module finds the
 lowest and highest values inside it that verified configurations reach; the
 true ends lie between those and the enclosure's, so their distance bounds how

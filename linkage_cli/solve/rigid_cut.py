@@ -30,7 +30,7 @@ two configurations per equation, so the mechanism is a few curves over x.
   whose triangle cannot close, or whose variable misses its domain, is
   dropped.  ``propagate_pieces``: the union of the rows over thin blocks,
   split further at the unions' ends, is an outer enclosure like the union
-  of exact propagations over wider blocks (``graph.union_over_blocks``),
+  of exact propagations over wider blocks (``cycles.union_over_blocks``),
   and tighter: a row follows its curve, where a block's propagation holds
   the box of every variable's range over the block.
 

@@ -27,7 +27,7 @@ from ..mechanism.prismatic import complete as prismatic_complete
 from ..mechanism.prismatic import configurations as prismatic_configurations
 from ..mechanism.prismatic import prismatic_joints, stroke_bounds
 from ..mechanism.reduction import mechanism_equations
-from . import budget, cut_rows, graph, reach, rigid_cut
+from . import budget, cut_rows, cycles, graph, reach, rigid_cut
 from .feasibility import sampled_solutions
 from .forked import meanwhile
 from .polish import polish
@@ -124,7 +124,7 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
         at = kind.closed(value - fix_width, value + fix_width) if fix_width else kind.point(value)
         domains[name] = domains[name] & at
     exact = graph.is_acyclic(equations)
-    cuts = graph.cut_variables(equations) if not exact else []
+    cuts = cycles.cut_variables(equations) if not exact else []
     cut = cuts[0] if len(cuts) == 1 else None
     steps = rigid_cut.plan(equations, cut) if cut is not None else None  # rigid once cut
     # a cycle's fixed point is approached linearly; ``refine`` makes the sets tight.
@@ -133,7 +133,7 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
     budget.stage(_propagating(mechanism, domains))
     sets = graph.propagate(equations, domains, precision if exact else graph.CYCLE_PROGRESS,
                            only=graph.shared_variables(equations) if steps is not None else None)
-    trace: list[dict[str, ArcSet]] = []  # domains at cut values that close (``graph.refine``)
+    trace: list[dict[str, ArcSet]] = []  # domains at cut values that close (``cycles.refine``)
     blocks: list = []  # the union's blocks of the cut, with their propagated domains
     beside = None  # what was found beside the union over blocks (``_refine_rigid``)
     if sets is not None and not exact:
@@ -143,7 +143,7 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
         sets, beside, certified = _refine_rigid(mechanism, equations, sets, domains, cut, steps,
                                                 precision, trace, blocks, set(fix) <= {cut})
     elif sets is not None and not exact:
-        sets = graph.refine(equations, sets, precision, own_limits=domains, trace=trace,
+        sets = cycles.refine(equations, sets, precision, own_limits=domains, trace=trace,
                             blocks=blocks)
     exact_sets = exact or certified is not None
     stroked, cut_loops = _within_strokes(mechanism, reduced, sets, domains)
@@ -160,7 +160,7 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
     if values is None and sets is not None and certified is not None:
         values = next(c for pairs in certified.ends.values() for pair in pairs for c in pair)
     if values is None and sets is not None:
-        values = graph.mechanism_witness(equations, sets, precision, limits=domains)
+        values = cycles.mechanism_witness(equations, sets, precision, limits=domains)
     for loop, spans in reduced.indicatrix_loops:  # §9.1: prismatic values by a linear system
         slid = prismatic_complete(loop, values) if values is not None else None
         if values is not None and slid is None and not spans:
@@ -255,17 +255,17 @@ def _refine_rigid(mechanism: Mechanism, equations, shared, own, cut: str, steps,
     """The sets where the single cut leaves the equations rigid (``steps``), from
     ``shared`` (the shared variables' propagation): ``(sets, beside, certified)``.
 
-    The cut is scanned (``graph.scan``: its set's enclosure).  With ``certify``, the
+    The cut is scanned (``cycles.scan``: its set's enclosure).  With ``certify``, the
     exact sets over it are sought first (``_certified``): when found they are the sets
     (None where one is empty: proved), and nothing else is computed.  Otherwise
-    ``graph.refine``'s enclosure: the union over blocks of the cut, and a
+    ``cycles.refine``'s enclosure: the union over blocks of the cut, and a
     ``_BesideUnion`` computed while it runs, in a second process where there is one
     (``forked.meanwhile``): the private variables' projections under the shared
     domains (``graph.private_projections``: they cut the union's sets), the isolated
     configurations of the scanned domains so cut (each verified: they need no tighter
     domains) and reach's configurations in closed form.  (None, None, None) when the
     sets are empty."""
-    scanned = graph.scan(equations, shared, cut, precision, own=own, trace=trace, steps=steps)
+    scanned = cycles.scan(equations, shared, cut, precision, own=own, trace=trace, steps=steps)
     if scanned is None:
         return None, None, None
     if certify:
@@ -286,7 +286,7 @@ def _refine_rigid(mechanism: Mechanism, equations, shared, own, cut: str, steps,
             values, rigid_cut.points(steps, cut, values, own))
 
     with meanwhile(beside_union) as done:
-        sets = graph.union_over_blocks(equations, scanned, cut, precision, graph.BLOCK, own,
+        sets = cycles.union_over_blocks(equations, scanned, cut, precision, cycles.BLOCK, own,
                                        blocks, steps)
         if sets is None:
             return None, None, None
@@ -349,12 +349,12 @@ def _rigid_witness(equations, steps, cut: str, sets, limits) -> dict[str, float]
 
 def _drop_unreached(equations, sets, cut: str, blocks, reached, reached_at, precision: float):
     """The enclosure without its arcs that hold no verified value and that propagation
-    proves empty (``graph.excluded``: pieces the union over blocks of the cut kept
+    proves empty (``cycles.excluded``: pieces the union over blocks of the cut kept
     near a branch's end); the others stay, reported as holding no verified value."""
     sets, reached, reached_at = dict(sets), dict(reached), dict(reached_at)
     for q, ends in list(reached.items()):
         arcs = list(sets[q])
-        gone = {k for k, e in enumerate(ends) if e is None and graph.excluded(
+        gone = {k for k, e in enumerate(ends) if e is None and cycles.excluded(
             equations, sets, cut, q, ArcSet.closed(*arcs[k]), blocks, precision)}
         if gone:
             sets[q] = type(sets[q])(arc for k, arc in enumerate(arcs) if k not in gone)
@@ -371,12 +371,12 @@ def _witness_in(equations, sets, own, q: str, arc: ArcSet, precision: float):
     if narrowed is None:
         return None
     if all(len(d) == 1 and d.measure() < graph.ISOLATED for d in narrowed.values()):
-        room = {q: d.widened(graph.PROOF_MARGIN) for q, d in narrowed.items()}
+        room = {q: d.widened(cycles.PROOF_MARGIN) for q, d in narrowed.items()}
         start = {q: d.midpoint_of_largest() for q, d in narrowed.items()}
         polished = polish(list(equations), start, {}, room)
         if polished is not None:
             return polished
-    return graph.mechanism_witness(equations, narrowed, precision, limits=own)
+    return cycles.mechanism_witness(equations, narrowed, precision, limits=own)
 
 
 def _reached(mechanism: Mechanism, equations: Sequence[Equation], sets, own, trace,
@@ -403,7 +403,7 @@ def _reached(mechanism: Mechanism, equations: Sequence[Equation], sets, own, tra
         found, near_ends = _rigid_candidates(mechanism, equations, values, built, own, sets)
         trace = []
     for p in near_ends:
-        exact = graph.shared_domains_at(equations, sets, cut, p, precision, own)
+        exact = cycles.shared_domains_at(equations, sets, cut, p, precision, own)
         if exact is not None:
             trace.append(exact)
     found += reach.candidates(equations, trace, own)
@@ -634,7 +634,7 @@ def _why_fix_fails(mechanism: Mechanism, fix: Mapping[str, float], equations, un
     domains = {**unfixed, **{j.name: j.limits for j in mechanism.joints}}
     free = graph.propagate(equations, domains, precision)
     if free is not None and not graph.is_acyclic(equations):  # the set, not a first enclosure
-        free = graph.refine(equations, free, precision, own_limits=domains)
+        free = cycles.refine(equations, free, precision, own_limits=domains)
     for name, value in fix.items():
         alone = {**domains, name: domains[name] & type(domains[name]).point(value)}
         if graph.propagate(equations, alone, precision) is None:
