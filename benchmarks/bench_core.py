@@ -19,8 +19,8 @@ from scipy.spatial.transform import Rotation
 
 from linkage_cli.geometry.arcs import ArcSet
 from linkage_cli.geometry.equation import Factor, normalize
-from linkage_cli.solve import limits
-from linkage_cli.solve.propagation import solve_all
+from linkage_cli.solving import limits
+from linkage_cli.solving.propagation import solve_all
 
 FIG4 = [4.5, 3.5, 6.1, 1.1, 1.8]
 SEVEN = [0.9, 1.2, 0.7, 1.4, 0.8, 1.1, 1.0]

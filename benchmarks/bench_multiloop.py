@@ -22,7 +22,7 @@ from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 
 from linkage_cli.mechanism import spec
-from linkage_cli.solve.solver import solve
+from linkage_cli.solving.solver import solve
 
 ROOT = Path(__file__).resolve().parents[1]
 

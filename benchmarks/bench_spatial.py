@@ -24,8 +24,8 @@ from scipy.optimize import least_squares
 
 from linkage_cli.mechanism import spec
 from linkage_cli.mechanism.closure import loop_matrix
-from linkage_cli.solve import forked, limits
-from linkage_cli.solve.solver import solve
+from linkage_cli.solving import forked, limits
+from linkage_cli.solving.solver import solve
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -18,7 +18,7 @@ import math
 import random
 
 from linkage_cli.mechanism import spec
-from linkage_cli.solve.solver import solve
+from linkage_cli.solving.solver import solve
 
 #: half the width of each joint's limits about the closing configuration (degrees)
 HALF_RANGE = 40.0

@@ -38,7 +38,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from linkage_cli.geometry.arcs import TAU  # noqa: E402
 from linkage_cli.mechanism import spec  # noqa: E402
-from linkage_cli.solve.solver import solve  # noqa: E402
+from linkage_cli.solving.solver import solve  # noqa: E402
 from tests.oracles.mechanism import extremum, solutions  # noqa: E402
 
 

@@ -20,7 +20,7 @@ from .mechanism import spec
 from .mechanism.errors import LinkageError, located
 from .mechanism.expressions import ExpressionError, evaluate
 from .show.console import err_console, out
-from .solve import budget
+from .solving import budget
 
 
 def _fail(message: str, debug: bool) -> None:
@@ -174,7 +174,7 @@ def _solve_file(file: str, as_json: bool, units: str | None, fixes: tuple[str, .
     returned), messages on stderr; its exit code, never an exit.  An invalid file's
     document is ``{"file": ..., "error": ...}``."""
     from .show import report
-    from .solve.solver import solve as solve_mechanism
+    from .solving.solver import solve as solve_mechanism
 
     mechanism = None
     try:
@@ -405,7 +405,7 @@ def draw(file: str, output: str | None, fixes: tuple[str, ...], sweep_joint: str
     3: undecided (no verified configuration to draw, no proof that none exists).
     """
     from .show import report
-    from .solve.solver import solve as solve_mechanism
+    from .solving.solver import solve as solve_mechanism
 
     if sweep_joint and at_limits:
         raise click.UsageError("--sweep and --at-limits make different pictures: choose one")

@@ -5,7 +5,7 @@ from functools import cache
 from pathlib import Path
 
 from linkage_cli.mechanism import spec
-from linkage_cli.solve.solver import solve
+from linkage_cli.solving.solver import solve
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "mechanisms"
 

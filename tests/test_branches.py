@@ -20,7 +20,7 @@ from hypothesis import strategies as st
 
 from linkage_cli.geometry.arcs import TAU
 from linkage_cli.mechanism import spec
-from linkage_cli.solve.solver import solve
+from linkage_cli.solving.solver import solve
 
 from .oracles.mechanism import closure_residual, extremum, solutions
 from .test_rigid_cut import two_spherical_loops
@@ -99,7 +99,7 @@ def assert_boxes_hold_every_configuration(mech, width: float, seed: int) -> int:
     mean-value box over the cell (``slopes.boxes``), which is alive."""
     from linkage_cli.geometry.arcs import ArcSet
     from linkage_cli.mechanism.reduction import mechanism_equations
-    from linkage_cli.solve import branches, cycles, rigid_cut, slopes
+    from linkage_cli.solving import branches, cycles, rigid_cut, slopes
 
     reduced = mechanism_equations(mech)
     equations = list(reduced.equations)

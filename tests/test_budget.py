@@ -15,7 +15,7 @@ import pytest
 
 from benchmarks.families import four_bar_chain, limited_loop
 from linkage_cli.mechanism import spec
-from linkage_cli.solve.solver import solve
+from linkage_cli.solving.solver import solve
 
 from .oracles.mechanism import closure_residual, solutions
 
@@ -89,7 +89,7 @@ def test_progress_shows_the_stage_on_a_terminal_only(monkeypatch):
 
     from rich.console import Console
 
-    from linkage_cli.solve import budget
+    from linkage_cli.solving import budget
 
     monkeypatch.setattr(budget, "PROGRESS_AFTER", 0.05)
     for terminal in (True, False):

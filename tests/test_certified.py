@@ -16,7 +16,7 @@ from linkage_cli.geometry.arcs import IntervalSet
 from linkage_cli.mechanism import spec
 from linkage_cli.mechanism.errors import MechanismFileError
 from linkage_cli.show import check
-from linkage_cli.solve.solver import solve
+from linkage_cli.solving.solver import solve
 
 from .examples import EXAMPLES
 from .oracles.mechanism import closure_residual
@@ -52,7 +52,7 @@ def test_a_chain_of_eleven_four_bars_assembles_with_a_verified_witness():
 def test_no_witness_and_no_proof_is_undecided_exit_3(monkeypatch, tmp_path):
     """Where no configuration is found and nothing proves there is none, the answer is
     'undecided' (exit 3), with the sets as outer enclosures, never 'no'."""
-    from linkage_cli.solve import cycles, graph
+    from linkage_cli.solving import cycles, graph
 
     monkeypatch.setattr(graph, "tree_witness", lambda *a, **k: None)
     monkeypatch.setattr(cycles, "mechanism_witness", lambda *a, **k: None)

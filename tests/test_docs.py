@@ -4,7 +4,7 @@ import re
 from pathlib import Path
 
 from linkage_cli.mechanism.spec import loads
-from linkage_cli.solve.solver import solve
+from linkage_cli.solving.solver import solve
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 

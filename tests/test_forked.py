@@ -8,7 +8,7 @@ import time
 
 import pytest
 
-from linkage_cli.solve import forked
+from linkage_cli.solving import forked
 
 needs_fork = pytest.mark.skipif(not forked._forking(), reason="one CPU or no fork here")
 
@@ -73,7 +73,7 @@ def test_a_cyclic_solve_gives_the_same_sets_in_one_process(monkeypatch, name):
     a child finds the private joints' projections, the isolated configurations and
     reach's closed forms; in one process (``LINKAGE_JOBS=1``) every set, reached value,
     isolated configuration and witness is the same."""
-    from linkage_cli.solve.solver import solve
+    from linkage_cli.solving.solver import solve
 
     from .examples import EXAMPLES, spec
 
@@ -151,7 +151,7 @@ def test_the_child_dies_with_its_parent(tmp_path):
     marker = tmp_path / "child.pid"
     script = (
         "import os, time\n"
-        "from linkage_cli.solve import forked\n"
+        "from linkage_cli.solving import forked\n"
         "parent = os.getpid()\n"
         "def work(items):\n"
         "    if os.getpid() != parent:\n"

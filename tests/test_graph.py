@@ -10,8 +10,8 @@ import pytest
 from linkage_cli.geometry.arcs import ArcSet
 from linkage_cli.mechanism import spec
 from linkage_cli.mechanism.reduction import mechanism_equations
-from linkage_cli.solve import cycles, graph
-from linkage_cli.solve.solver import solve
+from linkage_cli.solving import cycles, graph
+from linkage_cli.solving.solver import solve
 
 from .oracles.mechanism import closure_residual, solutions
 
@@ -161,7 +161,7 @@ def verified_configurations_at(mechanism, equations, domains, x, p):
     """Configurations with the cut x at ``p`` that close every loop's 4x4 product
     (formed by the oracle): along each trajectory there, one per value of each
     private joint (``reach``)."""
-    from linkage_cli.solve import reach
+    from linkage_cli.solving import reach
 
     exact = cycles.shared_domains_at(equations, domains, x, p, 1e-9, domains)
     if exact is None:
@@ -274,7 +274,7 @@ def test_a_rigid_cut_solve_gives_the_sets_of_the_whole_propagation_refined():
     """The solver propagates the shared joints only where the cut leaves the equations
     rigid, and cuts the union over blocks by the private joints' projections at the
     end (``solver._refine_rigid``): the same sets as refining the whole propagation."""
-    from linkage_cli.solve import branches  # the enclosure, before it is made exact
+    from linkage_cli.solving import branches  # the enclosure, before it is made exact
 
     mechanism = load("cyclohexane")
     equations, limits = equations_and_limits(mechanism)

@@ -21,7 +21,7 @@ from linkage_cli.mechanism import spec
 from linkage_cli.mechanism.closure import residual
 from linkage_cli.mechanism.errors import UnsupportedMechanism
 from linkage_cli.mechanism.reduction import loop_equation
-from linkage_cli.solve.solver import solve
+from linkage_cli.solving.solver import solve
 
 from .examples import solved
 from .oracles.mechanism import closure_residual, solutions

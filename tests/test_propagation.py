@@ -7,10 +7,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from linkage_cli.geometry.arcs import TAU, ArcSet
-from linkage_cli.solve.feasibility import _sets_meet_limits, feasible, slot_boxes
-from linkage_cli.solve.limits import vertex_limit
-from linkage_cli.solve.propagation import Candidate, _without, project, solve_all
-from linkage_cli.solve.witness import witness
+from linkage_cli.solving.feasibility import _sets_meet_limits, feasible, slot_boxes
+from linkage_cli.solving.limits import vertex_limit
+from linkage_cli.solving.propagation import Candidate, _without, project, solve_all
+from linkage_cli.solving.witness import witness
 
 from .oracles.spherical import (
     RawFactor,

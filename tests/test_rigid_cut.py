@@ -13,8 +13,8 @@ from linkage_cli.geometry.equation import solve_triangle
 from linkage_cli.geometry.rotations import decompose_xzx, rx, rz
 from linkage_cli.mechanism import spec
 from linkage_cli.mechanism.reduction import mechanism_equations
-from linkage_cli.solve import cut_rows, cycles, graph, rigid_cut
-from linkage_cli.solve import intervals as iv
+from linkage_cli.solving import cut_rows, cycles, graph, rigid_cut
+from linkage_cli.solving import intervals as iv
 
 from .test_spatial import EXAMPLES, seven_r_loops
 

@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from linkage_cli.geometry.arcs import ArcSet
-from linkage_cli.solve.sampling import (
+from linkage_cli.solving.sampling import (
     _product_and_axes,
     _rotation_vector,
     contains_many,

@@ -15,9 +15,9 @@ from linkage_cli.mechanism import spec
 from linkage_cli.mechanism.closure import loop_matrices, loop_matrix
 from linkage_cli.mechanism.reduction import mechanism_equations
 from linkage_cli.mechanism.triangulation import merge_pair
-from linkage_cli.solve import cycles, graph
-from linkage_cli.solve.conformations import _distinct_offsets
-from linkage_cli.solve.solver import _closing_each, solve
+from linkage_cli.solving import cycles, graph
+from linkage_cli.solving.conformations import _distinct_offsets
+from linkage_cli.solving.solver import _closing_each, solve
 
 from .examples import solved
 from .oracles.mechanism import closure_residual, solutions
@@ -237,7 +237,7 @@ def test_a_crossing_is_narrowed_onto_the_root_of_its_branch(frac, slope, bend):
     0) and a branch whose offset ``slope * (p - r) + bend * (p - r)**2`` crosses it at
     r; by halving and about the secant's root, each to within BRACKET of r, or where its
     offset is within ON_DIAGONAL, the family's (then polished onto the equations)."""
-    from linkage_cli.solve.conformations import BRACKET, ON_DIAGONAL, _about_secant, _bisect, _middle
+    from linkage_cli.solving.conformations import BRACKET, ON_DIAGONAL, _about_secant, _bisect, _middle
 
     lo, hi = 1.0, 1.1
     root = lo + frac * (hi - lo)

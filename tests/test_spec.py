@@ -197,7 +197,7 @@ def test_huge_file_is_refused(tmp_path):
 
 
 def test_links_and_equation_forms_agree():
-    from linkage_cli.solve.solver import solve
+    from linkage_cli.solving.solver import solve
 
     links = loads(GOOD, "links")
     eq = loads(GOOD.replace(
@@ -247,7 +247,7 @@ def test_the_sets_respect_a_union_and_a_forbidden_window_least_squares_agrees():
     none of whose values is in a forbidden window; and the windows' edges bound them."""
     import numpy as np
 
-    from linkage_cli.solve.solver import solve
+    from linkage_cli.solving.solver import solve
 
     from .oracles.mechanism import solutions
 

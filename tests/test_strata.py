@@ -8,9 +8,9 @@ from hypothesis import strategies as st
 
 from linkage_cli.geometry.arcs import ArcSet
 from linkage_cli.geometry.equation import Factor, _pin_between_sides, normalize
-from linkage_cli.solve import strata
-from linkage_cli.solve.feasibility import binding_slots, each_stratum, pinned_strata, slot_boxes
-from linkage_cli.solve.limits import slot_key, slots
+from linkage_cli.solving import strata
+from linkage_cli.solving.feasibility import binding_slots, each_stratum, pinned_strata, slot_boxes
+from linkage_cli.solving.limits import slot_key, slots
 
 from .oracles.strategies import limits_for, raw_equations, to_arcsets, to_equation
 

@@ -18,7 +18,7 @@ from xml.etree import ElementTree
 from ..geometry.arcs import ArcSet, IntervalSet, angle_distance
 from ..mechanism.errors import LinkageError, located
 from ..mechanism.model import JointExpectation, Mechanism
-from ..solve import budget, forked
+from ..solving import budget, forked
 
 #: slack of the set comparisons of ``covers`` and ``within`` (radians or length units)
 SET_ATOL = 1e-9
@@ -186,7 +186,7 @@ def _verified_values(solution, name: str) -> list[float]:
 
 def _reaches_by_fixing(solution, joint, value: float, units: str, shown: str) -> tuple[bool, str]:
     """``reaches`` on an enclosure: solve again with the joint fixed at ``value``."""
-    from ..solve.solver import solve
+    from ..solving.solver import solve
     from .report import format_value
 
     fixed = {**solution.fixed, joint.name: value}
@@ -231,7 +231,7 @@ def check_file(path: str, seconds: float | None = None, memory: int | None = Non
     """Load, solve and evaluate one file within the work budget (``budget.limited``); every
     failure becomes data, never an exception."""
     from ..mechanism import spec
-    from ..solve.solver import solve
+    from ..solving.solver import solve
 
     start = time.perf_counter()
     try:

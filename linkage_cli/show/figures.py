@@ -9,9 +9,9 @@ from ..mechanism.errors import UnsupportedMechanism, UsageError
 from ..mechanism.model import Mechanism
 from ..mechanism.reduction import loop_equation, mechanism_equations
 from ..mechanism.spec import suggest
-from ..solve import graph
-from ..solve.propagation import project
-from ..solve.solver import solve
+from ..solving import graph
+from ..solving.propagation import project
+from ..solving.solver import solve
 from .mappings import cycle_cut, equation_mapping, succ_mapping
 from .plots import plot_map, plot_succ
 

@@ -18,8 +18,8 @@ import numpy as np
 
 from ..geometry.arcs import TAU, ArcSet
 from ..geometry.equation import Equation
-from ..solve import cycles, graph
-from ..solve.propagation import project
+from ..solving import cycles, graph
+from ..solving.propagation import project
 
 
 @dataclass(frozen=True)

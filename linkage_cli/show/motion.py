@@ -17,7 +17,7 @@ from ..geometry.arcs import TAU, ArcSet, angle_distance
 from ..geometry.rotations import rx, rz
 from ..mechanism.closure import residual
 from ..mechanism.model import Loop, Mechanism
-from ..solve.graph import ISOLATED
+from ..solving.graph import ISOLATED
 
 
 def joint_axes(loop: Loop, values: Mapping[str, float]) -> list[tuple[str, np.ndarray]]:
@@ -267,7 +267,7 @@ def at_limits(mechanism: Mechanism, solution) -> list[tuple[str, float, dict[str
     Of an enclosure (loops sharing joints in a cycle), whose ends may be beyond
     the truth: the configurations at the reached values nearest them
     (``Solution.reached_at``)."""
-    from ..solve.solver import solve
+    from ..solving.solver import solve
 
     joints = [j.name for j in mechanism.joints]
     out = []

@@ -10,8 +10,8 @@ from rich.text import Text
 
 from ..geometry.arcs import TAU, ArcSet, IntervalSet
 from ..mechanism.model import Joint
-from ..solve.reach import tightness
-from ..solve.solver import JointResult, Solution
+from ..solving.reach import tightness
+from ..solving.solver import JointResult, Solution
 
 
 def to_units(value: float, joint: Joint, units: str) -> float:

@@ -16,7 +16,7 @@ from rich.console import Console
 from rich.text import Text
 
 from ..mechanism.errors import LinkageError
-from ..solve import budget
+from ..solving import budget
 
 #: rows of the selection shown under --where (all of them are in selected.csv)
 SHOWN = 20

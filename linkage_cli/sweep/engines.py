@@ -30,7 +30,7 @@ from dataclasses import dataclass
 from multiprocessing.connection import wait
 
 from ..mechanism.expressions import evaluate
-from ..solve import forked
+from ..solving import forked
 from .rows import solve_variant
 from .variants import Template
 

@@ -18,7 +18,7 @@ import time
 from ..mechanism.errors import LinkageError, located
 from ..mechanism.model import Mechanism
 from ..show import report
-from ..solve import budget
+from ..solving import budget
 
 #: the columns that are not parameters or joints
 FIRST = ("variant",)
@@ -58,7 +58,7 @@ def solve_variant(template, number: int, values, seconds: float | None,
     """The row of variant ``number`` (values at the template's paths): solved within the
     budget; an invalid or unsupported variant, a spent budget or an internal error is a
     row with its ``error``."""
-    from ..solve import solver
+    from ..solving import solver
 
     row: dict = {"variant": number, **dict(zip(template.paths, map(float, values)))}
     start = time.perf_counter()

@@ -12,7 +12,7 @@ from linkage_cli.geometry.arcs import angle_distance
 from linkage_cli.mechanism import spec
 from linkage_cli.mechanism.closure import residual
 from linkage_cli.show import motion
-from linkage_cli.solve.solver import solve
+from linkage_cli.solving.solver import solve
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "mechanisms"
 FOUR_BAR = EXAMPLES / "spherical-four-bar.yaml"

@@ -13,7 +13,7 @@ from linkage_cli.geometry.arcs import ArcSet
 from linkage_cli.mechanism import spec
 from linkage_cli.mechanism.reduction import loop_equation
 from linkage_cli.show.mappings import equation_mapping, succ_mapping
-from linkage_cli.solve.solver import solve
+from linkage_cli.solving.solver import solve
 
 from ..oracles.mechanism import solutions
 from ..oracles.spherical import RawFactor, sample_configurations
@@ -88,7 +88,7 @@ def test_equation_mapping_contains_sampled_configurations():
     raw = [RawFactor(f.kind[1].lower(), f.const, f.joint, f.sign) for f in loop.factors]
     sampled = equation_mapping(eq, {}, "t1", "t5", samples=4)
     assert len(sampled.images) == 4
-    from linkage_cli.solve.propagation import project
+    from linkage_cli.solving.propagation import project
 
     for config in sample_configurations(raw, np.random.default_rng(5), 40):
         image = project(eq, {"t1": ArcSet.point(config["t1"])}, "t5")

@@ -12,7 +12,7 @@ import time
 
 import pytest
 
-from linkage_cli.solve import budget
+from linkage_cli.solving import budget
 from linkage_cli.sweep import engines
 from linkage_cli.sweep import run as sweep_run
 from linkage_cli.sweep.variants import parse_vary

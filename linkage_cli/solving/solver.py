@@ -112,8 +112,48 @@ def solve(mechanism: Mechanism, fix: Mapping[str, float] | None = None,
 
 def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
            fix_width: float) -> Solution:
-    """``solve``, each fixed joint limited to its value widened by ``fix_width``."""
+    """``solve``, each fixed joint limited to its value widened by ``fix_width``: the
+    stages in order, each taking and returning data."""
     start = time.perf_counter()
+    problem = _reduce(mechanism, fix, precision, fix_width)
+    found = _propagate_and_cut(problem)
+    values, res, undecided = _witness(problem, found)
+    blocked_by = None
+    if values is None and fix:
+        blocked_by = _why_fix_fails(mechanism, fix, problem.equations, problem.domains,
+                                    precision)
+    if undecided:
+        sets = found.sets
+        results = tuple(JointResult(j, sets[j.name], False) for j in mechanism.joints)
+        return Solution(mechanism, False, None, results, None, None, precision,
+                        time.perf_counter() - start, fix, blocked_by,
+                        auxiliary=tuple((a, sets[a]) for a in problem.reduced.auxiliary),
+                        cyclic=not found.exact, undecided=undecided)
+    solution = _report(problem, found, values, res)
+    return replace(solution, blocked_by=blocked_by, seconds=time.perf_counter() - start)
+
+
+@dataclass
+class _Problem:
+    """The reduce stage's result: the mechanism's rotation equations, every variable's
+    domain (joint limits, fixed values, full circles for auxiliary angles), and the
+    cycle's cut where there is one (``steps``: the cut leaves the equations rigid)."""
+
+    mechanism: Mechanism
+    fix: dict[str, float]
+    precision: float
+    reduced: object  # reduction.Reduced
+    equations: list[Equation]
+    domains: dict[str, ArcSet | IntervalSet]
+    acyclic: bool
+    cuts: list[str]
+    cut: str | None
+    steps: list | None
+
+
+def _reduce(mechanism: Mechanism, fix: dict[str, float], precision: float,
+            fix_width: float) -> _Problem:
+    """Reduce: the loops as rotation equations (``reduction``), the domains, the cut."""
     budget.stage("reducing the loops to rotation equations")
     reduced = mechanism_equations(mechanism)
     equations = list(reduced.equations)
@@ -123,44 +163,80 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
         kind = type(domains[name])
         at = kind.closed(value - fix_width, value + fix_width) if fix_width else kind.point(value)
         domains[name] = domains[name] & at
-    exact = graph.is_acyclic(equations)
-    cuts = cycles.cut_variables(equations) if not exact else []
+    acyclic = graph.is_acyclic(equations)
+    cuts = cycles.cut_variables(equations) if not acyclic else []
     cut = cuts[0] if len(cuts) == 1 else None
     steps = rigid_cut.plan(equations, cut) if cut is not None else None  # rigid once cut
-    # a cycle's fixed point is approached linearly; ``refine`` makes the sets tight.
-    # Where the cut leaves the equations rigid, the private variables' projections wait
-    # (``_refine_rigid``: refine takes their own limits, and they only cut its result)
+    return _Problem(mechanism, fix, precision, reduced, equations, domains, acyclic, cuts,
+                    cut, steps)
+
+
+@dataclass
+class _Found:
+    """The sets stage's result: every variable's set (None: proved empty), whether they
+    are exact, and what the cut's scan left for the witness and reach stages."""
+
+    sets: dict[str, ArcSet | IntervalSet] | None
+    exact: bool
+    certified: object | None  # branches.BranchSets: exact sets over the rigid cut
+    beside: _BesideUnion | None
+    trace: list[dict[str, ArcSet]]  # domains at cut values that close (``cycles.refine``)
+    blocks: list  # the union's blocks of the cut, with their propagated domains
+    cut_loops: set  # §9.1 loops whose stroke limits cut moving rotations
+
+
+def _propagate_and_cut(problem: _Problem) -> _Found:
+    """Propagate to a fixed point; on a cycle, cut and branch (exact over a rigid cut,
+    certified) or refine (an enclosure); then the stroke limits of §9.1 loops.
+
+    A cycle's fixed point is approached linearly; ``refine`` makes the sets tight.
+    Where the cut leaves the equations rigid, the private variables' projections wait
+    (``_refine_rigid``: refine takes their own limits, and they only cut its result)."""
+    mechanism, equations, domains = problem.mechanism, problem.equations, problem.domains
+    precision, cut, steps = problem.precision, problem.cut, problem.steps
     budget.stage(_propagating(mechanism, domains))
-    sets = graph.propagate(equations, domains, precision if exact else graph.CYCLE_PROGRESS,
+    sets = graph.propagate(equations, domains,
+                           precision if problem.acyclic else graph.CYCLE_PROGRESS,
                            only=graph.shared_variables(equations) if steps is not None else None)
-    trace: list[dict[str, ArcSet]] = []  # domains at cut values that close (``cycles.refine``)
-    blocks: list = []  # the union's blocks of the cut, with their propagated domains
-    beside = None  # what was found beside the union over blocks (``_refine_rigid``)
-    if sets is not None and not exact:
-        budget.stage(f"scanning the cut {cuts[0] if cuts else ''} of the cycle of equations")
-    certified = None  # exact sets over the rigid cut (``branches``), verified
+    trace: list[dict[str, ArcSet]] = []
+    blocks: list = []
+    beside = certified = None
+    if sets is not None and not problem.acyclic:
+        budget.stage(f"scanning the cut {problem.cuts[0] if problem.cuts else ''} of the "
+                     "cycle of equations")
     if sets is not None and steps is not None:
         sets, beside, certified = _refine_rigid(mechanism, equations, sets, domains, cut, steps,
-                                                precision, trace, blocks, set(fix) <= {cut})
-    elif sets is not None and not exact:
+                                                precision, trace, blocks,
+                                                set(problem.fix) <= {cut})
+    elif sets is not None and not problem.acyclic:
         sets = cycles.refine(equations, sets, precision, own_limits=domains, trace=trace,
-                            blocks=blocks)
-    exact_sets = exact or certified is not None
-    stroked, cut_loops = _within_strokes(mechanism, reduced, sets, domains)
+                             blocks=blocks)
+    stroked, cut_loops = _within_strokes(mechanism, problem.reduced, sets, domains)
     if stroked is not sets:  # what was found beside the union was sought in other sets
         sets, beside = stroked, None
     if sets is not None:
-        domains.update({q: sets[q] for loop, _ in reduced.indicatrix_loops
+        domains.update({q: sets[q] for loop, _ in problem.reduced.indicatrix_loops
                         if _binding_strokes(loop, domains) for q in loop.joints})
+    return _Found(sets, problem.acyclic or certified is not None, certified, beside, trace,
+                  blocks, cut_loops)
+
+
+def _witness(problem: _Problem, found: _Found) -> tuple[dict[str, float] | None, float, str]:
+    """Witness: a closing configuration inside the sets, completed with the sliders of
+    §9.1 loops, accepted only when its loops close to WITNESS_RESIDUAL; (values, their
+    residual, why it is undecided or "")."""
+    mechanism, equations, domains = problem.mechanism, problem.equations, problem.domains
+    sets, reduced = found.sets, problem.reduced
     budget.stage("searching a closing configuration")
-    values = None if sets is None or steps is None else _rigid_witness(
-        equations, steps, cut, sets, domains)
-    if values is None and sets is not None and exact:
+    values = None if sets is None or problem.steps is None else _rigid_witness(
+        equations, problem.steps, problem.cut, sets, domains)
+    if values is None and sets is not None and problem.acyclic:
         values = graph.tree_witness(equations, sets, domains)
-    if values is None and sets is not None and certified is not None:
-        values = next(c for pairs in certified.ends.values() for pair in pairs for c in pair)
+    if values is None and sets is not None and found.certified is not None:
+        values = next(c for pairs in found.certified.ends.values() for pair in pairs
+                      for c in pair)
     if values is None and sets is not None:
-        values = cycles.mechanism_witness(equations, sets, precision, limits=domains)
+        values = cycles.mechanism_witness(equations, sets, problem.precision, limits=domains)
     for loop, spans in reduced.indicatrix_loops:  # §9.1: prismatic values by a linear system
         slid = prismatic_complete(loop, values) if values is not None else None
         if values is not None and slid is None and not spans:
@@ -168,30 +244,33 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
                 f"loop '{loop.name}' (line {loop.line}): its prismatic directions do not span "
                 "space at the indicatrix's configuration, so the paper's §9.1 does not apply")
         values = {**values, **slid} if slid is not None else None
-        if values is not None and loop in cut_loops and not _within(values, domains):
+        if values is not None and loop in found.cut_loops and not _within(values, domains):
             rotation = equations[reduced.loops[mechanism.loops.index(loop)][0]]
             values = {**values, **_stroke_witness(loop, rotation, sets, domains)}
-    undecided = ""
     absolute, closure = residuals(mechanism, values) if values is not None else (0.0, 0.0)
     if closure >= WITNESS_RESIDUAL:
-        undecided = f"the configuration found closes only to {closure:.1e} of the length scale"
-        values = None
-    elif values is None and sets is not None:
-        undecided = "no closing configuration was found inside the sets, and none was proved impossible"
+        return None, 0.0, (f"the configuration found closes only to {closure:.1e} of the "
+                           "length scale")
+    if values is None and sets is not None:
+        return None, 0.0, ("no closing configuration was found inside the sets, and none "
+                           "was proved impossible")
+    return values, absolute, ""
+
+
+def _report(problem: _Problem, found: _Found, values: dict[str, float] | None,
+            res: float) -> Solution:
+    """Report data: the sets (empty when it cannot be assembled, the sliders' of §9.1
+    loops added), exactness, mobility, four-bars, isolated configurations and, for
+    enclosures, the verified values reached at their ends."""
+    mechanism, equations, domains = problem.mechanism, problem.equations, problem.domains
+    precision, cut, steps, reduced = problem.precision, problem.cut, problem.steps, problem.reduced
+    sets, beside, certified = found.sets, found.beside, found.certified
     assembles = values is not None
-    blocked_by = None
-    if not assembles and fix:
-        blocked_by = _why_fix_fails(mechanism, fix, equations, domains, precision)
-    if undecided:
-        results = tuple(JointResult(j, sets[j.name], False) for j in mechanism.joints)
-        return Solution(mechanism, False, None, results, None, None, precision,
-                        time.perf_counter() - start, fix, blocked_by,
-                        auxiliary=tuple((a, sets[a]) for a in reduced.auxiliary),
-                        cyclic=not exact_sets, undecided=undecided)
+    configuration = values
     if not assembles:
         sets = {q: type(lim).empty() for q, lim in domains.items()}
     else:
-        configuration, values = values, {j.name: values[j.name] for j in mechanism.joints}
+        values = {j.name: values[j.name] for j in mechanism.joints}
     inexact: set[str] = set()
     for loop, spans in reduced.indicatrix_loops if assembles else ():  # else all proved empty
         slid = prismatic_values(loop, sets, domains)
@@ -201,12 +280,12 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
             inexact.update(prismatic_joints(loop))
             bounds = stroke_bounds(loop) or {}
             sets.update({q: sets[q] & bounds[q] for q in bounds})
-        if not spans or loop in cut_loops:
+        if not spans or loop in found.cut_loops:
             inexact.update(loop.joints)
-    results = tuple(JointResult(j, sets[j.name], exact_sets and j.name not in inexact)
+    results = tuple(JointResult(j, sets[j.name], found.exact and j.name not in inexact)
                     for j in mechanism.joints)
-    res = absolute if assembles else None
-    mobility = _mobility(mechanism, values, sets, fix) if assembles else None
+    res = res if assembles else None
+    mobility = _mobility(mechanism, values, sets, problem.fix) if assembles else None
     four_bars = tuple(fb for loop, (lo, hi) in zip(mechanism.loops, reduced.loops)
                       if hi - lo == 1 and (fb := four_bar(loop.name, equations[lo])) is not None)
     auxiliary = tuple((a, sets[a]) for a in reduced.auxiliary)
@@ -221,22 +300,22 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
                    for q, pairs in reached_at.items()}
     else:
         budget.stage("verifying the ends of the enclosures")
-        reached, reached_at = (_reached(mechanism, equations, sets, domains, trace,
+        reached, reached_at = (_reached(mechanism, equations, sets, domains, found.trace,
                                         [configuration, *isolated] if res < reach.RESIDUAL
                                         else list(isolated), cut, steps, precision, beside)
-                               if assembles and not exact else ({}, {}))
+                               if assembles and not problem.acyclic else ({}, {}))
     if any(None in ends for ends in reached.values()):
-        if blocks:  # a single cut
-            sets, reached, reached_at = _drop_unreached(equations, sets, cut, blocks,
+        if found.blocks:  # a single cut
+            sets, reached, reached_at = _drop_unreached(equations, sets, cut, found.blocks,
                                                         reached, reached_at, precision)
         sets, reached, reached_at = reach.join_slivers(sets, reached, reached_at)
         reached, reached_at = _witness_unreached(mechanism, equations, sets, domains, reached,
                                                  reached_at, precision)
         results = tuple(JointResult(r.joint, sets[r.joint.name], r.exact) for r in results)
         auxiliary = tuple((a, sets[a]) for a, _ in auxiliary)
-    return Solution(mechanism, assembles, mobility, results, values, res,
-                    precision, time.perf_counter() - start, fix, blocked_by, four_bars, auxiliary,
-                    isolated, not exact_sets, reached, reached_at)
+    return Solution(mechanism, assembles, mobility, results, values, res, precision, 0.0,
+                    problem.fix, None, four_bars, auxiliary, isolated, not found.exact, reached,
+                    reached_at)
 
 
 @dataclass(frozen=True)
