@@ -273,7 +273,7 @@ def test_private_projections_after_the_shared_propagation_narrow_as_the_whole(na
 def test_a_rigid_cut_solve_gives_the_sets_of_the_whole_propagation_refined():
     """The solver propagates the shared joints only where the cut leaves the equations
     rigid, and cuts the union over blocks by the private joints' projections at the
-    end (``solver._refine_rigid``): the same sets as refining the whole propagation."""
+    end (``cycle_sets.refine_rigid``): the same sets as refining the whole propagation."""
     from linkage_cli.solving import branches  # the enclosure, before it is made exact
 
     mechanism = load("cyclohexane")

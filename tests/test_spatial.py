@@ -17,7 +17,8 @@ from linkage_cli.mechanism.reduction import mechanism_equations
 from linkage_cli.mechanism.triangulation import merge_pair
 from linkage_cli.solving import cycles, graph
 from linkage_cli.solving.conformations import _distinct_offsets
-from linkage_cli.solving.solver import _closing_each, solve
+from linkage_cli.solving.cycle_sets import closing_each
+from linkage_cli.solving.solver import solve
 
 from .examples import solved
 from .oracles.mechanism import closure_residual, solutions
@@ -47,7 +48,7 @@ def test_transforms_at_many_values_are_the_4x4_factors(xs):
 
 
 def test_loop_products_and_closure_at_many_configurations_are_those_one_by_one():
-    """``loop_matrices`` against ``loop_matrix`` at random joint values; ``_closing_each``
+    """``loop_matrices`` against ``loop_matrix`` at random joint values; ``closing_each``
     on a witness (closes), the witness nudged off the loop (does not), and the witness
     turned a whole turn (closes), and the witness under a limit that excludes it."""
     mech, solution = solved("two-loops-sharing-two-joints")
@@ -63,9 +64,9 @@ def test_loop_products_and_closure_at_many_configurations_are_those_one_by_one()
     config = solution.witness
     nudged = [{**config, "b": config["b"] + 1e-6}, {q: v + 2 * math.pi for q, v in config.items()}]
     many = {q: np.array([c[q] for c in [config, *nudged]]) for q in config}
-    assert _closing_each(mech, equations, many, limits).tolist() == [True, False, True]
+    assert closing_each(mech, equations, many, limits).tolist() == [True, False, True]
     elsewhere = {**limits, "a": ArcSet.closed(config["a"] + 0.1, config["a"] + 0.2)}
-    assert _closing_each(mech, equations, many, elsewhere).tolist() == [False, False, False]
+    assert closing_each(mech, equations, many, elsewhere).tolist() == [False, False, False]
 
 
 def test_six_bar_triangle_and_equations_are_the_papers():
