@@ -7,15 +7,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from linkage_cli.geometry.arcs import TAU
-from linkage_cli.geometry.equation import (
-    Factor,
-    closes,
-    closure_range,
-    normalize,
-    polygon_closes,
-    solve_triangle,
-    vertex_set,
-)
+from linkage_cli.geometry.equation import Factor, normalize, solve_triangle
+from linkage_cli.geometry.polygon import closure_range, polygon_closes
+from linkage_cli.geometry.solution_sets import closes, vertex_set
 
 from .oracles.spherical import RawFactor, residual, sample_configurations
 from .oracles.strategies import raw_equations, to_equation

@@ -1,4 +1,4 @@
-"""One rotation equation in normal form: closure test and closed-form solution sets.
+"""One rotation equation in normal form, pinning, and the solutions of a rigid triangle.
 
 A rotation equation is the cyclic product (method notes §1, paper eq. 4)
 
@@ -11,31 +11,27 @@ and every side lies in (0, pi].
 
 A *planar* equation (``planar=True``, method notes §8b) reads ``Rz(a)`` as the
 step ``Tz(a)``: a planar polygon with sides ``a_k > 0``.  Both geometries share
-this module's normal form, closure test and vertex sets; only the closure
-range, the half-angle bound of the diagonal and the split of a rigid stretch
-differ (``planar``).
+this module's normal form, ``polygon``'s closure test and ``solution_sets``'s
+vertex sets; only the closure range, the half-angle bound of the diagonal and the
+split of a rigid stretch differ (``planar``).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from functools import cached_property, lru_cache
+from functools import cached_property
 
 import numpy as np
 
 from . import planar as plane
-from .arcs import TAU, ArcSet, IntervalSet, wrap_angle
+from .arcs import TAU, ArcSet, wrap_angle
+from .polygon import half_angle_bound, polygon_closes
 from .rotations import decompose_xzx, rotation_residual, rx, rz
 
 #: sides shorter than this (radians) are zero: their two vertices merge
 SIDE_ATOL = 1e-12
-#: slack of the closure inequalities (radians)
-CLOSURE_ATOL = 1e-12
-#: half-sums of sides this close to 0 or pi are exactly 0 or pi: half the closure slack, so
-#: that a polygon the closure test accepts as (just) closing gets non-empty vertex sets
-HALF_SUM_ATOL = CLOSURE_ATOL / 2
 
 Term = tuple[str, int]  # (variable name, sign +-1)
 
@@ -421,162 +417,6 @@ def _merge_zero_sides(vertices: list[list], sides: list[float], slides: list[Sli
                     tuple(slides) if any(slides) else ())
 
 
-# ---------------------------------------------------------------------------
-# closure (method notes §2)
-
-
-def closure_range(sides: Iterable[float]) -> tuple[float, float]:
-    """Range ``[j1, j2]`` of the arc that closes a polygon with the given sides.
-
-    Sides s_i in [0, pi] are reduced (``s -> pi - s`` for ``s > pi/2``, k of
-    them); eq. 15 bounds the reduced closing side by
-    ``phiM - sum(others) <= phi <= sum(phi_i)`` (clipped to [0, pi]); an odd k
-    maps the range back through ``pi - phi``.  No sides: the range is [0, 0].
-    """
-    reduced = []
-    flips = 0
-    for s in sides:
-        if s > math.pi / 2:
-            reduced.append(math.pi - s)
-            flips += 1
-        else:
-            reduced.append(s)
-    if not reduced:
-        return 0.0, 0.0
-    total = math.fsum(reduced)
-    biggest = max(reduced)
-    lo = max(0.0, biggest - (total - biggest))
-    hi = min(math.pi, total)
-    if flips % 2:
-        return math.pi - hi, math.pi - lo
-    return lo, hi
-
-
-def polygon_closes(sides: Sequence[float], tol: float = CLOSURE_ATOL) -> bool:
-    """Whether sides in [0, pi] close into a spherical polygon (Theorem 1)."""
-    if not sides:
-        return True
-    lo, hi = closure_range(sides[:-1])
-    return lo - tol <= sides[-1] <= hi + tol
-
-
-def closes(eq: Equation) -> bool:
-    """Whether the equation has a solution (all variables free)."""
-    if eq.n == 0:
-        return eq.rigid_closes
-    if eq.has_slides and eq.n > 0:
-        return not slide_set(eq, next(k for k, sl in enumerate(eq.slides) if sl)).is_empty()
-    if eq.n == 1:
-        return eq.sides[0] == 0.0
-    if eq.planar:
-        return plane.polygon_closes(eq.sides)
-    return polygon_closes(eq.sides)
-
-
-# ---------------------------------------------------------------------------
-# the solution set of one vertex (method notes §3)
-
-
-def _half_angle_bound(a: float, b: float, j: float) -> tuple[float, float]:
-    """``(m, p)`` with ``1 - cos v = 2m/(sin a sin b)``, ``1 + cos v = 2p/(sin a sin b)``.
-
-    Here v is the exterior angle at which the diagonal ``psi(v)`` of the
-    triangle (a, b) equals j (cosine law ``cos psi = cos a cos b - sin a sin b
-    cos v``).  Products of sines instead of ``acos`` keep flat configurations
-    exact: ``m = sin((a+b+j)/2) sin((a+b-j)/2)``,
-    ``p = sin((j+a-b)/2) sin((j-a+b)/2)``; note ``m + p = sin a sin b``.
-    Each half-sum h of sides in [0, pi] that is within HALF_SUM_ATOL of 0 or pi
-    (up to the rounding of the sum) has sine exactly 0: this keeps flat
-    configurations exact.  (Written out: this runs for every vertex of every stratum.)
-    """
-    pi, tol, sin = math.pi, HALF_SUM_ATOL, math.sin
-    h = (a + b + j) / 2
-    s1 = 0.0 if -tol <= h <= tol or -tol <= h - pi <= tol else sin(h)
-    h = (a + b - j) / 2
-    s2 = 0.0 if -tol <= h <= tol or -tol <= h - pi <= tol else sin(h)
-    h = (j + a - b) / 2
-    s3 = 0.0 if -tol <= h <= tol or -tol <= h - pi <= tol else sin(h)
-    h = (j - a + b) / 2
-    s4 = 0.0 if -tol <= h <= tol or -tol <= h - pi <= tol else sin(h)
-    return s1 * s2, s3 * s4
-
-
-def vertex_set_from_sides(a: float, b: float, others: Sequence[float],
-                          planar: bool = False) -> ArcSet:
-    """The set of exterior angles v at a vertex between sides a and b.
-
-    The remaining sides plus the diagonal psi(v) must close: psi in
-    ``J = closure_range(others)``.  Since psi decreases in |v| on [0, pi],
-    ``psi >= j1`` iff ``|v| <= v(j1)`` and ``psi <= j2`` iff ``|v| >= v(j2)``,
-    with ``v(j) = 2 atan2(sqrt(m), sqrt(p))`` (see ``_half_angle_bound``, and
-    ``planar.half_angle_bound`` for the cosine law in the plane).
-    The result is empty, the full circle, an arc centred on 0 or on pi, two
-    arcs symmetric about 0, or isolated values.
-    """
-    if planar:
-        j1, j2 = plane.closure_range(others)
-        bound = plane.half_angle_bound
-    else:
-        j1, j2 = closure_range(others)
-        bound = _half_angle_bound
-        if a >= math.pi - SIDE_ATOL or b >= math.pi - SIDE_ATOL:
-            return _vertex_set_beside_half_turn(a, b, j1, j2)
-    return _vertex_set_from_reach(a, b, j1, j2, bound)
-
-
-def _exterior_range(a: float, b: float, j1: float, j2: float,
-                    bound) -> tuple[float, float] | None:
-    """``(inner, outer)``: the angles v whose diagonal across sides (a, b) lies in
-    [j1, j2] (j2 may be inf) are those with ``inner <= |v| <= outer``; None when
-    there are none."""
-    outer = math.pi  # |v| <= outer, from psi >= j1
-    m, p = bound(a, b, j1)
-    if m < 0.0:
-        return None
-    if p > 0.0:
-        outer = 2.0 * math.atan2(math.sqrt(m), math.sqrt(p))
-    inner = 0.0  # |v| >= inner, from psi <= j2
-    m, p = bound(a, b, j2) if math.isfinite(j2) else (0.0, 1.0)
-    if p < 0.0:
-        return None
-    if m > 0.0:
-        inner = 2.0 * math.atan2(math.sqrt(m), math.sqrt(p))
-    if inner > outer:
-        return None
-    return inner, outer
-
-
-def _vertex_set_from_reach(a: float, b: float, j1: float, j2: float, bound) -> ArcSet:
-    """Angles v whose diagonal across sides (a, b) lies in [j1, j2] (j2 may be inf)."""
-    return _set_of_range(_exterior_range(a, b, j1, j2, bound))
-
-
-def _set_of_range(reach: tuple[float, float] | None) -> ArcSet:
-    """``{v : inner <= |v| <= outer}`` for ``reach = (inner, outer)`` (None: empty)."""
-    if reach is None:
-        return ArcSet.empty()
-    inner, outer = reach
-    if inner <= 0.0 and outer >= math.pi:
-        return ArcSet.full()
-    if inner <= 0.0:
-        return ArcSet._of_floats([(-outer, outer)])
-    if outer >= math.pi:
-        return ArcSet._of_floats([(inner, TAU - inner)])
-    return ArcSet._of_floats([(inner, outer), (-outer, -inner)])
-
-
-def _vertex_set_beside_half_turn(a: float, b: float, j1: float, j2: float) -> ArcSet:
-    """A spherical side of pi: the diagonal is pi - (other side) whatever v is."""
-    if a >= math.pi - SIDE_ATOL and b >= math.pi - SIDE_ATOL:
-        psi = 0.0
-    elif a >= math.pi - SIDE_ATOL:
-        psi = math.pi - b
-    else:
-        psi = math.pi - a
-    ok = j1 - CLOSURE_ATOL <= psi <= j2 + CLOSURE_ATOL
-    return ArcSet.full() if ok else ArcSet.empty()
-
-
 def solve_triangle(eq: Equation) -> list[tuple[float, float, float]] | None:
     """Every solution ``(v1, v2, v3)`` of a rigid spherical triangle
     ``Rx(v1) Rz(a1) Rx(v2) Rz(a2) Rx(v3) Rz(a3) = I``, or None when the equation is
@@ -602,7 +442,7 @@ def solve_triangle(eq: Equation) -> list[tuple[float, float, float]] | None:
         # closure_range((c,)) written out, with its rounding: it reduces c > pi/2 to
         # pi - c and maps the range back through pi - phi (not always c to the last bit)
         j = c if c <= math.pi / 2 else math.pi - (math.pi - c)
-        m, p = _half_angle_bound(sides[k - 1], sides[k], j)
+        m, p = half_angle_bound(sides[k - 1], sides[k], j)
         if m < 0.0 or p < 0.0:
             return []
         angles.append(2.0 * math.atan2(math.sqrt(m), math.sqrt(p)) if p > 0.0 else math.pi)
@@ -612,89 +452,3 @@ def solve_triangle(eq: Equation) -> list[tuple[float, float, float]] | None:
     return [ordinary] if mirror == ordinary else [ordinary, mirror]
 
 
-def exterior_range(eq: Equation, k: int) -> tuple[float, float] | None:
-    """``(inner, outer)`` with ``S_k = {v : inner <= |v| <= outer}`` for a vertex of a
-    spherical equation without slides between two sides shorter than pi (None when
-    S_k is empty); the numbers ``vertex_set`` builds its arcs from.  Kept on the
-    equation: pruning a stratum asks for them before its sets are built."""
-    known = eq.exterior_ranges
-    if k in known:
-        return known[k]
-    sides = eq.sides
-    before = (k - 1) % len(sides)
-    others = [side for i, side in enumerate(sides) if i != k and i != before]
-    j1, j2 = closure_range(others)
-    found = known[k] = _exterior_range(sides[before], sides[k], j1, j2, _half_angle_bound)
-    return found
-
-
-def vertex_set(eq: Equation, k: int) -> ArcSet:
-    """``S`` of the angle of vertex k: every value for which the equation closes."""
-    known = eq.vertex_sets
-    found = known[k]
-    if found is None:
-        found = known[k] = _vertex_set(eq, k)
-    return found
-
-
-def _vertex_set(eq: Equation, k: int) -> ArcSet:
-    n = eq.n
-    if eq.has_slides:
-        return _vertex_set_with_slides(eq, k)
-    if n == 1:
-        return ArcSet.point(0.0) if eq.sides[0] == 0.0 else ArcSet.empty()
-    a = eq.sides[k - 1]
-    b = eq.sides[k]
-    if not eq.planar and a < math.pi - SIDE_ATOL and b < math.pi - SIDE_ATOL:
-        return _set_of_range(exterior_range(eq, k))
-    others = tuple(eq.sides[i] for i in range(n) if i != k and i != (k - 1) % n)
-    return _cached_vertex_set(a, b, others, eq.planar)
-
-
-@lru_cache(maxsize=1 << 16)
-def _cached_vertex_set(a: float, b: float, others: tuple[float, ...], planar: bool) -> ArcSet:
-    """``vertex_set_from_sides``, kept: the same sides recur across strata and blocks.
-    Only planar equations and sides of pi come here; the other spherical vertices
-    build their sets from the exterior ranges kept on the equation (``_vertex_set``)."""
-    return vertex_set_from_sides(a, b, others, planar)
-
-
-def _reach_of_others(eq: Equation, skip: set[int]) -> tuple[float, float]:
-    """``planar.chain_reach`` of the sides not in ``skip``."""
-    others = [k for k in range(eq.n) if k not in skip]
-    lengths = [eq.sides[k] for k in others if eq.slide(k) is None]
-    offsets = [eq.slides[k].offset for k in others if eq.slide(k) is not None]
-    return plane.chain_reach(lengths, offsets)
-
-
-def _vertex_set_with_slides(eq: Equation, k: int) -> ArcSet:
-    """``S`` of vertex k of a planar polygon with slides (``planar.vertex_beside_slide``).
-
-    With no slide beside the vertex the fixed-side formula applies with the reach
-    of the others (unbounded when a slide is among them); between two slides
-    every angle is the limit of closing ones (taken as the full circle).
-    """
-    n = eq.n
-    before, after = eq.slide((k - 1) % n), eq.slide(k)
-    if n == 1:
-        return ArcSet.point(0.0) if abs(after.offset) <= SIDE_ATOL else ArcSet.empty()
-    j1, j2 = _reach_of_others(eq, {(k - 1) % n, k})
-    if before is not None and after is not None:
-        return ArcSet.full()
-    if before is not None:
-        return ArcSet(plane.vertex_beside_slide(before.offset, eq.sides[k], j2, True))
-    if after is not None:
-        return ArcSet(plane.vertex_beside_slide(after.offset, eq.sides[k - 1], j2, False))
-    return _vertex_set_from_reach(eq.sides[k - 1], eq.sides[k], j1, j2, plane.half_angle_bound)
-
-
-def slide_set(eq: Equation, k: int) -> IntervalSet:
-    """Lengths (``const + sum(s*q)``) slide k takes over all solutions: its chord
-    ``sqrt(h^2 + l^2)`` spans what the other sides can (``planar.slide_lengths``)."""
-    slide = eq.slides[k]
-    if eq.n == 0:
-        return IntervalSet.point(0.0) if eq.rigid_closes else IntervalSet.empty()
-    if eq.n == 1:
-        return IntervalSet.point(0.0) if abs(slide.offset) <= SIDE_ATOL else IntervalSet.empty()
-    j1, j2 = _reach_of_others(eq, {k})
-    return IntervalSet(plane.slide_lengths(slide.offset, j1, j2))

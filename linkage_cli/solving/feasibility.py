@@ -13,14 +13,9 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Iterator
 
-from ..geometry.equation import (
-    SIDE_ATOL,
-    Equation,
-    closes,
-    exterior_range,
-    polygon_closes,
-    vertex_set,
-)
+from ..geometry.equation import SIDE_ATOL, Equation
+from ..geometry.polygon import polygon_closes
+from ..geometry.solution_sets import closes, exterior_range, vertex_set
 from . import strata
 from .limits import (
     Box,

@@ -11,13 +11,10 @@ from __future__ import annotations
 from collections.abc import Mapping
 from functools import lru_cache
 
-from ..geometry import equation as equation_module
+from ..geometry import solution_sets
 from ..geometry.arcs import ArcSet, IntervalSet, wrap_angle
-from ..geometry.equation import (
-    Equation,
-    slide_set,
-    vertex_set,
-)
+from ..geometry.equation import Equation
+from ..geometry.solution_sets import slide_set, vertex_set
 
 Limits = Mapping[str, ArcSet | IntervalSet]
 Slot = tuple[str, int]  # ("v", k): the angle of vertex k; ("s", k): the length of slide k
@@ -140,7 +137,7 @@ def clear_caches() -> None:
     """Empty the core's module-level caches (closed-form vertex sets of planar
     equations and sides of pi, turned limits, sums of limits): a solve after it runs
     as in a fresh process (benchmarks)."""
-    equation_module._cached_vertex_set.cache_clear()
+    solution_sets._cached_vertex_set.cache_clear()
     _turned.cache_clear()
     _signed_sum.cache_clear()
 

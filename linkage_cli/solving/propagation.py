@@ -29,11 +29,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..geometry.arcs import ATOL, TAU, ArcSet, IntervalSet, wrap_angle
-from ..geometry.equation import (
-    Equation,
-    slide_set,
-    vertex_set,
-)
+from ..geometry.equation import Equation
+from ..geometry.solution_sets import slide_set, vertex_set
 from .feasibility import (
     binding_slots,
     descends,

@@ -27,7 +27,8 @@ from itertools import islice, product
 import numpy as np
 
 from ..geometry.arcs import ATOL, TAU, ArcSet, IntervalSet
-from ..geometry.equation import Equation, closes, vertex_set
+from ..geometry.equation import Equation
+from ..geometry.solution_sets import closes, vertex_set
 from .cut_rows import distinct
 from .forked import halves
 from .graph import ISOLATED, shared_variables

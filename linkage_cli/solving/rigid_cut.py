@@ -22,7 +22,7 @@ two configurations per equation, so the mechanism is a few curves over x.
 
 - ``points``: every configuration at many values of x at once, in numpy
   (the half-angle form of the cosine law, exact at flat triangles:
-  ``strata.half_angle_bound``, ``equation._half_angle_bound`` on arrays; the
+  ``strata.half_angle_bound``, ``polygon.half_angle_bound`` on arrays; the
   pinning is ``equation._pin_between_sides`` on arrays).
 - ``rows``: over a block of x the same formulas on intervals, each result
   widened by ROUNDING, give for each choice of configuration per equation a

@@ -35,7 +35,8 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 import numpy as np
 
 from ..geometry.arcs import ATOL, TAU, ArcSet, wrap_angle
-from ..geometry.equation import CLOSURE_ATOL, HALF_SUM_ATOL, SIDE_ATOL, Equation, Vertex
+from ..geometry.equation import SIDE_ATOL, Equation, Vertex
+from ..geometry.polygon import CLOSURE_ATOL, HALF_SUM_ATOL
 
 #: how far below 0 a product of sines (``_half_angle_bound``) may round and still
 #: count as 0: the batch's sums of sides round differently from ``math.fsum``
@@ -85,7 +86,7 @@ def _closure_ranges(sides: np.ndarray, others: np.ndarray):
 
 
 def exterior_ranges(sides: np.ndarray):
-    """``equation.exterior_range`` of every vertex of every row: (inner, outer, ok),
+    """``solution_sets.exterior_range`` of every vertex of every row: (inner, outer, ok),
     each (N, m); ``ok`` false where the vertex's set is empty."""
     n = sides.shape[1]
     k = np.arange(n)
@@ -332,7 +333,7 @@ def _pinned(level: _Level, rows, places, angles):
 
 
 def _set_ends(level: _Level, rows, at):
-    """The ends of the arcs of ``{inner <= |v| <= outer}`` (``equation._set_of_range``)
+    """The ends of the arcs of ``{inner <= |v| <= outer}`` (``solution_sets._set_of_range``)
     at the given places, as arrays: the end, its side (1 for an arc's low end), whether
     its arc is wider than ATOL, and its index into ``rows``."""
     inner, outer, ok = level.inner[rows, at], level.outer[rows, at], level.ok[rows, at]

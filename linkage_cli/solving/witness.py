@@ -8,9 +8,7 @@ configuration is polished onto exact closure and accepted only when verified.
 from __future__ import annotations
 
 from ..geometry.arcs import ATOL, ArcSet
-from ..geometry.equation import (
-    Equation,
-)
+from ..geometry.equation import Equation
 from .feasibility import binding_slots, feasible, slot_boxes
 from .limits import Limits, split_compound
 from .polish import polish
