@@ -34,6 +34,10 @@ values at run ends or at interior extrema (folds of q).
 What is not proved by intervals: that a branch stays alive between two samples
 where it lives (the margin is searched for dips at its local minima, not bounded),
 and, along a two-gon family, that its gap stays 0 between samples.
+
+The module holds one algorithm, steps 1-5, whose parts only make sense together
+(the runs, their ends, the bridges between them and the certification of what they
+give); that is why it runs a little over 500 lines.
 """
 
 from __future__ import annotations

@@ -18,6 +18,13 @@ A planar equation may also have a *slide* (a side of variable length, method
 notes §8b).  Its variable is treated like a vertex's: a *slot* of the
 equation with a solution set (an interval set of lengths instead of an arc
 set of angles), a limit, and pinning; strata pin binding slides too.
+
+The module is one algorithm: candidates (``_candidates``), the gaps between them
+(``_settle_pending``, ``_open_sampled_gaps``) and the projection they give
+(``project_slot``).  Its parts share the ``Candidate`` records and make sense only
+together, which is why it runs a little over 500 lines; the decision procedure
+(``feasibility``), the slots' limits (``limits``) and the constructive witness
+(``witness``) live beside it.
 """
 
 from __future__ import annotations
