@@ -1,8 +1,9 @@
 """Batch checks: find mechanism files, solve each, evaluate its ``expect`` block.
 
-Each file runs in its own worker process so that one slow or crashing file
-fails alone (with ``--timeout``) and never loses the others' results; the
-result order is the sorted file order, whatever the number of jobs.
+Files run on long-lived worker processes; a worker that crashes or overruns
+``--timeout`` on a file is replaced, so that file fails alone and the others'
+results are never lost; the result order is the sorted file order, whatever the
+number of jobs.
 """
 
 from __future__ import annotations
@@ -253,53 +254,96 @@ def check_file(path: str, seconds: float | None = None, memory: int | None = Non
                       seconds=time.perf_counter() - start)
 
 
-def _worker(path: str, conn, seconds: float | None, memory: int | None) -> None:
+def _worker(conn, seconds: float | None, memory: int | None) -> None:
+    """A long-lived checker: check the paths the parent sends (None: stop), one result
+    each."""
     os.environ[forked.JOBS_VARIABLE] = "1"  # the files are what runs at once
-    conn.send(check_file(path, seconds, memory))
-    conn.close()
+    try:
+        while (path := conn.recv()) is not None:
+            conn.send(check_file(path, seconds, memory))
+    except (EOFError, OSError):  # the parent is gone
+        pass
+    finally:
+        conn.close()
 
 
 def run_checks(files: list[Path], jobs: int, timeout: float | None = None,
                seconds: float | None = None, memory: int | None = None,
                on_done=None) -> list[FileResult]:
-    """Check files in up to ``jobs`` worker processes, each solve within ``seconds`` and
-    ``memory`` bytes (``check_file``); a file past ``timeout`` seconds is stopped (its
-    process killed) and fails with that message.  ``on_done(result)`` reports progress."""
+    """Check files on up to ``jobs`` long-lived worker processes, each solve within
+    ``seconds`` and ``memory`` bytes (``check_file``).  A worker that dies fails its file
+    ("the checking process died"); one past ``timeout`` seconds on a file is killed and
+    the file fails with that message; either is replaced by a new worker.  The workers
+    are forked from a parent that has imported the solver, so none pays for it.
+    ``on_done(result)`` reports progress; results come back in the files' order."""
+    from ..solving import solver  # noqa: F401  (imported once, before the forks)
+
     context = multiprocessing.get_context("fork" if os.name == "posix" else "spawn")
     pending = [str(f) for f in files]
-    running: dict[str, tuple] = {}
     results: dict[str, FileResult] = {}
-    while pending or running:
-        while pending and len(running) < max(1, jobs):
-            path = pending.pop(0)
-            receive, send = context.Pipe(duplex=False)
-            proc = context.Process(target=_worker, args=(path, send, seconds, memory),
-                                   daemon=True)
-            proc.start()
-            send.close()
-            running[path] = (proc, receive, time.perf_counter())
-        for path, (proc, receive, started) in list(running.items()):
-            result = None
-            if receive.poll():
+    idle: list = []
+    busy: dict = {}  # connection -> (process, path, started)
+    workers: dict = {}
+
+    def start() -> None:
+        mine, theirs = context.Pipe()
+        proc = context.Process(target=_worker, args=(theirs, seconds, memory), daemon=True)
+        proc.start()
+        theirs.close()
+        workers[mine] = proc
+        idle.append(mine)
+
+    def finish(conn, result: FileResult, replace: bool) -> None:
+        del busy[conn]
+        results[result.file] = result
+        if on_done:
+            on_done(result)
+        if replace:
+            proc = workers.pop(conn)
+            proc.kill()
+            proc.join()
+            conn.close()
+            if pending:
+                start()
+        else:
+            idle.append(conn)
+
+    for _ in range(min(max(1, jobs), len(pending))):
+        start()
+    try:
+        while pending or busy:
+            while pending and idle:
+                conn = idle.pop()
+                path = pending.pop(0)
+                conn.send(path)
+                busy[conn] = (workers[conn], path, time.perf_counter())
+            now = time.perf_counter()
+            deadline = None if timeout is None else min(
+                started + timeout for _, _, started in busy.values()) - now
+            ready = wait(list(busy), timeout=None if deadline is None else max(deadline, 0.0))
+            for conn in ready:
+                _, path, started = busy[conn]
                 try:
-                    result = receive.recv()
-                except EOFError:
-                    result = FileResult(path, False, error="the checking process died")
-            elif not proc.is_alive():
-                result = FileResult(path, False, error="the checking process died")
-            elif timeout is not None and time.perf_counter() - started > timeout:
+                    finish(conn, conn.recv(), replace=False)
+                except (EOFError, OSError):
+                    finish(conn, FileResult(path, False, error="the checking process died",
+                                            seconds=time.perf_counter() - started), replace=True)
+            if timeout is not None:
+                for conn, (_, path, started) in list(busy.items()):
+                    if time.perf_counter() - started > timeout:
+                        finish(conn, FileResult(path, False,
+                                                error=f"timed out after {timeout:g} s",
+                                                seconds=time.perf_counter() - started),
+                               replace=True)
+        for conn in idle:
+            conn.send(None)
+    finally:
+        for conn, proc in workers.items():
+            proc.join(timeout=1)
+            if proc.is_alive():
                 proc.kill()
-                result = FileResult(path, False, error=f"timed out after {timeout:g} s",
-                                    seconds=time.perf_counter() - started)
-            if result is not None:
                 proc.join()
-                receive.close()
-                del running[path]
-                results[path] = result
-                if on_done:
-                    on_done(result)
-        if running:
-            wait([r for _, r, _ in running.values()], timeout=0.05)
+            conn.close()
     return [results[str(f)] for f in files]
 
 

@@ -238,3 +238,31 @@ def test_exact_sets_over_a_cycle_decide_covers_and_reaches(tmp_path):
         found = [solutions(mech, rng, starts=1, fixed={"f": math.radians(degrees)}, tol=1e-9)
                  for _ in range(20)]
         assert any(found) == closes
+
+
+def test_a_worker_that_dies_or_overruns_is_replaced_and_its_file_fails_alone(designs,
+                                                                             monkeypatch):
+    import os
+    import signal
+
+    from benchmarks.families import limited_loop
+    from linkage_cli.show import check as batch
+
+    (designs / "slow.yaml").write_text(limited_loop(14, 2))  # about 30 s
+    real = batch.check_file
+
+    def dies_on_bad(path, *args):
+        if path.endswith("crash.yaml"):
+            os.kill(os.getpid(), signal.SIGKILL)
+        return real(path, *args)
+
+    (designs / "crash.yaml").write_text((designs / "good.yaml").read_text())
+    monkeypatch.setattr(batch, "check_file", dies_on_bad)
+    files = [designs / n for n in ("crash.yaml", "good.yaml", "slow.yaml", "good.yaml",
+                                   "crash.yaml", "good.yaml")]
+    results = batch.run_checks(files, jobs=1, timeout=1.0)
+    assert [r.file for r in results] == [str(f) for f in files]
+    assert [r.error for r in results] == ["the checking process died", "",
+                                          "timed out after 1 s", "",
+                                          "the checking process died", ""]
+    assert [r.passed for r in results] == [False, True, False, True, False, True]
