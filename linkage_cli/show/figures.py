@@ -66,7 +66,9 @@ def map_plot(mechanism: Mechanism, a: str, b: str, path: Path, samples: int = 36
     eq = loop_equation(loop)
     limits = {q: lim for q, lim in _limits(mechanism).items() if q in eq.variables}
     sampled = equation_mapping(eq, limits, a, b, samples)
-    s_a, s_b = project(eq, {}, a), project(eq, {}, b)
+    solution = solve(mechanism)  # the bars are the sets solve prints, under every limit
+    sets = {r.joint.name: r.feasible for r in solution.joints}
+    s_a, s_b = sets[a], sets[b]
     limited = not limits[a].is_full()
     image = project(eq, {a: limits[a]}, b) if limited else None
     return plot_map(f"{mechanism.name} (loop {loop.name})", mechanism.units, sampled, s_a, s_b,

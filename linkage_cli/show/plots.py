@@ -79,6 +79,11 @@ def _fmt(v: float, units: str) -> str:
     return f"{math.degrees(v):.2f}°" if units == "deg" else f"{v:.3f}"
 
 
+def _math(name: str) -> str:
+    """A joint name as upright mathtext (its underscores escaped)."""
+    return r"\mathrm{" + name.replace("_", r"\_") + "}"
+
+
 def _save(fig, path: Path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
@@ -118,7 +123,8 @@ def plot_succ(name: str, units: str, sampled: SampledMap, fixed_points: ArcSet,
 
 def plot_map(name: str, units: str, sampled: SampledMap, s_a: ArcSet, s_b: ArcSet,
              limit_a: ArcSet, image_of_limit: ArcSet | None, path: Path) -> Path:
-    """M_AB shaded, S_A and S_B along the axes, and the image of A's limit (if limited)."""
+    """M_AB shaded, the reachable sets of A and B along the axes, and the image of A's
+    limit (if limited)."""
     a, b = sampled.horizontal, sampled.vertical
     fig, ax = plt.subplots(figsize=(7, 7))
     k = _frame(ax, units, a, b)
@@ -138,8 +144,11 @@ def plot_map(name: str, units: str, sampled: SampledMap, s_a: ArcSet, s_b: ArcSe
     for lo, hi in _linear_pieces(s_b.arcs):
         ax.plot([edge, edge], [lo * k, max(hi, lo + 0.004) * k], color="#2ca02c", linewidth=5,
                 solid_capstyle="butt")
-    ax.plot([], [], color="#2ca02c", linewidth=5, label=f"S_{a}, S_{b}: solution sets (on the axes)")
-    ax.plot([], [], color=SHADE_FILL, linewidth=5, label=f"M_{a}{b}({a}): compatible {b}")
+    ma, mb = _math(a), _math(b)
+    ax.plot([], [], color="#2ca02c", linewidth=5,
+            label=f"reachable sets of {a} and {b} under every limit (as solve prints them)")
+    ax.plot([], [], color=SHADE_FILL, linewidth=5,
+            label=rf"$M_{{{ma}\,{mb}}}({ma})$: the {b} compatible with each {a}")
     ax.set_title(f"{name}\nmapping M from {a} to {b}", fontsize=11)
     ax.legend(loc="upper right", fontsize=8, framealpha=0.9)
     fig.tight_layout()

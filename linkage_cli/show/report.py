@@ -59,7 +59,7 @@ def kind(result: JointResult) -> str:
             hi - lo <= ENCLOSED_POINT for lo, hi in s)):
         return "isolated values"
     if result.joint.revolute:
-        return "full rotation" if s.is_full() else "rocker"
+        return "full rotation" if s.is_full() else "partial rotation"
     return "slider"
 
 
@@ -115,7 +115,8 @@ def solution_table(solution: Solution, units: str) -> Group:
         lines.append(Text("assembles: no", style="bold red"))
         if solution.blocked_by is not None:
             lines.append(Text(blocked_message(solution, units)))
-    lines += [Text(four_bar_line(fb, solution)) for fb in solution.four_bars]
+    if solution.assembles:  # after "assembles: no" a four-bar's type says nothing more
+        lines += [Text(four_bar_line(fb, solution)) for fb in solution.four_bars]
     if solution.isolated:
         lines.append(Text(f"{len(solution.isolated)} isolated configuration(s) (rigid: mobility 0) "
                           "besides the family the sets describe:"))
@@ -183,13 +184,14 @@ def full_turns(solution: Solution, joints) -> list[str]:
 
 
 def four_bar_line(fb, solution: Solution) -> str:
-    """``four-bar 'loop': crank-rocker (s + l = 6 < p + q = 7.5, ground d-a); turn fully: a, b``."""
+    """``four-bar 'loop': crank-rocker by its lengths (s + l = 6 < p + q = 7.5, ground d-a);
+    with the limits, the joints that turn fully: a, b``."""
     sl, pq = fb.grashof_sums
     relation = "=" if fb.kind == "change point" else ("<" if sl < pq else ">")
     turning = full_turns(solution, fb.joints)
-    return (f"four-bar '{fb.loop}': {fb.kind} (s + l = {sl:.5g} {relation} p + q = {pq:.5g}, "
-            f"ground {fb.joints[3]}-{fb.joints[0]}); joints that turn fully: "
-            f"{', '.join(turning) if turning else 'none'}")
+    return (f"four-bar '{fb.loop}': {fb.kind} by its lengths (s + l = {sl:.5g} {relation} "
+            f"p + q = {pq:.5g}, ground {fb.joints[3]}-{fb.joints[0]}); with the limits, the "
+            f"joints that turn fully: {', '.join(turning) if turning else 'none'}")
 
 
 def blocked_message(solution: Solution, units: str) -> str:

@@ -182,3 +182,31 @@ def test_solve_takes_several_files_and_standard_input(tmp_path):
     piped = CliRunner().invoke(main, ["solve", "-"], input=four_bar.read_text())
     assert piped.exit_code == 0 and "assembles: yes" in piped.output
     assert run("solve", four_bar, no, "--fix", "crank=10").exit_code == 2
+
+
+def test_a_joint_that_does_not_turn_fully_is_a_partial_rotation_and_grashof_is_by_lengths():
+    out = run("solve", EXAMPLES / "planar-crank-rocker.yaml").output
+    kinds = [line.split("│")[6].strip() for line in out.splitlines() if line.startswith("│")]
+    assert kinds == ["full rotation", "full rotation", "partial rotation", "partial rotation"]
+    assert ("crank-rocker by its lengths (s + l = 6 < p + q = 7.5, ground rocker-crank); "
+            "with the limits, the joints that turn fully: crank, elbow") in out
+    blocked = run("solve", EXAMPLES / "planar-crank-rocker.yaml", "--fix", "rocker=10").output
+    assert "assembles: no" in blocked and "four-bar '" not in blocked
+
+
+def test_plot_map_bars_are_the_sets_solve_prints(tmp_path, monkeypatch):
+    from linkage_cli.show import figures
+    from linkage_cli.solving.solver import solve
+
+    seen = {}
+
+    def keep(name, units, sampled, s_a, s_b, *rest):
+        seen.update(a=s_a, b=s_b)
+        return rest[-1]
+
+    monkeypatch.setattr(figures, "plot_map", keep)
+    mechanism = spec.load(EXAMPLES / "planar-crank-rocker.yaml")
+    figures.map_plot(mechanism, "crank", "rocker", tmp_path / "m.png", samples=36)
+    sets = {r.joint.name: r.feasible for r in solve(mechanism).joints}
+    assert seen["a"] == sets["crank"] and seen["b"] == sets["rocker"]
+    assert seen["b"].arcs[0][1] < 2.4  # the stop [0, 180] keeps one branch: 73.9°..133.4°
