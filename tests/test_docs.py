@@ -16,7 +16,7 @@ def yaml_blocks():
 
 def test_complete_examples_load_and_solve():
     complete = [b for b in yaml_blocks() if b.startswith("name:")]
-    assert len(complete) == 3
+    assert len(complete) == 4
     for block in complete:
         assert solve(loads(block, "doc")).assembles
 
@@ -42,3 +42,24 @@ def test_the_planar_slider_fragment_is_a_slider_crank():
             "\nloops:\n  - links:\n" + fragment)
     sets = {r.joint.name: r.feasible for r in solve(loads(text, "doc")).joints}
     assert sets["crank"].is_full() and len(sets["stroke"]) == 2
+
+
+def test_the_textbook_four_bar_reads_back_the_textbooks_rocker_angles():
+    """theta4 = 2 atan2(-B +- sqrt(B^2 - 4AC), 2A) (Freudenstein's closed form, as in
+    Norton's Design of Machinery) at theta2 = 60 degrees, against the documented file."""
+    import math
+
+    (block,) = [b for b in yaml_blocks() if b.startswith("name: textbook")]
+    a, b, c, d = 1.5, 4.5, 3.5, 4.0
+    t2 = math.radians(60)
+    k1, k2, k3 = d / a, d / c, (a * a - b * b + c * c + d * d) / (2 * a * c)
+    big_a = math.cos(t2) - k1 - k2 * math.cos(t2) + k3
+    big_b = -2 * math.sin(t2)
+    big_c = k1 - (k2 + 1) * math.cos(t2) + k3
+    root = math.sqrt(big_b**2 - 4 * big_a * big_c)
+    expected = sorted(2 * math.atan2(-big_b + s * root, 2 * big_a) % math.tau for s in (-1, 1))
+    solution = solve(loads(block, "doc"), fix={"theta2": t2})
+    (theta4,) = [r.feasible for r in solution.joints if r.joint.name == "theta4"]
+    got = sorted(lo for lo, _ in theta4.arcs)
+    assert theta4.is_finite_points() and len(got) == 2
+    assert all(abs(g - e) < 1e-9 for g, e in zip(got, expected))
