@@ -76,6 +76,14 @@ def budgeted(command):
     return run
 
 
+def _displayed(mechanism, angle_range: str):
+    """The mechanism with every revolute joint shown in ``angle_range`` (``--range``)."""
+    from dataclasses import replace
+
+    return replace(mechanism, joints=tuple(replace(j, display=angle_range) if j.revolute else j
+                                           for j in mechanism.joints))
+
+
 def _parse_fix(mechanism, items: tuple[str, ...]) -> dict[str, float]:
     fixed = {}
     names = [j.name for j in mechanism.joints]
@@ -126,14 +134,17 @@ def main() -> None:
 @click.option("--precision", type=click.FloatRange(1e-9, 0.1), default=1e-9, show_default=True,
               help="Target precision (radians) of sets found by iteration, from 1e-9 (the "
                    "sets' tolerance) to 0.1.")
+@click.option("--range", "angle_range", type=click.Choice(["positive", "signed"]), default=None,
+              help="Show angles in [0, 360°) or (-180°, 180°] (default: each joint's 'display' "
+                   "in the file, else positive); the JSON is always radians in [0, 2*pi).")
 @click.option("--plots", "plots_dir", type=click.Path(file_okay=False), default=None,
               help="Also write the Succ plot of every loop of rotation equations and the M_ij map "
                    "of every single-equation loop into this folder (PNG).")
 @click.option("--debug", is_flag=True, help="Show tracebacks of errors.")
 @budget_options
 def solve(files: tuple[str, ...], as_json: bool, units: str | None, fixes: tuple[str, ...],
-          precision: float, plots_dir: str | None, debug: bool, budget_seconds: float,
-          memory: int) -> None:
+          precision: float, angle_range: str | None, plots_dir: str | None, debug: bool,
+          budget_seconds: float, memory: int) -> None:
     """Reachable set of every joint of the mechanism in each FILE (- reads standard input),
     and a closing configuration.
 
@@ -157,8 +168,8 @@ def solve(files: tuple[str, ...], as_json: bool, units: str | None, fixes: tuple
     for file in files:
         if len(files) > 1 and not as_json:
             out.print(Text(file, style="bold"))
-        code, document = _solve_file(file, as_json, units, fixes, precision, plots_dir, debug,
-                                     budget_seconds, memory)
+        code, document = _solve_file(file, as_json, units, fixes, precision, angle_range,
+                                     plots_dir, debug, budget_seconds, memory)
         codes.append(code)
         documents.append(document)
     if as_json and (len(files) > 1 or documents[0] is not None):
@@ -168,8 +179,8 @@ def solve(files: tuple[str, ...], as_json: bool, units: str | None, fixes: tuple
 
 
 def _solve_file(file: str, as_json: bool, units: str | None, fixes: tuple[str, ...],
-                precision: float, plots_dir: str | None, debug: bool, seconds: float,
-                memory: int) -> tuple[int, dict | None]:
+                precision: float, angle_range: str | None, plots_dir: str | None, debug: bool,
+                seconds: float, memory: int) -> tuple[int, dict | None]:
     """One file of ``solve`` within its budget: the table printed (or the JSON document
     returned), messages on stderr; its exit code, never an exit.  An invalid file's
     document is ``{"file": ..., "error": ...}``."""
@@ -182,6 +193,8 @@ def _solve_file(file: str, as_json: bool, units: str | None, fixes: tuple[str, .
             mechanism = spec.loads(sys.stdin.read(), "<stdin>") if file == "-" else spec.load(file)
             for warning in mechanism.warnings:
                 click.echo(f"warning: {warning}", err=True)
+            if angle_range:
+                mechanism = _displayed(mechanism, angle_range)
             fixed = _parse_fix(mechanism, fixes)
             solution = solve_mechanism(mechanism, fixed, precision)
     except click.BadParameter:

@@ -8,7 +8,13 @@ description: >
   the bond translations in pairs leaves a triangle.  The ring has two rigid
   chair conformations (isolated solutions) and one flexible family of boat
   and twist-boat forms.
-joints: {w1: {}, w2: {}, w3: {}, w4: {}, w5: {}, w6: {}}
+joints:                 # torsions, shown from -180 to 180 degrees
+  w1: {display: signed}
+  w2: {display: signed}
+  w3: {display: signed}
+  w4: {display: signed}
+  w5: {display: signed}
+  w6: {display: signed}
 loops:
   - name: ring
     links:

@@ -13,6 +13,9 @@ class Joint:
     type: str  # "revolute" or "prismatic"
     limits: ArcSet | IntervalSet  # full circle / real line when unlimited
     line: int = 0
+    #: how its angles are shown (never how they are computed): "positive", [0°, 360°),
+    #: or "signed", (-180°, 180°]
+    display: str = "positive"
 
     @property
     def revolute(self) -> bool:

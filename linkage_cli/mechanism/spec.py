@@ -30,7 +30,9 @@ STANDARD_TAGS = {
     *(f"tag:yaml.org,2002:{t}" for t in ("str", "int", "float", "bool", "null", "map", "seq")),
 }
 TOP_KEYS = ("name", "units", "description", "joints", "loops", "expect")
-JOINT_KEYS = ("type", "limits", "forbidden")
+JOINT_KEYS = ("type", "limits", "forbidden", "display")
+#: the ways a revolute joint's angles may be shown (``Joint.display``)
+DISPLAYS = ("positive", "signed")
 LOOP_KEYS = ("name", "links", "equation")
 ENTRY_KEYS = ("joint", "angle", "offset", "length", "twist", "slide")
 EXPECT_KEYS = ("assembles", "joints", "witness")
@@ -336,7 +338,16 @@ class _Reader:
                 limits = self.ranges(fields["limits"][1], f"{where}.limits", kind)
             if "forbidden" in fields:
                 limits = limits - self.ranges(fields["forbidden"][1], f"{where}.forbidden", kind)
-            out[name] = Joint(name, kind, limits, key.start_mark.line + 1)
+            display = "positive"
+            if "display" in fields:
+                display = self.string(fields["display"][1], f"{where}.display")
+                if display not in DISPLAYS or kind != "revolute":
+                    raise self.error(fields["display"][1], f"unknown display {display!r}"
+                                     if display not in DISPLAYS else
+                                     "display applies to revolute joints only",
+                                     f"{where}.display", "expected 'positive' (0 to 360°) or "
+                                     "'signed' (-180 to 180°)")
+            out[name] = Joint(name, kind, limits, key.start_mark.line + 1, display)
         return out
 
     def loops(self, node, joints: dict[str, Joint]) -> list[Loop]:

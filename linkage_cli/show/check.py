@@ -142,7 +142,7 @@ def judge(item: JointExpectation, result, solution, units: str) -> tuple[bool, s
     exists); ``covers`` and ``full: true`` fail when part of the asked set lies outside
     the enclosure, and are otherwise undecided: values between two verified ones are
     reachable only along a continuous path, which an enclosure does not certify."""
-    from .report import format_set, format_value
+    from .report import format_angle, format_set
 
     joint = result.joint
     if solution.undecided:
@@ -158,7 +158,7 @@ def judge(item: JointExpectation, result, solution, units: str) -> tuple[bool, s
         outside = [v for v in _verified_values(solution, joint.name)
                    if not item.value.contains(v, SET_ATOL)]
         if outside:
-            return False, f"{shown}; a verified configuration has {format_value(outside[0], joint, units)}"
+            return False, f"{shown}; a verified configuration has {format_angle(outside[0], joint, units)}"
         return False, UNDECIDED + f"the {shown} reaches outside, and no verified configuration does"
     if item.kind == "reaches":
         value = float(item.value)
@@ -166,7 +166,7 @@ def judge(item: JointExpectation, result, solution, units: str) -> tuple[bool, s
             return False, shown
         if any(_angle_gap(v, value, joint.revolute) <= SET_ATOL
                for v in _verified_values(solution, joint.name)):
-            return True, f"a verified configuration at {format_value(value, joint, units)}; {shown}"
+            return True, f"a verified configuration at {format_angle(value, joint, units)}; {shown}"
         return _reaches_by_fixing(solution, joint, value, units, shown)
     if item.kind == "full" and not item.value:
         return (True, shown) if not feasible.is_full() else (
@@ -188,11 +188,11 @@ def _verified_values(solution, name: str) -> list[float]:
 def _reaches_by_fixing(solution, joint, value: float, units: str, shown: str) -> tuple[bool, str]:
     """``reaches`` on an enclosure: solve again with the joint fixed at ``value``."""
     from ..solving.solver import solve
-    from .report import format_value
+    from .report import format_angle
 
     fixed = {**solution.fixed, joint.name: value}
     at = solve(solution.mechanism, fixed, solution.precision)
-    text = format_value(value, joint, units)
+    text = format_angle(value, joint, units)
     if at.assembles and _angle_gap(at.witness[joint.name], value, joint.revolute) <= SET_ATOL:
         return True, f"a verified configuration at {text} (residual {at.residual:.1e}); {shown}"
     if at.assembles:  # solved with the value widened (a flat configuration): not at v itself
@@ -219,12 +219,12 @@ def _holds(item: JointExpectation, measured: ArcSet | IntervalSet) -> bool:
 
 
 def _expected_text(item: JointExpectation, joint, units: str) -> str:
-    from .report import format_set, format_value
+    from .report import format_angle, format_set
 
     if item.kind == "full":
         return "full circle" if item.value else "not the full circle"
     if item.kind == "reaches":
-        return f"reaches {format_value(float(item.value), joint, units)}"
+        return f"reaches {format_angle(float(item.value), joint, units)}"
     return f"{item.kind} {format_set(item.value, joint, units)}"
 
 

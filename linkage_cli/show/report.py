@@ -19,11 +19,28 @@ def to_units(value: float, joint: Joint, units: str) -> float:
 
 
 def format_value(value: float, joint: Joint, units: str) -> str:
+    """A quantity (a value as it is, or a width) in the table's units."""
     if joint.revolute:
         if units == "deg":
             return f"{math.degrees(value):.4g}°"
         return f"{value:.5g}"
     return f"{value:.5g}"
+
+
+def shown_angle(value: float, joint: Joint) -> float:
+    """A revolute joint's angle as its ``display`` shows it: [0, 2*pi) ("positive") or
+    (-pi, pi] ("signed"); a slider's value as it is."""
+    if not joint.revolute:
+        return value
+    if joint.display == "signed":
+        return math.remainder(value, TAU)
+    wrapped = value % TAU
+    return 0.0 if wrapped == TAU else wrapped
+
+
+def format_angle(value: float, joint: Joint, units: str) -> str:
+    """A joint's value (a position, not a width) as its ``display`` shows it."""
+    return format_value(shown_angle(value, joint), joint, units)
 
 
 #: an arc of an enclosure (``exact`` false) narrower than this is shown as one value:
@@ -40,15 +57,24 @@ def format_set(s: ArcSet | IntervalSet, joint: Joint, units: str, point: float =
         return "full circle" if joint.revolute else "(-∞, ∞)"
     parts = []
     for lo, hi in s:
-        if joint.revolute:
-            hi_shown = hi - TAU if hi > TAU else hi
-        else:
-            hi_shown = hi
         if hi - lo <= point:
-            parts.append("{" + format_value(0.5 * (lo + hi), joint, units) + "}")
+            parts.append("{" + format_angle(0.5 * (lo + hi), joint, units) + "}")
         else:
-            parts.append(f"[{format_value(lo, joint, units)}, {format_value(hi_shown, joint, units)}]")
+            start, stop = shown_arc(lo, hi, joint)
+            parts.append(f"[{format_value(start, joint, units)}, {format_value(stop, joint, units)}]")
     return " ∪ ".join(parts)
+
+
+def shown_arc(lo: float, hi: float, joint: Joint) -> tuple[float, float]:
+    """An arc's ends as its joint's ``display`` shows them, read counter-clockwise: the
+    start in the display's range, the end where the arc stops (``[300°, 60°]`` positive,
+    ``[-60°, 60°]`` signed; an end at the top of the range stays there: ``[300°, 360°]``)."""
+    if not joint.revolute:
+        return lo, hi
+    start = shown_angle(lo, joint)
+    stop = start + (hi - lo)
+    top = math.pi if joint.display == "signed" else TAU
+    return start, (stop - TAU if stop > top else stop)
 
 
 def kind(result: JointResult) -> str:
@@ -89,7 +115,7 @@ def solution_table(solution: Solution, units: str) -> Group:
         j = r.joint
         limits = "none" if not j.limited else format_set(j.limits, j, units)
         w = solution.witness
-        wval = format_value(w[j.name], j, units) if w and j.name in w else "-"
+        wval = format_angle(w[j.name], j, units) if w and j.name in w else "-"
         if j.name in solution.fixed:
             wval += " (fixed)"
         reachable = format_set(r.feasible, j, units, 1e-9 if r.exact else ENCLOSED_POINT)
@@ -122,7 +148,7 @@ def solution_table(solution: Solution, units: str) -> Group:
                           "besides the family the sets describe:"))
         for config in solution.isolated:
             lines.append(Text("  " + ", ".join(
-                f"{q} = {format_value(v, mech.joint(q), units)}" for q, v in config.items())))
+                f"{q} = {format_angle(v, mech.joint(q), units)}" for q, v in config.items())))
     if solution.assembles and solution.cyclic:
         lines.append(Text("sets are enclosures (the loops share joints in a cycle): nothing "
                           "reachable is left out, but their interiors are not verified (an "
@@ -201,7 +227,7 @@ def blocked_message(solution: Solution, units: str) -> str:
     if not name:
         return TOGETHER
     joint = mech.joint(name)
-    value = format_value(solution.fixed[name], joint, units)
+    value = format_angle(solution.fixed[name], joint, units)
     point = ENCLOSED_POINT if solution.cyclic else 1e-9
     shown = format_set(free, joint, units, point)
     at = solution.fixed[name]

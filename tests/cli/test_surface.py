@@ -210,3 +210,28 @@ def test_plot_map_bars_are_the_sets_solve_prints(tmp_path, monkeypatch):
     sets = {r.joint.name: r.feasible for r in solve(mechanism).joints}
     assert seen["a"] == sets["crank"] and seen["b"] == sets["rocker"]
     assert seen["b"].arcs[0][1] < 2.4  # the stop [0, 180] keeps one branch: 73.9°..133.4°
+
+
+def _set_column(output: str) -> list[str]:
+    return [line.split("│")[4].strip() for line in output.splitlines() if line.startswith("│")]
+
+
+def test_signed_angles_are_shown_from_minus_180_to_180_by_file_or_by_range(tmp_path):
+    cyclohexane = _set_column(run("solve", EXAMPLES / "cyclohexane.yaml").output)
+    assert cyclohexane == ["[-70.56°, 70.56°]"] * 6  # the file says display: signed
+    positive = run("solve", EXAMPLES / "cyclohexane.yaml", "--range", "positive").output
+    assert _set_column(positive) == ["[289.4°, 70.56°]"] * 6
+    signed = run("solve", EXAMPLES / "planar-crank-rocker.yaml", "--range", "signed").output
+    assert _set_column(signed)[2:] == ["[94.1°, 146.4°]", "[73.93°, 133.4°]"]
+    wrapped = tmp_path / "w.yaml"
+    wrapped.write_text("name: w\njoints: {a: {limits: [150, 250], display: signed}}\n"
+                       "loops: [{equation: Rx(a) Rz(0)}]\n")
+    shown = run("solve", wrapped).output
+    assert "[150°, -110°]" in shown  # read counter-clockwise through 180°
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: b\njoints: {a: {display: negative}}\nloops: [{equation: Rx(a) Rz(0)}]\n")
+    result = run("solve", bad)
+    assert result.exit_code == 2 and "unknown display 'negative'" in result.stderr
+    assert "expected 'positive' (0 to 360°) or 'signed' (-180 to 180°)" in result.stderr
+    json_doc = json.loads(run("solve", EXAMPLES / "cyclohexane.yaml", "--json").output)
+    assert all(0 <= lo < 6.3 for j in json_doc["joints"] for lo, _ in j["feasible"])
