@@ -76,6 +76,32 @@ def budgeted(command):
     return run
 
 
+def graph_isolated() -> float:
+    """The width below which an arc is an isolated value (``graph.ISOLATED``)."""
+    from .solving.graph import ISOLATED
+
+    return ISOLATED
+
+
+def _say_where_the_sweep_stopped(file: str, joint, configurations, lo: float, hi: float,
+                                 frames: int, units: str) -> None:
+    """``could not continue past X`` on stderr for each end of the driven arc that the
+    continuation did not reach (a step from it or closer)."""
+    from .show import report
+
+    step = (hi - lo) / max(frames, 2)
+    values = [c[joint.name] for c in configurations]
+    if joint.revolute:  # lifted into [lo, hi] as the sweep drove them
+        values = [v + math.tau * math.ceil((lo - v) / math.tau) if v < lo else v for v in values]
+    first, last = min(values), max(values)
+    for end, reached, towards in ((lo, first, "down"), (hi, last, "up")):
+        if abs(reached - end) > 2 * step:
+            click.echo(f"{file}: could not continue {joint.name} {towards} past "
+                       f"{report.format_angle(reached, joint, units)} (its set reaches "
+                       f"{report.format_angle(end, joint, units)}); "
+                       f"{len(configurations)} frame(s) drawn", err=True)
+
+
 def _displayed(mechanism, angle_range: str):
     """The mechanism with every revolute joint shown in ``angle_range`` (``--range``)."""
     from dataclasses import replace
@@ -452,10 +478,17 @@ def draw(file: str, output: str | None, fixes: tuple[str, ...], sweep_joint: str
     if sweep_joint:
         reachable = next(r.feasible for r in solution.joints if r.joint.name == sweep_joint)
         path = Path(output or f"{stem}-sweep-{sweep_joint}.gif")
-        configurations = motion.sweep(mechanism, sweep_joint, solution.witness, reachable, frames)
-        if len(configurations) == 1:
+        configurations = motion.sweep(mechanism, sweep_joint, solution.witness, reachable,
+                                      frames, held=fixed)
+        lo, hi, _ = motion.driven_arc(mechanism, sweep_joint, solution.witness[sweep_joint],
+                                      reachable)
+        joint = mechanism.joint(sweep_joint)
+        if hi - lo < graph_isolated():
             click.echo(f"{file}: {sweep_joint} cannot move: its value in this assembly is "
                        "isolated (one frame drawn)", err=True)
+        else:
+            _say_where_the_sweep_stopped(file, joint, configurations, lo, hi, frames,
+                                         mechanism.units)
         written = pictures.draw_sweep(mechanism, sweep_joint, configurations, path)
     elif at_limits:
         path = Path(output or f"{stem}-limits.png")

@@ -183,26 +183,40 @@ def _closure_vector(mechanism: Mechanism, values: Mapping[str, float]) -> np.nda
                            for loop in mechanism.loops])
 
 
+#: singular values of the closure Jacobian below this fraction of the largest are dropped
+#: (a truncated SVD: finite differences leave noise where the true value is 0, and
+#: inverting it would step by hundreds of radians)
+SINGULAR_CUT = 1e-6
+#: the largest Gauss-Newton step (radians, or length scales for a slider)
+MAX_STEP = 0.5
+
+
 def close_near(mechanism: Mechanism, start: Mapping[str, float], fixed: Mapping[str, float],
                iterations: int = 30) -> dict[str, float] | None:
-    """Gauss-Newton from ``start`` to a closing configuration with ``fixed`` joints held.
-
-    Returns the configuration when its residual is below 1e-12, else None.
-    """
+    """Gauss-Newton from ``start`` to a closing configuration with ``fixed`` joints held:
+    each step the minimum-norm one (the free joints stay as near their values as closure
+    allows, which is what continuation needs where more than one joint is free), from
+    the central-difference Jacobian by a truncated SVD (SINGULAR_CUT), at most MAX_STEP
+    long.  Returns the configuration when its residual is below 1e-12, else None."""
     values = dict(start)
     values.update(fixed)
     free = [q for q in values if q not in fixed]
-    h = 1e-7
+    h = 1e-6
     for _ in range(iterations):
         r = _closure_vector(mechanism, values)
-        if np.max(np.abs(r)) < 1e-13:
+        if np.max(np.abs(r)) < 1e-13 or not free:
             break
         jac = np.empty((r.size, len(free)))
         for i, q in enumerate(free):
-            shifted = dict(values)
-            shifted[q] += h
-            jac[:, i] = (_closure_vector(mechanism, shifted) - r) / h
-        step, *_ = np.linalg.lstsq(jac, -r, rcond=None)
+            plus, minus = dict(values), dict(values)
+            plus[q] += h
+            minus[q] -= h
+            jac[:, i] = (_closure_vector(mechanism, plus) - _closure_vector(mechanism, minus)) / (
+                2 * h)
+        step, *_ = np.linalg.lstsq(jac, -r, rcond=SINGULAR_CUT)
+        longest = float(np.max(np.abs(step))) if len(step) else 0.0
+        if longest > MAX_STEP:
+            step *= MAX_STEP / longest
         for q, d in zip(free, step):
             values[q] += float(d)
     if residual(mechanism, values) >= 1e-12:
@@ -210,39 +224,47 @@ def close_near(mechanism: Mechanism, start: Mapping[str, float], fixed: Mapping[
     return {q: v % TAU if mechanism.joint(q).revolute else v for q, v in values.items()}
 
 
+def driven_arc(mechanism: Mechanism, joint: str, value: float, reachable: ArcSet
+               ) -> tuple[float, float, float]:
+    """(lo, hi, value) of the arc (interval, for a slider) of ``reachable`` that holds
+    ``value``, with ``value`` lifted into [lo, hi]."""
+    if mechanism.joint(joint).revolute:
+        if reachable.is_full():
+            return value, value + TAU, value
+        lo, hi = next(((a, b) for a, b in reachable.arcs if ArcSet([(a, b)]).contains(value)),
+                      (value, value))
+        return lo, hi, value + TAU if value < lo else value
+    lo, hi = next(((a, b) for a, b in reachable if a - 1e-9 <= value <= b + 1e-9),
+                  (value, value))
+    return lo, hi, value
+
+
 def sweep(mechanism: Mechanism, joint: str, start: Mapping[str, float], reachable: ArcSet,
-          frames: int = 48) -> list[dict[str, float]]:
+          frames: int = 48, held: Mapping[str, float] | None = None) -> list[dict[str, float]]:
     """Configurations with ``joint`` driven through the arc of ``reachable`` that holds
-    ``start[joint]``, continued along the branch of ``start``.
+    ``start[joint]``, continued along the branch of ``start`` (``close_near``: the other
+    free joints stay near their previous values), the ``held`` joints (``--fix``) kept.
 
     Frames that leave a joint limit or fail to close end the sweep in that direction.
     An arc narrower than ``graph.ISOLATED`` is an isolated value: the joint cannot
     move there, and the sweep is ``start`` alone.
     """
     limits = {j.name: j.limits for j in mechanism.joints}
-    value = start[joint]
     revolute = mechanism.joint(joint).revolute
-    if revolute:
-        lo, hi = next(((a, b) for a, b in reachable.arcs
-                       if reachable.is_full() or ArcSet([(a, b)]).contains(value)), (value, value))
-        if reachable.is_full():
-            lo, hi = value, value + TAU
-        elif value < lo:
-            value += TAU
-    else:  # a slider: the interval holding its value (bounded: one slider per loop)
-        lo, hi = next(((a, b) for a, b in reachable if a - 1e-9 <= value <= b + 1e-9),
-                      (value, value))
+    lo, hi, value = driven_arc(mechanism, joint, start[joint], reachable)
     if hi - lo < ISOLATED:
         return [dict(start)]
     margin = 1e-9 * (hi - lo)
     ahead = np.linspace(value, hi - margin, max(2, int(frames * (hi - value) / max(hi - lo, 1e-12))))
     behind = np.linspace(value, lo + margin, max(2, int(frames * (value - lo) / max(hi - lo, 1e-12))))
+    held = dict(held or {})
 
     def follow(targets) -> list[dict[str, float]]:
         path = []
         current = dict(start)
         for t in targets[1:]:
-            nxt = close_near(mechanism, current, {joint: float(t) % TAU if revolute else float(t)})
+            driven = float(t) % TAU if revolute else float(t)
+            nxt = close_near(mechanism, current, {**held, joint: driven})
             if nxt is None or not all(limits[q].contains(v) for q, v in nxt.items()):
                 break
             path.append(nxt)

@@ -230,3 +230,23 @@ def test_a_sweep_of_a_joint_that_cannot_move_is_one_frame_and_says_so(tmp_path):
     from PIL import Image
 
     assert Image.open(out).n_frames == 1
+
+
+def test_a_sweep_of_a_mobility_two_loop_moves_and_holds_the_fixed_joints():
+    import math
+
+    mech = spec.load(EXAMPLES / "all-limited-loop.yaml")
+    free = solve(mech)
+    assert free.mobility == 2
+    (a_set,) = [r.feasible for r in free.joints if r.joint.name == "a"]
+    frames = motion.sweep(mech, "a", free.witness, a_set, frames=24)
+    assert len(frames) > 10 and motion.largest_step(frames) < 0.5
+    b = free.witness["b"]
+    held = solve(mech, fix={"b": b})
+    (a_held,) = [r.feasible for r in held.joints if r.joint.name == "a"]
+    frames = motion.sweep(mech, "a", held.witness, a_held, frames=24, held={"b": b})
+    assert len(frames) > 5
+    for frame in frames:
+        assert abs(math.remainder(frame["b"] - b, math.tau)) < 1e-12
+        assert residual(mech, frame) < 1e-9
+        assert all(j.limits.contains(frame[j.name]) for j in mech.joints)
