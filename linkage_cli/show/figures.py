@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 from ..geometry.arcs import ArcSet
@@ -58,21 +59,31 @@ def map_plot(mechanism: Mechanism, a: str, b: str, path: Path, samples: int = 36
         raise UnsupportedMechanism(
             f"{mechanism.file}: no loop holds both {a} and {b} (plot-map needs two joints of one loop; "
             f"loops: " + "; ".join(f"{lp.name}: {', '.join(lp.joints)}" for lp in mechanism.loops) + ")")
-    sliders = [q for q in (a, b) if not mechanism.joint(q).revolute]
-    if sliders:
-        raise UnsupportedMechanism(
-            f"{mechanism.file}: {sliders[0]} is a prismatic joint: plot-map draws the mapping "
-            "between two revolute joints of a loop (its axes are circles)")
     eq = loop_equation(loop)
     limits = {q: lim for q, lim in _limits(mechanism).items() if q in eq.variables}
-    sampled = equation_mapping(eq, limits, a, b, samples)
     solution = solve(mechanism)  # the bars are the sets solve prints, under every limit
     sets = {r.joint.name: r.feasible for r in solution.joints}
     s_a, s_b = sets[a], sets[b]
+    span_a, span_b = (None if mechanism.joint(q).revolute else _slider_span(mechanism, q, sets[q])
+                      for q in (a, b))
+    sampled = equation_mapping(eq, limits, a, b, samples, span_a)
     limited = not limits[a].is_full()
     image = project(eq, {a: limits[a]}, b) if limited else None
     return plot_map(f"{mechanism.name} (loop {loop.name})", mechanism.units, sampled, s_a, s_b,
-                    limits[a], image, path)
+                    limits[a], image, path, span_a, span_b)
+
+
+def _slider_span(mechanism: Mechanism, q: str, reachable) -> tuple[float, float]:
+    """A slider's axis: its reachable interval (else its limits, else the mechanism's
+    size either side of 0) with a tenth of its width either side."""
+    for s in (reachable, mechanism.joint(q).limits):
+        if not s.is_empty():
+            lo, hi = s.intervals[0][0], s.intervals[-1][1]
+            if math.isfinite(lo) and math.isfinite(hi):
+                pad = 0.1 * max(hi - lo, mechanism.length_scale * 0.1)
+                return lo - pad, hi + pad
+    size = mechanism.length_scale
+    return -size, size
 
 
 def all_plots(mechanism: Mechanism, solution, folder: str) -> tuple[list[Path], list[str]]:

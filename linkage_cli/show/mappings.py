@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..geometry.arcs import TAU, ArcSet
+from ..geometry.arcs import TAU, ArcSet, IntervalSet
 from ..geometry.equation import Equation
 from ..solving import cycles, graph
 from ..solving.propagation import project
@@ -29,7 +29,7 @@ class SampledMap:
     horizontal: str
     vertical: str
     grid: np.ndarray
-    images: tuple[ArcSet, ...]
+    images: tuple[ArcSet | IntervalSet, ...]
 
 
 def succ_mapping(equations: Sequence[Equation], limits: Mapping[str, ArcSet], x: str,
@@ -50,12 +50,16 @@ def succ_mapping(equations: Sequence[Equation], limits: Mapping[str, ArcSet], x:
     return SampledMap(x, x, grid, tuple(images))
 
 
-def equation_mapping(eq: Equation, limits: Mapping[str, ArcSet], a: str, b: str,
-                     samples: int = 360) -> SampledMap:
-    """M_ab of one equation at ``samples`` points of a's circle (other joints' limits hold)."""
-    grid = np.linspace(0.0, TAU, samples, endpoint=False)
+def equation_mapping(eq: Equation, limits: Mapping[str, ArcSet | IntervalSet], a: str, b: str,
+                     samples: int = 360, span: tuple[float, float] | None = None) -> SampledMap:
+    """M_ab of one equation at ``samples`` points of a's circle, or of ``span`` (lo, hi)
+    when a is a slider (other joints' limits hold)."""
+    if span is None:
+        grid, point = np.linspace(0.0, TAU, samples, endpoint=False), ArcSet.point
+    else:
+        grid, point = np.linspace(span[0], span[1], samples), IntervalSet.point
     others = {q: lim for q, lim in limits.items() if q != a and q in eq.variables}
-    images = tuple(project(eq, {**others, a: ArcSet.point(float(p))}, b) for p in grid)
+    images = tuple(project(eq, {**others, a: point(float(p))}, b) for p in grid)
     return SampledMap(a, b, grid, images)
 
 

@@ -45,32 +45,52 @@ def _linear_pieces(arcs) -> list[tuple[float, float]]:
     return out
 
 
-def _shade(ax, sampled: SampledMap, k: float) -> None:
+def _pieces(s, span: tuple[float, float] | None) -> list[tuple[float, float]]:
+    """A set as pieces along an axis: an arc set's on [0, 2pi] (``_linear_pieces``), an
+    interval set's clipped to ``span`` (a slider's axis; unbounded ends at its edges)."""
+    if span is None:
+        return _linear_pieces(s.arcs)
+    return [(max(lo, span[0]), min(hi, span[1])) for lo, hi in s
+            if hi >= span[0] and lo <= span[1]]
+
+
+def _shade(ax, sampled: SampledMap, k: float, kx: float | None = None,
+           span_b: tuple[float, float] | None = None) -> None:
+    kx = k if kx is None else kx
     segments, px, py = [], [], []
     for p, image in zip(sampled.grid, sampled.images):
-        for lo, hi in _linear_pieces(image.arcs):
+        for lo, hi in _pieces(image, span_b):
             if hi - lo < POINT_WIDTH:
-                px.append(p * k)
+                px.append(p * kx)
                 py.append(lo * k)
             else:
-                segments.append([(p * k, lo * k), (p * k, hi * k)])
+                segments.append([(p * kx, lo * k), (p * kx, hi * k)])
     width = max(1.0, 400.0 / max(len(sampled.grid), 1))
     ax.add_collection(LineCollection(segments, colors=SHADE_FILL, linewidths=width))
     if px:
         ax.scatter(px, py, s=3, color=SHADE, linewidths=0, label=None)
 
 
-def _frame(ax, units: str, xlabel: str, ylabel: str) -> float:
+def _frame(ax, units: str, xlabel: str, ylabel: str,
+           span_x: tuple[float, float] | None = None,
+           span_y: tuple[float, float] | None = None) -> float:
+    """Axes of angles (0 to a full turn) or, for a slider (``span_*``), of lengths over
+    its span; returns the scale of angles (degrees per radian, or 1)."""
     k = _scale(units)
     unit = "deg" if units == "deg" else "rad"
-    ax.set_xlim(0, TAU * k)
-    ax.set_ylim(0, TAU * k)
     ticks = np.arange(0, 361, 60) if units == "deg" else np.arange(0, 7, 1)
-    ax.set_xticks(ticks)
-    ax.set_yticks(ticks)
-    ax.set_xlabel(f"{xlabel} ({unit})")
-    ax.set_ylabel(f"{ylabel} ({unit})")
-    ax.set_aspect("equal")
+    for span, set_lim, set_ticks, set_label, name in (
+            (span_x, ax.set_xlim, ax.set_xticks, ax.set_xlabel, xlabel),
+            (span_y, ax.set_ylim, ax.set_yticks, ax.set_ylabel, ylabel)):
+        if span is None:
+            set_lim(0, TAU * k)
+            set_ticks(ticks)
+            set_label(f"{name} ({unit})")
+        else:
+            set_lim(*span)
+            set_label(f"{name} (length)")
+    if span_x is None and span_y is None:
+        ax.set_aspect("equal")
     ax.grid(True, linewidth=0.3, alpha=0.5)
     return k
 
@@ -121,29 +141,34 @@ def plot_succ(name: str, units: str, sampled: SampledMap, fixed_points: ArcSet,
     return _save(fig, path)
 
 
-def plot_map(name: str, units: str, sampled: SampledMap, s_a: ArcSet, s_b: ArcSet,
-             limit_a: ArcSet, image_of_limit: ArcSet | None, path: Path) -> Path:
+def plot_map(name: str, units: str, sampled: SampledMap, s_a, s_b, limit_a,
+             image_of_limit, path: Path, span_a: tuple[float, float] | None = None,
+             span_b: tuple[float, float] | None = None) -> Path:
     """M_AB shaded, the reachable sets of A and B along the axes, and the image of A's
-    limit (if limited)."""
+    limit (if limited).  A slider's axis is linear over its ``span`` (length units)."""
     a, b = sampled.horizontal, sampled.vertical
     fig, ax = plt.subplots(figsize=(7, 7))
-    k = _frame(ax, units, a, b)
+    k = _frame(ax, units, a, b, span_a, span_b)
+    kx = 1.0 if span_a is not None else k
+    ky = 1.0 if span_b is not None else k
     if image_of_limit is not None:
-        for lo, hi in _linear_pieces(limit_a.arcs):
-            ax.axvspan(lo * k, hi * k, color="#f2c14e", alpha=0.18, label=None)
+        for lo, hi in _pieces(limit_a, span_a):
+            ax.axvspan(lo * kx, hi * kx, color="#f2c14e", alpha=0.18, label=None)
         first = True
-        for lo, hi in _linear_pieces(image_of_limit.arcs):
-            ax.axhspan(lo * k, max(hi, lo + 0.004) * k, color="#f2c14e", alpha=0.35,
+        for lo, hi in _pieces(image_of_limit, span_b):
+            ax.axhspan(lo * ky, max(hi, lo + 0.004) * ky, color="#f2c14e", alpha=0.35,
                        label=f"M({a} limit): image of {a}'s limit" if first else None)
             first = False
-    _shade(ax, sampled, k)
-    edge = 0.012 * TAU * k
-    for lo, hi in _linear_pieces(s_a.arcs):
-        ax.plot([lo * k, max(hi, lo + 0.004) * k], [edge, edge], color="#2ca02c", linewidth=5,
-                solid_capstyle="butt")
-    for lo, hi in _linear_pieces(s_b.arcs):
-        ax.plot([edge, edge], [lo * k, max(hi, lo + 0.004) * k], color="#2ca02c", linewidth=5,
-                solid_capstyle="butt")
+    _shade(ax, sampled, ky, kx, span_b)
+    x0, y0 = ax.get_xlim()[0], ax.get_ylim()[0]
+    edge_x = y0 + 0.012 * (ax.get_ylim()[1] - y0)
+    edge_y = x0 + 0.012 * (ax.get_xlim()[1] - x0)
+    for lo, hi in _pieces(s_a, span_a):
+        ax.plot([lo * kx, max(hi, lo + 0.004) * kx], [edge_x, edge_x], color="#2ca02c",
+                linewidth=5, solid_capstyle="butt")
+    for lo, hi in _pieces(s_b, span_b):
+        ax.plot([edge_y, edge_y], [lo * ky, max(hi, lo + 0.004) * ky], color="#2ca02c",
+                linewidth=5, solid_capstyle="butt")
     ma, mb = _math(a), _math(b)
     ax.plot([], [], color="#2ca02c", linewidth=5,
             label=f"reachable sets of {a} and {b} under every limit (as solve prints them)")

@@ -31,15 +31,36 @@ def test_solve_plots_of_a_spatial_loop_skip_the_map_with_a_note(tmp_path):
     assert list(tmp_path.glob("*-succ-*.png"))
 
 
-@pytest.mark.parametrize("args, message", [
-    (("--from", "crank", "--to", "stroke"), "stroke is a prismatic joint"),
-    (("--from", "stroke", "--to", "crank"), "stroke is a prismatic joint"),
-    (("--from", "crank", "--to", "strok"), "did you mean 'stroke'?"),
-])
-def test_plot_map_of_a_slider_or_a_typo_is_a_clear_error(args, message):
-    result = run("plot-map", EXAMPLES / "planar-slider-crank.yaml", *args)
-    assert result.exit_code == 2 and message in result.output
+def test_plot_map_of_a_typo_is_a_clear_error():
+    result = run("plot-map", EXAMPLES / "planar-slider-crank.yaml", "--from", "crank", "--to",
+                 "strok")
+    assert result.exit_code == 2 and "did you mean 'stroke'?" in result.output
     assert result.exception is None or isinstance(result.exception, SystemExit)
+
+
+@pytest.mark.parametrize("a, b", [("crank", "stroke"), ("stroke", "crank")])
+def test_plot_map_draws_a_slider_on_a_linear_axis(tmp_path, monkeypatch, a, b):
+    from linkage_cli.show import figures, plots
+
+    seen = {}
+    real = plots.plot_map
+
+    def keep(*args, **kwargs):
+        seen["spans"] = args[8:10]
+        seen["sampled"] = args[2]
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(figures, "plot_map", keep)
+    out = tmp_path / "m.png"
+    result = run("plot-map", EXAMPLES / "planar-slider-crank.yaml", "--from", a, "--to", b,
+                 "--samples", "40", "-o", out)
+    assert result.exit_code == 0, result.output
+    assert out.stat().st_size > 10_000
+    span = seen["spans"][0] if a == "stroke" else seen["spans"][1]
+    assert span[0] < 2.5 and span[1] > 3.9  # around the stroke's limits [2.5, 3.9]
+    grid = seen["sampled"].grid
+    if a == "stroke":  # the grid runs over lengths, not angles
+        assert grid[0] == span[0] and grid[-1] == span[1]
 
 
 @pytest.mark.parametrize("args, message", [
