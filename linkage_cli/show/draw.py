@@ -296,6 +296,16 @@ def draw_at_limits(mechanism: Mechanism, items, path: Path, reached: bool = Fals
     return _save(fig, path)
 
 
+def _remove_drawn(ax) -> None:
+    """Remove what ``_draw`` put in the axes (lines, collections, patches, texts) and keep
+    the axes themselves, their ticks and labels, for the next frame."""
+    for artist in [*ax.lines, *ax.collections, *ax.patches, *ax.texts, *ax.images]:
+        artist.remove()
+    legend = ax.get_legend()
+    if legend is not None:
+        legend.remove()
+
+
 def draw_sweep(mechanism: Mechanism, joint: str, frames: list[dict[str, float]],
                path: Path) -> Path:
     """An animation (GIF) of the sweep, or a strip of frames when the path is a PNG
@@ -309,19 +319,23 @@ def draw_sweep(mechanism: Mechanism, joint: str, frames: list[dict[str, float]],
     extent = (planar_extent(mechanism, frames) if flat
               else spatial_extent(mechanism, frames) if spatial(mechanism) else None)
     if path.suffix.lower() == ".gif" and animation.PillowWriter.isAvailable():
-        fig = plt.figure(figsize=(6, 5.6))
+        from PIL import Image
+
+        fig = plt.figure(figsize=(6, 5.6), dpi=80)
         ax = _panel(fig, 1, 1, 1, mechanism)
-
-        def show(k):
-            ax.clear()
-            _draw(ax, mechanism, frames[k], view=view, extent=extent)
-            ax.set_title(f"{mechanism.name}\nsweep of {_value_text(mechanism, joint, frames[k][joint])}"
+        images = []
+        for k, frame in enumerate(frames):  # each frame drawn once (an animation draws twice)
+            _remove_drawn(ax)  # the axes, ticks and labels stay: rebuilding them was half
+            _draw(ax, mechanism, frame, view=view, extent=extent)
+            ax.set_title(f"{mechanism.name}\nsweep of {_value_text(mechanism, joint, frame[joint])}"
                          f"  (frame {k + 1}/{len(frames)})", fontsize=10)
-
-        anim = animation.FuncAnimation(fig, show, frames=len(frames))
-        path.parent.mkdir(parents=True, exist_ok=True)
-        anim.save(path, writer=animation.PillowWriter(fps=12), dpi=80)
+            fig.canvas.draw()
+            images.append(Image.fromarray(np.asarray(fig.canvas.buffer_rgba())).convert(
+                "P", palette=Image.Palette.ADAPTIVE))
         plt.close(fig)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        images[0].save(path, save_all=True, append_images=images[1:], duration=1000 // 12,
+                       loop=0)
         return path
     path = path.with_suffix(".png")
     picks = np.linspace(0, len(frames) - 1, min(8, len(frames))).round().astype(int)
