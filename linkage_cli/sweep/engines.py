@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import threading
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -72,10 +73,26 @@ class Collector:
             self.on_chunk(chunk, [got[n] for n in sorted(got)])
 
 
+_templates = threading.local()
+
+
+def _template(work: Work) -> Template:
+    """The file composed once per worker thread (a template is rewritten per variant, so
+    threads do not share one)."""
+    cache = getattr(_templates, "by_work", None)
+    if cache is None:
+        cache = _templates.by_work = {}
+    key = (work.text, work.file, work.paths)
+    if key not in cache:
+        cache.clear()
+        cache[key] = Template(work.text, work.file, list(work.paths))
+    return cache[key]
+
+
 def solve_chunk(work: Work, numbers, values) -> list[dict]:
     """The rows of these variants, solved here one after the other (a Dask task)."""
     os.environ[forked.JOBS_VARIABLE] = "1"  # the chunks are what runs at once
-    template = Template(work.text, work.file, list(work.paths))
+    template = _template(work)
     return [solve_variant(template, n, v, work.seconds, work.memory)
             for n, v in zip(numbers, values)]
 
