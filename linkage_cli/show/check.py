@@ -338,12 +338,7 @@ def run_checks(files: list[Path], jobs: int, timeout: float | None = None,
         for conn in idle:
             conn.send(None)
     finally:
-        for conn, proc in workers.items():
-            proc.join(timeout=1)
-            if proc.is_alive():
-                proc.kill()
-                proc.join()
-            conn.close()
+        forked.stop(workers)
     return [results[str(f)] for f in files]
 
 

@@ -195,3 +195,14 @@ def meanwhile(work: Callable[[], R]) -> Iterator[Callable[[], R]]:
     finally:
         if child is not None:
             _abandon(child)
+
+
+def stop(workers) -> None:
+    """End worker processes (``{connection: process}``) that were told to stop: each is
+    given a second to leave, then killed; their connections are closed."""
+    for conn, process in workers.items():
+        process.join(timeout=1)
+        if process.is_alive():
+            process.kill()
+            process.join()
+        conn.close()

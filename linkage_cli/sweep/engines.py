@@ -191,12 +191,7 @@ def run_local(jobs: list[Job], work: Work, processes: int,
         for conn in workers:
             conn.send(None)
     finally:
-        for conn, process in workers.items():
-            process.join(timeout=1)
-            if process.is_alive():
-                process.kill()
-                process.join()
-            conn.close()
+        forked.stop(workers)
 
 
 def _after_death(job: Job, received: list[int], exitcode, work: Work,
