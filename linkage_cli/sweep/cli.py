@@ -65,9 +65,9 @@ def sweep(file: str, varies: tuple[str, ...], samples: int | None, seed: int, ou
     \b
     Examples:
       linkage sweep mechanisms/planar-crank-rocker.yaml \\
-        --vary loops[0].links[1].length=3..6:31 --vary loops[0].links[3].length=3..5:21 \\
+        --vary 'loops[0].links[1].length=3..6:31' --vary 'loops[0].links[3].length=3..5:21' \\
         --out sweep/ --where "rocker.span >= 60 and crank.full" --plot rocker.span
-      linkage sweep FILE --vary joints.rocker.limits[1]=120..180 --samples 500 --out s/
+      linkage sweep FILE --vary 'joints.rocker.limits[1]=120..180' --samples 500 --out s/
 
     Writes DIR/results.parquet and DIR/results.csv: the parameters, assembles, mobility,
     error, and per joint JOINT.full, JOINT.span, JOINT.arcs (JSON), JOINT.exact.
