@@ -76,32 +76,6 @@ def budgeted(command):
     return run
 
 
-def graph_isolated() -> float:
-    """The width below which an arc is an isolated value (``graph.ISOLATED``)."""
-    from .solving.graph import ISOLATED
-
-    return ISOLATED
-
-
-def _say_where_the_sweep_stopped(file: str, joint, configurations, lo: float, hi: float,
-                                 frames: int, units: str) -> None:
-    """``could not continue past X`` on stderr for each end of the driven arc that the
-    continuation did not reach (a step from it or closer)."""
-    from .show import report
-
-    step = (hi - lo) / max(frames, 2)
-    values = [c[joint.name] for c in configurations]
-    if joint.revolute:  # lifted into [lo, hi] as the sweep drove them
-        values = [v + math.tau * math.ceil((lo - v) / math.tau) if v < lo else v for v in values]
-    first, last = min(values), max(values)
-    for end, reached, towards in ((lo, first, "down"), (hi, last, "up")):
-        if abs(reached - end) > 2 * step:
-            click.echo(f"{file}: could not continue {joint.name} {towards} past "
-                       f"{report.format_angle(reached, joint, units)} (its set reaches "
-                       f"{report.format_angle(end, joint, units)}); "
-                       f"{len(configurations)} frame(s) drawn", err=True)
-
-
 def _displayed(mechanism, angle_range: str):
     """The mechanism with every revolute joint shown in ``angle_range`` (``--range``)."""
     from dataclasses import replace
@@ -480,15 +454,17 @@ def draw(file: str, output: str | None, fixes: tuple[str, ...], sweep_joint: str
         path = Path(output or f"{stem}-sweep-{sweep_joint}.gif")
         configurations = motion.sweep(mechanism, sweep_joint, solution.witness, reachable,
                                       frames, held=fixed)
-        lo, hi, _ = motion.driven_arc(mechanism, sweep_joint, solution.witness[sweep_joint],
-                                      reachable)
         joint = mechanism.joint(sweep_joint)
-        if hi - lo < graph_isolated():
+        stops = motion.unreached_ends(mechanism, sweep_joint, solution.witness, reachable,
+                                      configurations, frames)
+        if stops is None:
             click.echo(f"{file}: {sweep_joint} cannot move: its value in this assembly is "
                        "isolated (one frame drawn)", err=True)
-        else:
-            _say_where_the_sweep_stopped(file, joint, configurations, lo, hi, frames,
-                                         mechanism.units)
+        for towards, reached, end in stops or ():
+            click.echo(f"{file}: could not continue {sweep_joint} {towards} past "
+                       f"{report.format_angle(reached, joint, mechanism.units)} (its set reaches "
+                       f"{report.format_angle(end, joint, mechanism.units)}); "
+                       f"{len(configurations)} frame(s) drawn", err=True)
         written = pictures.draw_sweep(mechanism, sweep_joint, configurations, path)
     elif at_limits:
         path = Path(output or f"{stem}-limits.png")

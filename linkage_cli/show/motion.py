@@ -276,6 +276,24 @@ def sweep(mechanism: Mechanism, joint: str, start: Mapping[str, float], reachabl
     return list(reversed(backward)) + [dict(start)] + forward
 
 
+def unreached_ends(mechanism: Mechanism, joint: str, start: Mapping[str, float],
+                   reachable: ArcSet, configurations: list[Mapping[str, float]], frames: int
+                   ) -> list[tuple[str, float, float]] | None:
+    """The ends of the driven arc a sweep did not reach (farther than two steps), as
+    ("down" or "up", the value reached, the set's end); None when the joint's value is
+    isolated (it cannot move)."""
+    lo, hi, _ = driven_arc(mechanism, joint, start[joint], reachable)
+    if hi - lo < ISOLATED:
+        return None
+    step = (hi - lo) / max(frames, 2)
+    values = [c[joint] for c in configurations]
+    if mechanism.joint(joint).revolute:  # lifted into [lo, hi] as the sweep drove them
+        values = [v + TAU * math.ceil((lo - v) / TAU) if v < lo else v for v in values]
+    ends = (("down", min(values), lo), ("up", max(values), hi))
+    return [(towards, reached, end) for towards, reached, end in ends
+            if abs(reached - end) > 2 * step]
+
+
 def largest_step(configurations: list[Mapping[str, float]]) -> float:
     """The largest change of any joint between consecutive configurations (radians)."""
     steps = [angle_distance(a[q], b[q]) for a, b in zip(configurations, configurations[1:])
