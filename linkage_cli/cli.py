@@ -445,8 +445,20 @@ def draw(file: str, output: str | None, fixes: tuple[str, ...], sweep_joint: str
         click.echo(f"{file}: cannot be assembled, nothing to draw{': ' + reason if reason else ''}",
                    err=True)
         sys.exit(1)
+    try:
+        written = _picture(file, mechanism, solution, output, fixes, fixed, sweep_joint, frames,
+                           at_limits)
+    except Exception as exc:  # a drawing that fails is one clear line, never a traceback
+        _fail(f"internal error while drawing {file}: {exc!r}", debug)
+    click.echo(str(written))
+
+
+def _picture(file: str, mechanism, solution, output, fixes, fixed, sweep_joint, frames: int,
+             at_limits: bool) -> Path:
+    """``draw``'s picture: a sweep, the ends of every range, or one configuration; the
+    path written."""
     from .show import draw as pictures
-    from .show import motion
+    from .show import motion, report
 
     stem = Path(file).stem
     if sweep_joint:
@@ -475,7 +487,7 @@ def draw(file: str, output: str | None, fixes: tuple[str, ...], sweep_joint: str
         what = ("fixed " + ", ".join(fixes)) if fixes else "witness"
         written = pictures.draw_configuration(
             mechanism, solution.witness, path, f"{what}: residual {solution.residual:.1e}")
-    click.echo(str(written))
+    return written
 
 
 from .sweep.cli import plot_sweep, sweep  # noqa: E402  (after main: commands of its group)

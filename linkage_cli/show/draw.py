@@ -66,12 +66,19 @@ def facing(mechanism: Mechanism, values: Mapping[str, float]) -> tuple[float, fl
     if np.linalg.norm(c) < 1e-6:
         return 22.0, 35.0
     c = c / np.linalg.norm(c)
-    return (math.degrees(math.asin(max(-1.0, min(1.0, c[2])))) * 0.8 + 10,
+    elevation = math.degrees(math.asin(max(-1.0, min(1.0, c[2])))) * 0.8 + 10
+    # never edge-on: below about 20 degrees the sphere's box is seen from its side, flat
+    return (min(max(elevation, MIN_ELEVATION), 90.0 - MIN_ELEVATION),
             math.degrees(math.atan2(c[1], c[0])))
+
+
+#: the lowest (and 90 less the highest) camera elevation of a spherical drawing, degrees
+MIN_ELEVATION = 20.0
 
 
 def _draw_loops(ax, mechanism: Mechanism, values: Mapping[str, float], labels: bool = True,
                 view: tuple[float, float] | None = None, axes_text: bool = True) -> None:
+    ax.computed_zorder = False  # the translucent sphere behind, the loops and dots on top
     _sphere(ax)
     ax.view_init(*(view or facing(mechanism, values)))
     if not axes_text:
@@ -80,20 +87,40 @@ def _draw_loops(ax, mechanism: Mechanism, values: Mapping[str, float], labels: b
         for label in (ax.set_xlabel, ax.set_ylabel, ax.set_zlabel):
             label("")
     drawn: set[str] = set()
+    placed: list[np.ndarray] = []  # where labels went, so that none lands on another
     for i, (loop, frame) in enumerate(zip(mechanism.loops, loop_frames(mechanism, values))):
         pts = polygon(loop, values) @ frame.T
         colour = LINK_COLOURS[i % len(LINK_COLOURS)]
-        ax.plot(pts[:, 0], pts[:, 1], pts[:, 2], color=colour, linewidth=2.5, label=loop.name)
+        ax.plot(pts[:, 0], pts[:, 1], pts[:, 2], color=colour, linewidth=2.5, label=loop.name,
+                zorder=3)
         for name, axis in joint_axes(loop, values):
             axis = frame @ axis
             if name in drawn:  # a joint shared by several loops is drawn once
                 continue
             drawn.add(name)
             ax.plot([0, axis[0]], [0, axis[1]], [0, axis[2]], color="#555555", linewidth=0.6)
-            ax.scatter(*axis, color="black", s=28, depthshade=False)
+            ax.scatter(*axis, color="black", s=28, depthshade=False, zorder=4)
             if labels:
-                ax.text(*(axis * 1.18), _value_text(mechanism, name, values[name]), fontsize=8,
+                ax.text(*_sphere_label_place(axis, placed),
+                        _value_text(mechanism, name, values[name]),
+                        fontsize=8,
                         bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "none", "pad": 1})
+
+
+#: labels closer than this (unit sphere) would overlap: the later one moves out and down
+LABEL_ROOM = 0.22
+
+
+def _sphere_label_place(axis: np.ndarray, placed: list[np.ndarray]) -> np.ndarray:
+    """A label's place outwards of its joint's point on the sphere, moved farther out and
+    down while it lies within LABEL_ROOM of a label placed before (recorded in placed)."""
+    spot = axis * 1.18
+    for _ in range(6):
+        if all(np.linalg.norm(spot - other) >= LABEL_ROOM for other in placed):
+            break
+        spot = spot * 1.12 - np.array([0.0, 0.0, 0.14])
+    placed.append(spot)
+    return spot
 
 
 def planar(mechanism: Mechanism) -> bool:

@@ -224,6 +224,10 @@ def close_near(mechanism: Mechanism, start: Mapping[str, float], fixed: Mapping[
     return {q: v % TAU if mechanism.joint(q).revolute else v for q, v in values.items()}
 
 
+#: halvings of a frame's step tried where the whole step does not close (a fold nearby)
+SUBSTEPS = 4
+
+
 def driven_arc(mechanism: Mechanism, joint: str, value: float, reachable: ArcSet
                ) -> tuple[float, float, float]:
     """(lo, hi, value) of the arc (interval, for a slider) of ``reachable`` that holds
@@ -259,16 +263,34 @@ def sweep(mechanism: Mechanism, joint: str, start: Mapping[str, float], reachabl
     behind = np.linspace(value, lo + margin, max(2, int(frames * (value - lo) / max(hi - lo, 1e-12))))
     held = dict(held or {})
 
+    def reach(current, t0: float, t1: float, depth: int):
+        """(configuration, t) continued from ``current`` at t0 towards t1, through halved
+        steps (down to 2**-SUBSTEPS of a frame) where a whole step does not close: t1
+        itself, or the farthest value reached before it (None when not even the first
+        substep closes)."""
+        driven = t1 % TAU if revolute else t1
+        nxt = close_near(mechanism, current, {**held, joint: driven})
+        if nxt is not None and all(limits[q].contains(v) for q, v in nxt.items()):
+            return nxt, t1
+        if depth == 0:
+            return None
+        t_mid = 0.5 * (t0 + t1)
+        middle = reach(current, t0, t_mid, depth - 1)
+        if middle is None or middle[1] != t_mid:
+            return middle
+        return reach(middle[0], t_mid, t1, depth - 1) or middle
+
     def follow(targets) -> list[dict[str, float]]:
         path = []
         current = dict(start)
-        for t in targets[1:]:
-            driven = float(t) % TAU if revolute else float(t)
-            nxt = close_near(mechanism, current, {**held, joint: driven})
-            if nxt is None or not all(limits[q].contains(v) for q, v in nxt.items()):
+        for t0, t1 in zip(targets[:-1], targets[1:]):
+            got = reach(current, float(t0), float(t1), SUBSTEPS)
+            if got is None:
                 break
-            path.append(nxt)
-            current = nxt
+            path.append(got[0])
+            current = got[0]
+            if got[1] != float(t1):  # stopped short of this frame
+                break
         return path
 
     forward = follow(ahead)
