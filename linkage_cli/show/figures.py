@@ -46,8 +46,10 @@ def succ_plot(mechanism: Mechanism, path: Path, variable: str | None = None, sam
     return x, plot_succ(mechanism.name, mechanism.units, sampled, fixed, path)
 
 
-def map_plot(mechanism: Mechanism, a: str, b: str, path: Path, samples: int = 360) -> Path:
-    """Write M_ab of the first loop holding both joints."""
+def map_plot(mechanism: Mechanism, a: str, b: str, path: Path, samples: int = 360,
+             solution=None) -> Path:
+    """Write M_ab of the first loop holding both joints (``solution``: the mechanism's,
+    when the caller has it; else it is solved here)."""
     names = [j.name for j in mechanism.joints]
     for option, q in (("--from", a), ("--to", b)):
         if q not in names:
@@ -61,7 +63,7 @@ def map_plot(mechanism: Mechanism, a: str, b: str, path: Path, samples: int = 36
             f"loops: " + "; ".join(f"{lp.name}: {', '.join(lp.joints)}" for lp in mechanism.loops) + ")")
     eq = loop_equation(loop)
     limits = {q: lim for q, lim in _limits(mechanism).items() if q in eq.variables}
-    solution = solve(mechanism)  # the bars are the sets solve prints, under every limit
+    solution = solution or solve(mechanism)  # the bars: the sets solve prints, every limit
     sets = {r.joint.name: r.feasible for r in solution.joints}
     s_a, s_b = sets[a], sets[b]
     span_a, span_b = (None if mechanism.joint(q).revolute else _slider_span(mechanism, q, sets[q])
@@ -105,7 +107,8 @@ def all_plots(mechanism: Mechanism, solution, folder: str) -> tuple[list[Path], 
         if len(joints) >= 2 and not shared & set(joints):
             a, b = joints[0], joints[1]
             try:
-                written.append(map_plot(mechanism, a, b, out_dir / f"{stem}-map-{a}-{b}.png"))
+                written.append(map_plot(mechanism, a, b, out_dir / f"{stem}-map-{a}-{b}.png",
+                                        solution=solution))
             except UnsupportedMechanism as exc:
                 skipped.append(f"no M map of loop '{loop.name}': {exc}")
     return written, skipped

@@ -1,14 +1,15 @@
 """Who solves the chunks of a sweep: a local pool of processes, or a Dask cluster.
 
 A chunk is a list of variants solved one after the other in one process (the
-modules imported and the file composed once per chunk, never per variant).  Both
+modules imported once per worker, the file composed once per worker or Dask thread,
+never per variant).  Both
 engines hand each finished chunk to ``on_chunk(chunk, rows)`` as it arrives, and
 neither lets a variant end the sweep:
 
 - **local** (``run_local``): ``jobs`` worker processes, forked once from a parent that
-  has solved the file itself (modules imported, caches warm), each fed chunk after
-  chunk and sending each row back as it is done.  Each variant runs under the work
-  budget and the memory ceiling (``budget.limited``).  A worker that dies (the
+  has imported the solver, each fed chunk after chunk and sending each row back as it
+  is done.  Each variant runs under the work budget and the memory ceiling
+  (``budget.limited``).  A worker that dies (the
   kernel's out-of-memory killer, a signal) costs the variant it was solving, which
   becomes a row with that error; the rest of its chunk goes back in the queue, and a
   new worker takes its place.
@@ -30,7 +31,6 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from multiprocessing.connection import wait
 
-from ..mechanism.expressions import evaluate
 from ..solving import forked
 from .rows import solve_variant
 from .variants import Template
@@ -125,29 +125,14 @@ def _death(exitcode: int | None) -> str:
     return f"the solving process ended with exit code {exitcode}"
 
 
-def _warm(template: Template, work: Work) -> None:
-    """Solve the first variant here, unrecorded, before any fork: the children inherit the
-    solver's modules imported and its caches filled (importing them in each child cost
-    a third of a four-bar sweep's time)."""
-    before = os.environ.get(forked.JOBS_VARIABLE)
-    os.environ[forked.JOBS_VARIABLE] = "1"  # as in the workers, and then as it was
-    try:
-        solve_variant(template, -1, [evaluate(n.value) for n in template.nodes], work.seconds,
-                      work.memory)
-    finally:
-        if before is None:
-            del os.environ[forked.JOBS_VARIABLE]
-        else:
-            os.environ[forked.JOBS_VARIABLE] = before
-
-
 def run_local(jobs: list[Job], work: Work, processes: int,
               on_chunk: Callable[[int, list[dict]], None]) -> None:
     """Solve every job on up to ``processes`` worker processes, each forked once and fed
     job after job (a worker lost is replaced)."""
+    from ..solving import solver  # noqa: F401  (imported once, before the forks)
+
     context = multiprocessing.get_context("fork")
     template = Template(work.text, work.file, list(work.paths))
-    _warm(template, work)
     collector = Collector(jobs, on_chunk)
     pending = deque(jobs)
     idle: list = []
