@@ -151,8 +151,10 @@ def _bisect(offsets, brackets: Sequence[tuple[float, float, float, float]],
     offsets at the points ``inner_points(lo, hi, d_lo, d_hi)`` inside every bracket still
     open (one call of ``offsets(points)`` for all) and keeps the part between two
     neighbouring points where the branch changes sign; at each point the branch's offset
-    is the one nearest the line through the bracket's.  A bracket ends when it is
-    BRACKET wide or the branch can no longer be told from the family's offsets."""
+    is the one nearest the line through the bracket's, and it is lost when that one
+    lies more than the bracket's span of offsets beyond the offsets at its ends (a
+    branch that curves may pass either end's offset).  A bracket ends when it is
+    BRACKET wide or the branch is lost."""
     open_ = [list(b) for b in brackets]
     found: list[float | None] = [None] * len(open_)
     while True:
@@ -171,7 +173,7 @@ def _bisect(offsets, brackets: Sequence[tuple[float, float, float, float]],
             start += len(inner[k])
             for p, got in zip(inner[k], part):
                 d = _nearest(got or [], d_lo + (d_hi - d_lo) * (p - lo) / (hi - lo))
-                if d is None or abs(d - d_lo) > abs(d_hi - d_lo) + 1e-12:
+                if d is None or abs(d - 0.5 * (d_lo + d_hi)) > 1.5 * abs(d_hi - d_lo) + 1e-12:
                     found[k] = p % TAU
                     break
                 if d * d_lo > 0:
