@@ -10,7 +10,8 @@ from hypothesis import strategies as st
 
 from linkage_cli.geometry.arcs import ATOL, ArcSet, IntervalSet
 from linkage_cli.mechanism import spec
-from linkage_cli.solving.reach import JOIN, TRIES, approach, join_slivers, nearest_ends, place, tightness
+from linkage_cli.show.report import tightness
+from linkage_cli.solving.reach import JOIN, TRIES, approach, join_slivers, nearest_ends, place
 from linkage_cli.solving.solver import solve
 
 from .examples import solved

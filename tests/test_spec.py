@@ -2,6 +2,7 @@
 
 import math
 import time
+from pathlib import Path
 
 import pytest
 
@@ -269,3 +270,31 @@ def test_a_union_with_a_stray_number_is_refused_with_its_place():
         loads("name: x\njoints:\n  a: {limits: [[0, 1], 2]}\nloops:\n"
               "  - links: [{joint: a, twist: 30}]\n")
     assert "expected a list, found a number '2' in joints.a.limits[1] (line 3" in str(err.value)
+
+
+def test_libyaml_and_pyyaml_read_every_shipped_file_alike():
+    """The fast parser gives the node tree PyYAML's own gives: values, tags and the
+    line and column of every node (the lines every message names)."""
+    import yaml
+
+    from linkage_cli.mechanism.spec import compose
+
+    def walk(node):
+        yield node.tag, node.start_mark.line, node.start_mark.column
+        children = node.value if isinstance(node.value, list) else []
+        for child in children:
+            yield from (pair for part in (child if isinstance(child, tuple) else (child,))
+                        for pair in walk(part))
+        if not children:
+            yield node.value
+
+    for path in sorted((Path(__file__).parents[1] / "mechanisms").glob("*.yaml")):
+        text = path.read_text()
+        fast = compose(text, str(path))
+        assert list(walk(fast)) == list(walk(compose(text, str(path), yaml.SafeLoader)))
+
+
+def test_a_syntax_error_gets_pyyaml_s_wording_whichever_parser_read_it():
+    message = error_of("name: x\njoints:\n\ta: 1\n")
+    assert "found character '\\t' that cannot start any token" in message
+    assert "line 3, column 1" in message

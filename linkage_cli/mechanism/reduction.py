@@ -25,7 +25,6 @@ from ..geometry.equation import Equation, Factor, normalize
 from .errors import UnsupportedMechanism
 from .model import Loop, LoopFactor, Mechanism
 from .prismatic import fixed_spanning_triple, indicatrix, prismatic_joints, stroke_bounds
-from .triangulation import triangulate
 
 #: a twist this close to 0 or pi (radians) is exactly that
 PLANAR_ATOL = 1e-9
@@ -68,6 +67,8 @@ def mechanism_equations(mechanism: Mechanism) -> Reduced:
             names = ("a", "b", "c")
             if len(spatial) > 1 or taken & set(names):
                 names = tuple(f"{loop.name}.{n}" for n in names)
+            from .triangulation import triangulate  # spatial loops only: 3 ms of start-up
+
             tri = triangulate(loop, names)
             equations += tri.equations
             auxiliary += tri.auxiliary

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 from rich.console import Group
 from rich.table import Table
@@ -10,7 +11,6 @@ from rich.text import Text
 
 from ..geometry.arcs import TAU, ArcSet, IntervalSet
 from ..mechanism.model import Joint
-from ..solving.reach import tightness
 from ..solving.solver import JointResult, Solution
 
 
@@ -173,8 +173,21 @@ def solution_table(solution: Solution, units: str) -> Group:
 TIGHT = 1e-6
 
 
+def tightness(enclosure: ArcSet | IntervalSet, reached: Sequence[tuple[float, float] | None]
+              ) -> float | None:
+    """The largest distance from an end of an arc of the enclosure to the reached value
+    nearest it in that arc; None when some arc holds no reached value (or a slider's
+    enclosure is unbounded)."""
+    worst = 0.0
+    for (lo, hi), ends in zip(enclosure, reached):
+        if ends is None or math.isinf(lo) or math.isinf(hi):
+            return None
+        worst = max(worst, ends[0] - lo, hi - ends[1])
+    return worst
+
+
 def tight_to(solution: Solution, name: str, s: ArcSet | IntervalSet) -> float | None:
-    """How far the ends of an enclosure may be from the truth (``reach.tightness``)."""
+    """How far the ends of an enclosure may be from the truth (``tightness``)."""
     ends = solution.reached.get(name)
     return None if ends is None else tightness(s, ends)
 
@@ -255,7 +268,7 @@ def pieces(s: ArcSet | IntervalSet) -> list[list[float | None]]:
 
 def _reached_fields(solution: Solution, name: str, s: ArcSet | IntervalSet) -> dict:
     """``reached`` (per arc of an enclosure, its lowest and highest verified values, or
-    null) and ``tight_to`` (``reach.tightness``), for the sets of a cyclic solve."""
+    null) and ``tight_to`` (``tightness``), for the sets of a cyclic solve."""
     ends = solution.reached.get(name)
     if ends is None:
         return {}

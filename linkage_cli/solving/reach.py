@@ -233,19 +233,6 @@ def _first_verified(q: str, s, lo: float, hi: float, ordered, verify
     return None
 
 
-def tightness(enclosure: ArcSet | IntervalSet, reached: Sequence[tuple[float, float] | None]
-              ) -> float | None:
-    """The largest distance from an end of an arc of the enclosure to the reached value
-    nearest it in that arc; None when some arc holds no reached value (or a slider's
-    enclosure is unbounded)."""
-    worst = 0.0
-    for (lo, hi), ends in zip(enclosure, reached):
-        if ends is None or math.isinf(lo) or math.isinf(hi):
-            return None
-        worst = max(worst, ends[0] - lo, hi - ends[1])
-    return worst
-
-
 #: an arc that holds no verified value is joined to a neighbouring arc when a verified
 #: value of that arc lies this close to its far end (``join_slivers``): ten times the
 #: farthest sliver seen at a fold in random sweeps (1.5e-6)

@@ -1,4 +1,9 @@
-"""Whole-mechanism solve: model -> rotation equations -> exact sets, witness, mobility."""
+"""Whole-mechanism solve: model -> rotation equations -> exact sets, witness, mobility.
+
+The cycle machinery (``cycles``, ``rigid_cut``, ``cycle_sets``, ``reach``) is imported
+where a cycle of equations is met: a mechanism without one never loads it (about 15 ms
+of a single loop's start-up, ``benchmarks/bench_startup.py``).
+"""
 
 from __future__ import annotations
 
@@ -6,6 +11,7 @@ import math
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
 
 from ..geometry.arcs import TAU, ArcSet, IntervalSet
 from ..geometry.equation import Equation
@@ -20,17 +26,11 @@ from ..mechanism.model import Joint, Loop, Mechanism
 from ..mechanism.prismatic import complete as prismatic_complete
 from ..mechanism.prismatic import prismatic_joints, stroke_bounds
 from ..mechanism.reduction import mechanism_equations
-from . import budget, cycles, graph, reach, rigid_cut
-from .cycle_sets import (
-    BesideUnion,
-    drop_unreached,
-    isolated_in,
-    reached_ends,
-    refine_rigid,
-    rigid_witness,
-    witness_unreached,
-)
+from . import budget, graph
 from .strokes import binding_strokes, prismatic_values, stroke_witness, within_limits, within_strokes
+
+if TYPE_CHECKING:
+    from .cycle_sets import BesideUnion
 
 
 @dataclass(frozen=True)
@@ -163,9 +163,12 @@ def _reduce(mechanism: Mechanism, fix: dict[str, float], precision: float,
         at = kind.closed(value - fix_width, value + fix_width) if fix_width else kind.point(value)
         domains[name] = domains[name] & at
     acyclic = graph.is_acyclic(equations)
-    cuts = cycles.cut_variables(equations) if not acyclic else []
-    cut = cuts[0] if len(cuts) == 1 else None
-    steps = rigid_cut.plan(equations, cut) if cut is not None else None  # rigid once cut
+    cuts, cut, steps = [], None, None
+    if not acyclic:
+        from . import cycles, rigid_cut
+        cuts = cycles.cut_variables(equations)
+        cut = cuts[0] if len(cuts) == 1 else None
+        steps = rigid_cut.plan(equations, cut) if cut is not None else None  # rigid once cut
     return _Problem(mechanism, fix, precision, reduced, equations, domains, acyclic, cuts,
                     cut, steps)
 
@@ -201,10 +204,11 @@ def _propagate_and_cut(problem: _Problem) -> _Found:
     blocks: list = []
     beside = certified = None
     if sets is not None and not problem.acyclic:
+        from . import cycle_sets, cycles
         budget.stage(f"scanning the cut {problem.cuts[0] if problem.cuts else ''} of the "
                      "cycle of equations")
     if sets is not None and steps is not None:
-        sets, beside, certified = refine_rigid(mechanism, equations, sets, domains, cut, steps,
+        sets, beside, certified = cycle_sets.refine_rigid(mechanism, equations, sets, domains, cut, steps,
                                                 precision, trace, blocks,
                                                 set(problem.fix) <= {cut})
     elif sets is not None and not problem.acyclic:
@@ -227,15 +231,18 @@ def _witness(problem: _Problem, found: _Found) -> tuple[dict[str, float] | None,
     mechanism, equations, domains = problem.mechanism, problem.equations, problem.domains
     sets, reduced = found.sets, problem.reduced
     budget.stage("searching a closing configuration")
-    values = None if sets is None or problem.steps is None else rigid_witness(
-        equations, problem.steps, problem.cut, sets, domains)
-    if values is None and sets is not None and problem.acyclic:
+    values = None
+    if sets is not None and problem.acyclic:
         values = graph.tree_witness(equations, sets, domains)
-    if values is None and sets is not None and found.certified is not None:
-        values = next(c for pairs in found.certified.ends.values() for pair in pairs
-                      for c in pair)
     if values is None and sets is not None:
-        values = cycles.mechanism_witness(equations, sets, problem.precision, limits=domains)
+        from . import cycle_sets, cycles
+        values = None if problem.steps is None else cycle_sets.rigid_witness(
+            equations, problem.steps, problem.cut, sets, domains)
+        if values is None and found.certified is not None:
+            values = next(c for pairs in found.certified.ends.values() for pair in pairs
+                          for c in pair)
+        if values is None:
+            values = cycles.mechanism_witness(equations, sets, problem.precision, limits=domains)
     for loop, spans in reduced.indicatrix_loops:  # §9.1: prismatic values by a linear system
         slid = prismatic_complete(loop, values) if values is not None else None
         if values is not None and slid is None and not spans:
@@ -288,28 +295,31 @@ def _report(problem: _Problem, found: _Found, values: dict[str, float] | None,
     four_bars = tuple(fb for loop, (lo, hi) in zip(mechanism.loops, reduced.loops)
                       if hi - lo == 1 and (fb := four_bar(loop.name, equations[lo])) is not None)
     auxiliary = tuple((a, sets[a]) for a in reduced.auxiliary)
-    isolated = () if not assembles else tuple(
-        beside.isolated if beside is not None else
-        isolated_in(mechanism, equations, sets, cut, precision) if cut is not None else ())
+    if problem.acyclic or not assembles:
+        isolated, reached, reached_at = (), {}, {}
+    else:
+        from . import cycle_sets, reach
+        isolated = tuple(beside.isolated if beside is not None else cycle_sets.isolated_in(
+            mechanism, equations, sets, cut, precision) if cut is not None else ())
     if certified is not None and assembles:
         reached_at = {q: list(pairs) for q, pairs in certified.ends.items()}
         reached = {q: [(lo + math.remainder(pair[0][q] - lo, TAU),
                         hi + math.remainder(pair[1][q] - hi, TAU))
                        for (lo, hi), pair in zip(sets[q].arcs, pairs)]
                    for q, pairs in reached_at.items()}
-    else:
+    elif assembles and not problem.acyclic:
         budget.stage("verifying the ends of the enclosures")
-        reached, reached_at = (reached_ends(mechanism, equations, sets, domains, found.trace,
-                                        [configuration, *isolated] if res < reach.RESIDUAL
-                                        else list(isolated), cut, steps, precision, beside)
-                               if assembles and not problem.acyclic else ({}, {}))
+        verified = [configuration, *isolated] if res < reach.RESIDUAL else list(isolated)
+        reached, reached_at = cycle_sets.reached_ends(mechanism, equations, sets, domains,
+                                                      found.trace, verified, cut, steps,
+                                                      precision, beside)
     if any(None in ends for ends in reached.values()):
         if found.blocks:  # a single cut
-            sets, reached, reached_at = drop_unreached(equations, sets, cut, found.blocks,
-                                                        reached, reached_at, precision)
+            sets, reached, reached_at = cycle_sets.drop_unreached(
+                equations, sets, cut, found.blocks, reached, reached_at, precision)
         sets, reached, reached_at = reach.join_slivers(sets, reached, reached_at)
-        reached, reached_at = witness_unreached(mechanism, equations, sets, domains, reached,
-                                                 reached_at, precision)
+        reached, reached_at = cycle_sets.witness_unreached(
+            mechanism, equations, sets, domains, reached, reached_at, precision)
         results = tuple(JointResult(r.joint, sets[r.joint.name], r.exact) for r in results)
         auxiliary = tuple((a, sets[a]) for a, _ in auxiliary)
     return Solution(mechanism, assembles, mobility, results, values, res, precision, 0.0,
@@ -337,6 +347,7 @@ def _why_fix_fails(mechanism: Mechanism, fix: Mapping[str, float], equations, un
     domains = {**unfixed, **{j.name: j.limits for j in mechanism.joints}}
     free = graph.propagate(equations, domains, precision)
     if free is not None and not graph.is_acyclic(equations):  # the set, not a first enclosure
+        from . import cycles
         free = cycles.refine(equations, free, precision, own_limits=domains)
     for name, value in fix.items():
         alone = {**domains, name: domains[name] & type(domains[name]).point(value)}
