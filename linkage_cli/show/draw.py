@@ -21,9 +21,12 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib import patheffects  # noqa: E402
+from matplotlib.patches import Polygon  # noqa: E402
 
 from ..mechanism.model import Mechanism  # noqa: E402
 from ..mechanism.reduction import is_planar  # noqa: E402
+from .bodies import bodies  # noqa: E402
 from .motion import (  # noqa: E402
     joint_axes,
     loop_frames,
@@ -34,6 +37,9 @@ from .motion import (  # noqa: E402
 )
 
 LINK_COLOURS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"]
+GROUND = "#555555"
+#: the ground's bars: short ticks along one side, as textbooks hatch the frame
+GROUND_HATCH = patheffects.withTickedStroke(angle=135, spacing=6, length=0.6, linewidth=1)
 
 
 def _value_text(mechanism: Mechanism, name: str, value: float) -> str:
@@ -133,14 +139,14 @@ def _planar_layout(mechanism: Mechanism, values: Mapping[str, float]):
     for loop, (r, t) in zip(mechanism.loops, planar_placements(mechanism, values)):
         joints, links = planar_points(loop, values)
         out.append((loop, [(q, r @ p + t) for q, p in joints],
-                    [(r @ a + t, r @ b + t, slider) for a, b, slider in links]))
+                    [(r @ a + t, r @ b + t, slider, k) for a, b, slider, k in links]))
     return out
 
 
 def planar_extent(mechanism: Mechanism, configurations) -> tuple[float, float, float, float]:
     """(ymin, ymax, zmin, zmax) over the configurations, with a margin (one frame for a sweep)."""
     pts = [p for values in configurations for _, joints, links in _planar_layout(mechanism, values)
-           for p in [p for _, p in joints] + [e for a, b, _ in links for e in (a, b)]]
+           for p in [p for _, p in joints] + [e for a, b, _, _ in links for e in (a, b)]]
     arr = np.array(pts)
     lo, hi = arr.min(axis=0), arr.max(axis=0)
     pad = 0.12 * max(float(np.max(hi - lo)), 1e-9)
@@ -149,13 +155,34 @@ def planar_extent(mechanism: Mechanism, configurations) -> tuple[float, float, f
 
 def _draw_planar(ax, mechanism: Mechanism, values: Mapping[str, float], labels: bool = True,
                  extent=None, axes_text: bool = True) -> None:
+    """Links as bars in their loop's colour; the ground (``bodies``) as a grey bar
+    hatched on one side, its pivots on grey triangles; a body of three joints or more
+    as a filled polygon (hatched for the ground); a slide as a dashed guide with its
+    block."""
+    layout = _planar_layout(mechanism, values)
+    pieces = bodies(mechanism)
+    on_ground = set(pieces[0].links)
+    where = {q: p for _, joints, _ in layout for q, p in reversed(joints)}
+    for body in pieces:
+        corners = [where[q] for q in body.joints if q in where]
+        if len(corners) >= 3:
+            first = body.links[0][0]
+            ax.add_patch(Polygon(_around(corners), closed=True, zorder=1, **(
+                {"facecolor": "#d9d9d9", "edgecolor": GROUND, "hatch": "///", "linewidth": 1}
+                if body.ground else
+                {"facecolor": LINK_COLOURS[first % len(LINK_COLOURS)], "alpha": 0.22,
+                 "edgecolor": "none"})))
     drawn: set[str] = set()
-    for i, (loop, joints, links) in enumerate(_planar_layout(mechanism, values)):
+    for i, (loop, joints, links) in enumerate(layout):
         colour = LINK_COLOURS[i % len(LINK_COLOURS)]
-        for k, (a, b, slider) in enumerate(links):
-            style = {"linestyle": "--", "linewidth": 1.5} if slider else {"linewidth": 4}
-            ax.plot([a[0], b[0]], [a[1], b[1]], color=colour, solid_capstyle="round",
-                    label=loop.name if k == 0 else None, **style)
+        for k, (a, b, slider, link) in enumerate(links):
+            grounded = (i, link) in on_ground
+            style = ({"linestyle": "--", "linewidth": 1.5, "color": GROUND if grounded else colour}
+                     if slider else
+                     {"linewidth": 2.5, "color": GROUND, "path_effects": [GROUND_HATCH]}
+                     if grounded else {"linewidth": 4, "color": colour})
+            ax.plot([a[0], b[0]], [a[1], b[1]], solid_capstyle="round",
+                    label=loop.name if k == 0 and len(layout) > 1 else None, **style)
             if slider:
                 ax.plot(*a, marker="s", markersize=13, color=colour, alpha=0.6)
                 if labels:
@@ -166,12 +193,15 @@ def _draw_planar(ax, mechanism: Mechanism, values: Mapping[str, float], labels: 
             if name in drawn:  # a joint shared by several loops is drawn once
                 continue
             drawn.add(name)
+            if name in pieces[0].joints:
+                ax.plot(*p, marker="^", markersize=16, color=GROUND, alpha=0.55, zorder=4)
             ax.plot(*p, marker="o", markersize=7, markerfacecolor="white",
                     markeredgecolor="black", markeredgewidth=1.5, zorder=5)
             if labels:
                 ax.annotate(_value_text(mechanism, name, values[name]), p, fontsize=8,
                             xytext=(6, 6), textcoords="offset points",
                             bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "none", "pad": 1})
+    ax.plot([], [], linewidth=2.5, color=GROUND, path_effects=[GROUND_HATCH], label="ground")
     ax.set_aspect("equal")
     if extent is not None:
         ax.set_xlim(extent[0], extent[1])
@@ -183,6 +213,14 @@ def _draw_planar(ax, mechanism: Mechanism, values: Mapping[str, float], labels: 
     else:
         ax.set_xticks([])
         ax.set_yticks([])
+
+
+def _around(points: list[np.ndarray]) -> np.ndarray:
+    """The points in order of their angle about their centroid (a polygon that does
+    not cross itself when they are its corners)."""
+    pts = np.array(points)
+    d = pts - pts.mean(axis=0)
+    return pts[np.argsort(np.arctan2(d[:, 1], d[:, 0]))]
 
 
 def spatial(mechanism: Mechanism) -> bool:
@@ -296,7 +334,7 @@ def draw_configuration(mechanism: Mechanism, values: Mapping[str, float], path: 
     ax = _panel(fig, 1, 1, 1, mechanism)
     _draw(ax, mechanism, values)
     ax.set_title(f"{mechanism.name}\n{subtitle}", fontsize=11)
-    if len(mechanism.loops) > 1:
+    if len(mechanism.loops) > 1 or planar(mechanism):
         ax.legend(loc="best", fontsize=8)
     return _save(fig, path)
 

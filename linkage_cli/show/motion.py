@@ -56,24 +56,30 @@ def polygon(loop: Loop, values: Mapping[str, float], step: float = 0.02) -> np.n
 
 
 def planar_points(loop: Loop, values: Mapping[str, float]
-                  ) -> tuple[list[tuple[str, np.ndarray]], list[tuple[np.ndarray, np.ndarray, str | None]]]:
+                  ) -> tuple[list[tuple[str, np.ndarray]],
+                             list[tuple[np.ndarray, np.ndarray, str | None, int]]]:
     """A planar loop in its plane (the (y, z) coordinates of the base frame).
 
     Walks the loop's 4x4 product: returns each revolute joint's position, and each
-    link as a segment (start, end, the slider's name when the segment is a slide).
+    link as a segment (start, end, the slider's name when the segment is a slide, the
+    index of the loop's link it lies on: link k runs from joint k to joint k + 1, and a
+    slide lies on the link after its prismatic joint, the guide's).
     """
     from ..mechanism.closure import factor_matrix
 
     m = np.eye(4)
     joints: list[tuple[str, np.ndarray]] = []
-    links: list[tuple[np.ndarray, np.ndarray, str | None]] = []
+    links: list[tuple[np.ndarray, np.ndarray, str | None, int]] = []
+    count = len(loop.joints)
+    met = 0
     for f in loop.factors:
         here = m[1:3, 3].copy()
+        met += bool(f.joint)
         if f.kind == "Rx" and f.joint:
             joints.append((f.joint, here))
         m = m @ factor_matrix(f, values)
         if f.kind == "Tz" and (f.joint or abs(f.const) > 0.0):
-            links.append((here, m[1:3, 3].copy(), f.joint))
+            links.append((here, m[1:3, 3].copy(), f.joint, (met - 1) % count))
     return joints, links
 
 

@@ -152,6 +152,54 @@ def test_planar_mechanisms_are_drawn_in_their_plane(tmp_path, name):
         assert all(np.allclose(p, points[0], atol=1e-9) for p in points), q
 
 
+@pytest.mark.parametrize("name, ground, ternary", [
+    ("planar-stephenson-six-bar", {"o1", "o2", "o4"}, [{"a", "b", "c"}]),
+    ("planar-watt-six-bar", {"crank", "rocker", "output"}, [{"wrist", "rocker", "elbow2"}]),
+    ("planar-crank-rocker", {"rocker", "crank"}, []),
+])
+def test_bodies_are_the_ones_the_files_describe(name, ground, ternary):
+    """The ground and the ternary links named in each file's description; every link
+    of every loop is on exactly one body."""
+    from linkage_cli.show.bodies import bodies
+
+    mech = spec.load(EXAMPLES / f"{name}.yaml")
+    pieces = bodies(mech)
+    assert pieces[0].ground and set(pieces[0].joints) == ground
+    assert not any(b.ground for b in pieces[1:])
+    assert [set(b.joints) for b in pieces[1:] if len(b.joints) >= 3] == ternary
+    links = sorted(link for b in pieces for link in b.links)
+    assert links == sorted((i, k) for i, loop in enumerate(mech.loops)
+                           for k in range(len(loop.joints)))
+
+
+def test_a_planar_picture_hatches_the_ground_and_fills_ternary_links():
+    """The Stephenson six-bar: the ground (three pivots) a hatched polygon, the coupler
+    (a, b, c) a filled one, both through their joints' places; the ground's bars carry
+    the hatch stroke and the legend names the ground."""
+    import matplotlib.pyplot as plt
+
+    from linkage_cli.show import draw
+
+    from ..examples import solved
+
+    mech, solution = solved("planar-stephenson-six-bar")
+    ax = plt.figure().add_subplot()
+    draw._draw_planar(ax, mech, solution.witness)
+    polygons = [p for p in ax.patches if isinstance(p, plt.Polygon)]
+    assert sorted(bool(p.get_hatch()) for p in polygons) == [False, True]
+    where = {q: p for loop, (r, t) in zip(mech.loops, motion.planar_placements(
+        mech, solution.witness)) for q, p in ((q, r @ p + t) for q, p in
+                                               motion.planar_points(loop, solution.witness)[0])}
+    for polygon in polygons:
+        corners = {"o1", "o2", "o4"} if polygon.get_hatch() else {"a", "b", "c"}
+        vertices = polygon.get_xy()[:3]
+        assert all(any(np.allclose(v, where[q], atol=1e-9) for v in vertices) for q in corners)
+    hatched = [line for line in ax.lines if line.get_path_effects()]
+    assert len(hatched) == 3  # o2-o1 and o4-o2, and the legend's sample
+    assert "ground" in [line.get_label() for line in ax.lines]
+    plt.close("all")
+
+
 def test_a_planar_sweep_keeps_the_stroke_unwrapped():
     """Sweeping the crank of a slider-crank: the slider's values stay lengths."""
     mech = spec.load(EXAMPLES / "planar-slider-crank.yaml")
