@@ -432,3 +432,40 @@ def test_fixing_a_slider_of_moving_rotations_is_refused_with_a_reason():
 
     with pytest.raises(UnsupportedMechanism, match="fixed slider value"):
         solve(three_sliders(moving=True), fix={"x": -0.5})
+
+
+def spherical_four_bar(arcs, offsets):
+    links = "\n".join(f"      - {{joint: j{k}, twist: {a!r}, angle: {o!r}}}"
+                      for k, (a, o) in enumerate(zip(arcs, offsets)))
+    return spec.loads("name: spherical four-bar\nunits: rad\njoints: {j0: {}, j1: {}, j2: {}, "
+                      f"j3: {{}}}}\nloops:\n  - name: four-bar\n    links:\n{links}\n", "s.yaml")
+
+
+@settings(max_examples=40, derandomize=True, deadline=None)
+@given(st.lists(st.floats(0.15, 3.0), min_size=4, max_size=4),
+       st.lists(st.floats(-3.0, 3.0), min_size=4, max_size=4))
+def test_a_spherical_four_bar_s_type_names_the_joints_its_exact_sets_turn_fully(arcs, offsets):
+    """The type by the arcs alone (``grashof.turns_fully``) against the solver's exact
+    sets, without limits: the joints whose set is the full circle are those the arcs
+    say turn fully, and the type follows from the ground pivots j3 and j0."""
+    from linkage_cli.geometry.grashof import turns_fully
+
+    solution = solve(spherical_four_bar(arcs, offsets))
+    assume(solution.assembles)
+    (fb,) = solution.four_bars
+    predicted = [turns_fully(fb.lengths, k) for k in range(4)]
+    assume(None not in predicted)
+    assume(all(min(abs(x - y) for y in (0.0, math.pi)) > 1e-3 for x in fb.lengths))
+    full = [s.is_full() for s in (sets_of(solution)[f"j{k}"] for k in range(4))]
+    assert full == predicted, (arcs, offsets)
+    kind = {0: "double-rocker", 1: "crank-rocker", 2: "double-crank"}[full[0] + full[3]]
+    assert fb.spherical and fb.kind == kind
+
+
+def test_the_shipped_spherical_four_bar_is_a_crank_rocker_and_says_so():
+    from .cli.test_surface import run
+
+    out = run("solve", Path(__file__).parents[1] / "mechanisms" / "spherical-four-bar.yaml").output
+    assert ("spherical four-bar 'four-bar': crank-rocker by its arcs (20°, 60°, 45°, 70°; "
+            "ground rocker-crank); with the limits, the joints that turn fully: crank, elbow"
+            ) in out

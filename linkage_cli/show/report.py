@@ -142,7 +142,7 @@ def solution_table(solution: Solution, units: str) -> Group:
         if solution.blocked_by is not None:
             lines.append(Text(blocked_message(solution, units)))
     if solution.assembles:  # after "assembles: no" a four-bar's type says nothing more
-        lines += [Text(four_bar_line(fb, solution)) for fb in solution.four_bars]
+        lines += [Text(four_bar_line(fb, solution, units)) for fb in solution.four_bars]
     if solution.isolated:
         lines.append(Text(f"{len(solution.isolated)} isolated configuration(s) (rigid: mobility 0) "
                           "besides the family the sets describe:"))
@@ -222,15 +222,24 @@ def full_turns(solution: Solution, joints) -> list[str]:
     return [q for q in joints if solution.assembles and sets[q].is_full()]
 
 
-def four_bar_line(fb, solution: Solution) -> str:
+def four_bar_line(fb, solution: Solution, units: str = "deg") -> str:
     """``four-bar 'loop': crank-rocker by its lengths (s + l = 6 < p + q = 7.5, ground d-a);
-    with the limits, the joints that turn fully: a, b``."""
-    sl, pq = fb.grashof_sums
-    relation = "=" if fb.kind == "change point" else ("<" if sl < pq else ">")
+    with the limits, the joints that turn fully: a, b``; a spherical four-bar's by its
+    arcs (``spherical four-bar 'loop': crank-rocker by its arcs (20°, 60°, 45°, 70°;
+    ground d-a); ...``)."""
     turning = full_turns(solution, fb.joints)
-    return (f"four-bar '{fb.loop}': {fb.kind} by its lengths (s + l = {sl:.5g} {relation} "
-            f"p + q = {pq:.5g}, ground {fb.joints[3]}-{fb.joints[0]}); with the limits, the "
-            f"joints that turn fully: {', '.join(turning) if turning else 'none'}")
+    ground = f"ground {fb.joints[3]}-{fb.joints[0]}"
+    if fb.spherical:
+        arcs = ", ".join(f"{math.degrees(a):.4g}°" if units == "deg" else f"{a:.5g}"
+                         for a in fb.lengths)
+        by = f"spherical four-bar '{fb.loop}': {fb.kind} by its arcs ({arcs}; {ground})"
+    else:
+        sl, pq = fb.grashof_sums
+        relation = "=" if fb.kind == "change point" else ("<" if sl < pq else ">")
+        by = (f"four-bar '{fb.loop}': {fb.kind} by its lengths (s + l = {sl:.5g} {relation} "
+              f"p + q = {pq:.5g}, {ground})")
+    return (f"{by}; with the limits, the joints that turn fully: "
+            f"{', '.join(turning) if turning else 'none'}")
 
 
 def blocked_message(solution: Solution, units: str) -> str:
@@ -305,7 +314,7 @@ def solution_json(solution: Solution) -> dict:
                       for a, s in solution.auxiliary],
         "isolated_configurations": [dict(c) for c in solution.isolated],
         "four_bars": [{"loop": fb.loop, "type": fb.kind, "ground": [fb.joints[3], fb.joints[0]],
-                       "lengths": list(fb.lengths),
+                       "lengths": list(fb.lengths), "spherical": fb.spherical,
                        "full_turns": full_turns(solution, fb.joints)}
                       for fb in solution.four_bars],
         "witness": solution.witness,

@@ -293,7 +293,8 @@ def _report(problem: _Problem, found: _Found, values: dict[str, float] | None,
     res = res if assembles else None
     mobility = _mobility(mechanism, values, sets, problem.fix) if assembles else None
     four_bars = tuple(fb for loop, (lo, hi) in zip(mechanism.loops, reduced.loops)
-                      if hi - lo == 1 and (fb := four_bar(loop.name, equations[lo])) is not None)
+                      if hi - lo == 1 and (fb := four_bar(loop.name, equations[lo],
+                                                          loop.spherical)) is not None)
     auxiliary = tuple((a, sets[a]) for a in reduced.auxiliary)
     if problem.acyclic or not assembles:
         isolated, reached, reached_at = (), {}, {}
