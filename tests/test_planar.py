@@ -350,3 +350,58 @@ def test_a_fixed_value_just_outside_the_set_is_still_refused():
     low = sets_of(solve(mech))["q4"].arcs[0][0]
     refused = solve(mech, fix={"q4": low - 1e-6})
     assert not refused.assembles and refused.blocked_by[0] == "q4"
+
+
+# ---------------------------------------------------------------------------
+# the witness shown: uncrossed, away from folds
+
+
+def planar_loop(lengths):
+    joints = ", ".join(f"j{k}: {{}}" for k in range(len(lengths)))
+    links = "\n".join(f"      - {{joint: j{k}, length: {a!r}}}" for k, a in enumerate(lengths))
+    return spec.loads(f"name: loop\nunits: rad\njoints: {{{joints}}}\nloops:\n  - links:\n"
+                      f"{links}\n", "loop.yaml")
+
+
+def crossing_pairs(mechanism, values):
+    """Pairs of non-adjacent bars of the drawn loop (``motion.planar_points``) that
+    cross: segment intersection by orientations, written here."""
+    from linkage_cli.show.motion import planar_points
+
+    _, links = planar_points(mechanism.loops[0], values)
+    bars = [(a, b) for a, b, _, _ in links]
+
+    def orient(p, q, r):
+        return np.sign((q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]))
+
+    n = len(bars)
+    return [(i, j) for i in range(n) for j in range(i + 2, n) if (i, j) != (0, n - 1)
+            and orient(*bars[j], bars[i][0]) * orient(*bars[j], bars[i][1]) < 0
+            and orient(*bars[i], bars[j][0]) * orient(*bars[i], bars[j][1]) < 0]
+
+
+@settings(max_examples=40, derandomize=True, deadline=None)
+@given(st.lists(st.floats(1.0, 4.0), min_size=4, max_size=6))
+def test_the_witness_of_a_planar_loop_is_not_crossed(lengths):
+    """Random planar loops of 4 to 6 bars: the witness closes and no two bars of its
+    picture cross (a crossed polygon was the first construction for about one loop
+    in seven)."""
+    if 2 * max(lengths) >= sum(lengths) - 1e-6:
+        return  # does not assemble, or only flat
+    mechanism = planar_loop(lengths)
+    solution = solve(mechanism)
+    assert solution.assembles and residual(mechanism, solution.witness) < 1e-9
+    assert crossing_pairs(mechanism, solution.witness) == []
+
+
+def test_the_witness_is_not_at_another_joint_s_fold():
+    """A four-bar whose rocker j0 swings symmetrically about pi: the middle of j0's
+    range puts j0's bars in line and j2 at an end of its range (a fold, where the
+    first construction stopped); the witness keeps every joint away from the ends of
+    its exact set."""
+    lengths = (2.91088506, 1.80936014, 1.12292057, 1.04958291)
+    solution = solve(planar_loop(lengths))
+    for q, s in sets_of(solution).items():
+        if not s.is_full():
+            v = solution.witness[q]
+            assert min(abs(math.remainder(v - e, 2 * math.pi)) for e in s.endpoints()) > 0.05, q

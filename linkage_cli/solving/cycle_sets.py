@@ -32,6 +32,7 @@ from ..mechanism.model import Mechanism
 from . import budget, cut_rows, cycles, graph, reach, rigid_cut
 from .forked import meanwhile
 from .polish import polish
+from .preference import preferred
 from .reach import Trajectory
 
 
@@ -120,14 +121,17 @@ def _certified(mechanism: Mechanism, steps, cut: str, enclosure, limits):
 def rigid_witness(equations, steps, cut: str, sets, limits) -> dict[str, float] | None:
     """Where the cut leaves the equations rigid (``steps``), a configuration in closed
     form (``rigid_cut.points``) at the middle of the cut's longest arc, or of another,
-    closing every equation to 1e-12 strictly within the limits; else None."""
+    closing every equation to 1e-12 strictly within the limits (of those, the one
+    ``preference.preferred`` takes: uncrossed, away from folds and the sets' ends);
+    else None."""
     middles = [0.5 * (lo + hi) for lo, hi in sorted(sets[cut], key=lambda a: a[0] - a[1])]
     found = rigid_cut.points(steps, cut, middles, limits)
     for i in range(len(middles)):
-        for config in found.at(i) or []:
-            if max(eq.residual(config) for eq in equations) < 1e-12 and all(
-                    limits[q].contains(v, 0.0) for q, v in config.items()):
-                return config
+        closing = [config for config in found.at(i) or []
+                   if max(eq.residual(config) for eq in equations) < 1e-12 and all(
+                       limits[q].contains(v, 0.0) for q, v in config.items())]
+        if closing:
+            return preferred(closing, equations, sets)
     return None
 
 

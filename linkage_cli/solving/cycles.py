@@ -24,7 +24,7 @@ from . import cut_rows, rigid_cut
 from .forked import halves
 from .graph import TINY, Domains, _isolated, _private_variables, is_acyclic, propagate, shared_variables
 from .polish import polish
-from .witness import witness
+from .witness import preferred_witness
 
 
 def mechanism_witness(equations: Sequence[Equation], domains: Mapping[str, ArcSet],
@@ -36,7 +36,8 @@ def mechanism_witness(equations: Sequence[Equation], domains: Mapping[str, ArcSe
     then other trial points) with propagation after each choice, backtracking
     when a domain empties; then each equation is closed on its own (§3) under
     ``limits`` (the joints' own limits; default the domains) for the variables
-    it does not share: their propagated domains add nothing exact, only rounding.
+    it does not share: their propagated domains add nothing exact, only rounding
+    (by the construction ``witness.preferred_witness`` takes).
     """
     cuts = cut_variables(equations)
     shared_set = shared_variables(equations)
@@ -48,8 +49,8 @@ def mechanism_witness(equations: Sequence[Equation], domains: Mapping[str, ArcSe
         if not todo:
             values: dict[str, float] = {}
             for eq in equations:
-                found = witness(eq, {q: doms[q] if q in shared_set else own[q]
-                                     for q in eq.variables})
+                found = preferred_witness(eq, {q: doms[q] if q in shared_set else own[q]
+                                               for q in eq.variables})
                 if found is None:
                     return None
                 values.update(found)

@@ -25,7 +25,7 @@ from ..geometry.equation import Equation
 from .feasibility import feasible
 from .limits import rigid_feasible
 from .propagation import project, solve_some
-from .witness import witness
+from .witness import preferred_witness
 
 Domains = dict[str, ArcSet]
 
@@ -286,7 +286,8 @@ def tree_witness(equations: Sequence[Equation], domains: Mapping[str, ArcSet],
 
     The equations are visited breadth-first from each component's first one; each
     is closed on its own (§3) with the shared variables already given pinned, the
-    others in their domains and the private ones in ``limits``.  In a tree the
+    others in their domains and the private ones in ``limits``, by the construction
+    ``witness.preferred_witness`` takes (uncrossed, away from folds and limits).  In a tree the
     equation holding a pinned value v shares nothing else with what is already
     fixed, and v is in its domain, so some solution of the equation extends v; the
     values it gives the next shared variables are in their (exact) domains, so the
@@ -310,7 +311,7 @@ def tree_witness(equations: Sequence[Equation], domains: Mapping[str, ArcSet],
             eq = equations[e]
             given = {q: ArcSet.point(values[q]) if q in values else
                      domains[q] if q in shared else limits[q] for q in eq.variables}
-            found = witness(eq, given)
+            found = preferred_witness(eq, given)
             if found is None:
                 return None
             values.update({q: v for q, v in found.items() if q not in values})
