@@ -27,6 +27,7 @@ from matplotlib.patches import Polygon  # noqa: E402
 from ..mechanism.model import Mechanism  # noqa: E402
 from ..mechanism.reduction import is_planar  # noqa: E402
 from .bodies import bodies  # noqa: E402
+from .labels import annotate_3d  # noqa: E402
 from .motion import (  # noqa: E402
     joint_axes,
     loop_frames,
@@ -93,7 +94,7 @@ def _draw_loops(ax, mechanism: Mechanism, values: Mapping[str, float], labels: b
         for label in (ax.set_xlabel, ax.set_ylabel, ax.set_zlabel):
             label("")
     drawn: set[str] = set()
-    placed: list[np.ndarray] = []  # where labels went, so that none lands on another
+    points, texts = [], []
     for i, (loop, frame) in enumerate(zip(mechanism.loops, loop_frames(mechanism, values))):
         pts = polygon(loop, values) @ frame.T
         colour = LINK_COLOURS[i % len(LINK_COLOURS)]
@@ -106,27 +107,10 @@ def _draw_loops(ax, mechanism: Mechanism, values: Mapping[str, float], labels: b
             drawn.add(name)
             ax.plot([0, axis[0]], [0, axis[1]], [0, axis[2]], color="#555555", linewidth=0.6)
             ax.scatter(*axis, color="black", s=28, depthshade=False, zorder=4)
-            if labels:
-                ax.text(*_sphere_label_place(axis, placed),
-                        _value_text(mechanism, name, values[name]),
-                        fontsize=8,
-                        bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "none", "pad": 1})
-
-
-#: labels closer than this (unit sphere) would overlap: the later one moves out and down
-LABEL_ROOM = 0.22
-
-
-def _sphere_label_place(axis: np.ndarray, placed: list[np.ndarray]) -> np.ndarray:
-    """A label's place outwards of its joint's point on the sphere, moved farther out and
-    down while it lies within LABEL_ROOM of a label placed before (recorded in placed)."""
-    spot = axis * 1.18
-    for _ in range(6):
-        if all(np.linalg.norm(spot - other) >= LABEL_ROOM for other in placed):
-            break
-        spot = spot * 1.12 - np.array([0.0, 0.0, 0.14])
-    placed.append(spot)
-    return spot
+            points.append(axis)
+            texts.append(_value_text(mechanism, name, values[name]))
+    if labels:  # outwards of the sphere, moved on the screen off each other (``labels``)
+        annotate_3d(ax, points, texts, points)
 
 
 def planar(mechanism: Mechanism) -> bool:
@@ -238,9 +222,9 @@ def _draw_spatial(ax, mechanism: Mechanism, values: Mapping[str, float], labels:
                   view: tuple[float, float] | None = None, axes_text: bool = True,
                   extent: tuple[np.ndarray, float] | None = None) -> None:
     """Bars through the frame origins, revolute axes as grey strokes, sliders as
-    dashed strokes over their bars.  A label stands outwards of the drawing's centre
-    (``_label_place``); joints at one point (no offset or length between them) share
-    one label."""
+    dashed strokes over their bars.  A label leans outwards of the drawing's centre
+    (``_outwards``) and is moved on the screen off the others (``labels``); joints at
+    one point (no offset or length between them) share one label."""
     drawn: set[str] = set()
     layouts = [spatial_points(loop, values) for loop in mechanism.loops]
     every = np.vstack([path for _, path, _ in layouts])
@@ -266,16 +250,15 @@ def _draw_spatial(ax, mechanism: Mechanism, values: Mapping[str, float], labels:
             ax.plot(*np.array([a, b]).T, color="white", linewidth=1.5, linestyle="--")
             _add_label(places, 0.5 * (a + b), b - a, _value_text(mechanism, name, values[name]),
                        span)
-    for p, direction, texts in places if labels else ():
-        ax.text(*_label_place(p, direction, centre, span), ", ".join(texts), fontsize=8,
-                ha="center", va="center",
-                bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "none", "pad": 1})
-    centre, half = extent or spatial_extent(mechanism, [values])
-    for setter, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre):
+    middle, half = extent or spatial_extent(mechanism, [values])
+    for setter, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), middle):
         setter(c - half, c + half)
     ax.set_box_aspect((1, 1, 1))
     if view:
         ax.view_init(*view)
+    if labels:  # outwards of the drawing's centre, moved on the screen off each other
+        annotate_3d(ax, [p for p, _, _ in places], [", ".join(t) for _, _, t in places],
+                    [_outwards(p, direction, centre, span) for p, direction, _ in places])
     if axes_text:
         ax.set_xlabel("x (length units)")
         ax.set_ylabel("y")
@@ -295,15 +278,12 @@ def _add_label(places: list, p: np.ndarray, direction: np.ndarray, text: str,
     places.append((p, direction, [text]))
 
 
-def _label_place(p: np.ndarray, direction: np.ndarray, centre: np.ndarray,
-                 span: float) -> np.ndarray:
-    """Where a label of point p goes: 0.12 of the span outwards from the drawing's
-    centre (along ``direction``, a joint's axis or a slider's stroke, when p is at
-    the centre)."""
+def _outwards(p: np.ndarray, direction: np.ndarray, centre: np.ndarray,
+              span: float) -> np.ndarray:
+    """The way a label of point p leans: outwards from the drawing's centre, or along
+    ``direction`` (a joint's axis or a slider's stroke) when p is at the centre."""
     out = p - centre
-    if np.linalg.norm(out) <= 1e-3 * span:
-        out = direction
-    return p + 0.12 * span * out / max(float(np.linalg.norm(out)), 1e-12)
+    return direction if np.linalg.norm(out) <= 1e-3 * span else out
 
 
 def _panel(fig, rows, cols, k, mechanism):

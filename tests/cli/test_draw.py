@@ -298,3 +298,34 @@ def test_a_sweep_of_a_mobility_two_loop_moves_and_holds_the_fixed_joints():
         assert abs(math.remainder(frame["b"] - b, math.tau)) < 1e-12
         assert residual(mech, frame) < 1e-9
         assert all(j.limits.contains(frame[j.name]) for j in mech.joints)
+
+
+@pytest.mark.parametrize("name", ["spatial-six-bar", "spatial-gantry-stroke", "all-limited-loop",
+                                  "fig4-equation", "spherical-four-bar", "cyclohexane"])
+def test_labels_of_a_3d_picture_overlap_nothing_when_rendered(tmp_path, name):
+    """Rendered by matplotlib, no label's box meets another's or covers a joint's dot
+    (boxes measured by the renderer, not by the placement's own estimate)."""
+    import matplotlib.pyplot as plt
+
+    from linkage_cli.show import draw
+
+    from ..examples import solved
+
+    mech, solution = solved(name)
+    fig = plt.figure(figsize=(7, 6.5))
+    ax = draw._panel(fig, 1, 1, 1, mech)
+    draw._draw(ax, mech, solution.witness)
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    boxes = [t.get_bbox_patch().get_window_extent(renderer) for t in ax.texts]
+    assert len(boxes) >= 3
+    for i, a in enumerate(boxes):
+        for b in boxes[i + 1:]:
+            assert a.x1 <= b.x0 + 1 or b.x1 <= a.x0 + 1 or a.y1 <= b.y0 + 1 or b.y1 <= a.y0 + 1
+    for t in ax.texts:  # the anchors are the joints: no box covers another label's joint
+        x2, y2 = t.xy
+        dot = ax.transData.transform((x2, y2))
+        others = [b for b, u in zip(boxes, ax.texts) if u is not t]
+        assert not any(b.x0 + 2 < dot[0] < b.x1 - 2 and b.y0 + 2 < dot[1] < b.y1 - 2
+                       for b in others)
+    plt.close(fig)
