@@ -255,7 +255,8 @@ def sweep(mechanism: Mechanism, joint: str, start: Mapping[str, float], reachabl
     ``start[joint]``, continued along the branch of ``start`` (``close_near``: the other
     free joints stay near their previous values), the ``held`` joints (``--fix``) kept.
 
-    Frames that leave a joint limit or fail to close end the sweep in that direction.
+    ``frames`` configurations, the start among them, when every step closes; frames
+    that leave a joint limit or fail to close end the sweep in that direction.
     An arc narrower than ``graph.ISOLATED`` is an isolated value: the joint cannot
     move there, and the sweep is ``start`` alone.
     """
@@ -265,8 +266,9 @@ def sweep(mechanism: Mechanism, joint: str, start: Mapping[str, float], reachabl
     if hi - lo < ISOLATED:
         return [dict(start)]
     margin = 1e-9 * (hi - lo)
-    ahead = np.linspace(value, hi - margin, max(2, int(frames * (hi - value) / max(hi - lo, 1e-12))))
-    behind = np.linspace(value, lo + margin, max(2, int(frames * (value - lo) / max(hi - lo, 1e-12))))
+    steps_ahead = round((frames - 1) * (hi - value) / (hi - lo))  # frames - 1 steps in all
+    ahead = np.linspace(value, hi - margin, steps_ahead + 1)
+    behind = np.linspace(value, lo + margin, frames - steps_ahead)
     held = dict(held or {})
 
     def reach(current, t0: float, t1: float, depth: int):

@@ -63,7 +63,7 @@ def test_sweep_frames_close_are_continuous_and_span_the_range():
     sol = solve(mech)
     rocker = next(r.feasible for r in sol.joints if r.joint.name == "rocker")
     frames = motion.sweep(mech, "rocker", sol.witness, rocker, frames=48)
-    assert len(frames) >= 40
+    assert len(frames) == 48
     assert max(residual(mech, f) for f in frames) < 1e-9  # loop transforms multiplied out
     assert motion.largest_step(frames) < 0.4
     values = [f["rocker"] for f in frames]
@@ -79,6 +79,7 @@ def test_full_rotation_sweep_goes_round_once():
     sol = solve(mech)
     crank = next(r.feasible for r in sol.joints if r.joint.name == "crank")
     frames = motion.sweep(mech, "crank", sol.witness, crank, frames=36)
+    assert len(frames) == 36
     assert max(residual(mech, f) for f in frames) < 1e-9
     assert motion.largest_step(frames) < 0.4
     travelled = sum(angle_distance(a["crank"], b["crank"]) for a, b in zip(frames, frames[1:]))
@@ -86,8 +87,11 @@ def test_full_rotation_sweep_goes_round_once():
 
 
 def test_sweep_animation_and_strip(tmp_path):
+    from PIL import Image
+
     gif = tmp_path / "sweep.gif"
     assert run(FOUR_BAR, "--sweep", "rocker", "--frames", "12", "-o", gif).exit_code == 0
+    assert Image.open(gif).n_frames == 12
     assert_picture(gif)
     strip = tmp_path / "sweep.png"
     assert run(FOUR_BAR, "--sweep", "rocker", "--frames", "12", "-o", strip).exit_code == 0
