@@ -23,6 +23,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib import patheffects  # noqa: E402
 from matplotlib.patches import Polygon  # noqa: E402
+from PIL import Image  # noqa: E402
 
 from ..mechanism.model import Mechanism  # noqa: E402
 from ..mechanism.reduction import is_planar  # noqa: E402
@@ -50,12 +51,20 @@ def _value_text(mechanism: Mechanism, name: str, value: float) -> str:
     return f"{name} = {value:.3f}"
 
 
+#: the gid of what stays the same in every frame of a sweep (the sphere)
+SCENERY = "scenery"
+
+
 def _sphere(ax) -> None:
+    """The translucent unit sphere and its axes, once per axes (scenery of a sweep)."""
+    if any(a.get_gid() == SCENERY for a in ax.collections):
+        return
     u, v = np.mgrid[0 : 2 * np.pi : 25j, 0 : np.pi : 13j]
     ax.plot_surface(np.cos(u) * np.sin(v), np.sin(u) * np.sin(v), np.cos(v),
-                    color="#bcd4e6", alpha=0.18, linewidth=0, shade=False)
+                    color="#bcd4e6", alpha=0.18, linewidth=0, shade=False, gid=SCENERY)
     ax.plot_wireframe(np.cos(u) * np.sin(v), np.sin(u) * np.sin(v), np.cos(v),
-                      color="#8aa9c1", linewidth=0.2, alpha=0.5, rstride=3, cstride=3)
+                      color="#8aa9c1", linewidth=0.2, alpha=0.5, rstride=3, cstride=3,
+                      gid=SCENERY)
     ax.set_box_aspect((1, 1, 1))
     for setter in (ax.set_xlim, ax.set_ylim, ax.set_zlim):
         setter(-1.05, 1.05)
@@ -106,9 +115,11 @@ def _draw_loops(ax, mechanism: Mechanism, values: Mapping[str, float], labels: b
                 continue
             drawn.add(name)
             ax.plot([0, axis[0]], [0, axis[1]], [0, axis[2]], color="#555555", linewidth=0.6)
-            ax.scatter(*axis, color="black", s=28, depthshade=False, zorder=4)
             points.append(axis)
             texts.append(_value_text(mechanism, name, values[name]))
+    if points:  # the joints' dots in one artist (one scatter each was a third of a frame)
+        ax.plot(*np.array(points).T, linestyle="none", marker="o", markersize=5.5,
+                color="black", zorder=4)
     if labels:  # outwards of the sphere, moved on the screen off each other (``labels``)
         annotate_3d(ax, points, texts, points)
 
@@ -241,7 +252,7 @@ def _draw_spatial(ax, mechanism: Mechanism, values: Mapping[str, float], labels:
             drawn.add(name)
             ends = np.array([p - size * axis, p + size * axis])
             ax.plot(ends[:, 0], ends[:, 1], ends[:, 2], color="#555555", linewidth=1.2)
-            ax.scatter(*p, color="black", s=22, depthshade=False)
+            ax.plot(*p[:, None], linestyle="none", marker="o", markersize=5, color="black")
             _add_label(places, p, axis, _value_text(mechanism, name, values[name]), span)
         for name, a, b in sliders:
             if name in drawn:
@@ -341,14 +352,26 @@ def draw_at_limits(mechanism: Mechanism, items, path: Path, reached: bool = Fals
     return _save(fig, path)
 
 
-def _remove_drawn(ax) -> None:
-    """Remove what ``_draw`` put in the axes (lines, collections, patches, texts) and keep
-    the axes themselves, their ticks and labels, for the next frame."""
-    for artist in [*ax.lines, *ax.collections, *ax.patches, *ax.texts, *ax.images]:
-        artist.remove()
-    legend = ax.get_legend()
-    if legend is not None:
-        legend.remove()
+def _drawn(ax) -> list:
+    """What ``_draw`` put in the axes (lines, collections, patches, texts) but the
+    scenery, in the order the axes draw it (by zorder)."""
+    found = [a for a in [*ax.lines, *ax.collections, *ax.patches, *ax.texts, *ax.images]
+             if a.get_gid() != SCENERY]
+    return sorted(found, key=lambda a: a.get_zorder())
+
+
+def _blit(fig, ax, background) -> Image.Image:
+    """One frame on the background (the figure without the mechanism and the title): the
+    axes, ticks and scenery are rendered once for a whole sweep, each frame draws only
+    the mechanism and its title (a 3-D axes' panes and ticks were 60 of its 75 ms)."""
+    fig.canvas.restore_region(background)
+    for artist in _drawn(ax):
+        if hasattr(artist, "do_3d_projection"):
+            artist.do_3d_projection()
+        ax.draw_artist(artist)
+    ax.draw_artist(ax.title)
+    return Image.fromarray(np.asarray(fig.canvas.buffer_rgba())).convert(
+        "P", palette=Image.Palette.ADAPTIVE)
 
 
 def draw_sweep(mechanism: Mechanism, joint: str, frames: list[dict[str, float]],
@@ -364,19 +387,24 @@ def draw_sweep(mechanism: Mechanism, joint: str, frames: list[dict[str, float]],
     extent = (planar_extent(mechanism, frames) if flat
               else spatial_extent(mechanism, frames) if spatial(mechanism) else None)
     if path.suffix.lower() == ".gif" and animation.PillowWriter.isAvailable():
-        from PIL import Image
-
         fig = plt.figure(figsize=(6, 5.6), dpi=80)
         ax = _panel(fig, 1, 1, 1, mechanism)
-        images = []
+        images, background = [], None
         for k, frame in enumerate(frames):  # each frame drawn once (an animation draws twice)
-            _remove_drawn(ax)  # the axes, ticks and labels stay: rebuilding them was half
+            for artist in _drawn(ax):
+                artist.remove()
             _draw(ax, mechanism, frame, view=view, extent=extent)
+            if background is None:  # the axes and scenery alone, rendered once
+                ax.set_title("")
+                for artist in _drawn(ax):
+                    artist.set_visible(False)
+                fig.canvas.draw()
+                background = fig.canvas.copy_from_bbox(fig.bbox)
+                for artist in _drawn(ax):
+                    artist.set_visible(True)
             ax.set_title(f"{mechanism.name}\nsweep of {_value_text(mechanism, joint, frame[joint])}"
                          f"  (frame {k + 1}/{len(frames)})", fontsize=10)
-            fig.canvas.draw()
-            images.append(Image.fromarray(np.asarray(fig.canvas.buffer_rgba())).convert(
-                "P", palette=Image.Palette.ADAPTIVE))
+            images.append(_blit(fig, ax, background))
         plt.close(fig)
         path.parent.mkdir(parents=True, exist_ok=True)
         images[0].save(path, save_all=True, append_images=images[1:], duration=1000 // 12,

@@ -5,7 +5,9 @@ label's box is tried at points round it: first along its preferred direction (ou
 of the drawing's centre), then turned by 45 degrees at a time either way, at three
 distances.  The first place whose box meets no label placed before and no joint's
 dot wins; where every place is taken, the one overlapping least.  The label is then
-an annotation at its anchor, offset in points, with a thin leader line.
+an annotation at its anchor, offset in points, with a thin leader line from the
+label's centre (its box hides the inner part; clipping the line to the box cost a
+fifth of a sweep's frame).
 Text boxes are measured from the font size (a character 0.6 em wide, a line 1.4
 em high), which is all the separation needs.
 """
@@ -94,4 +96,4 @@ def annotate_3d(ax, points: Sequence[np.ndarray], texts: Sequence[str],
                     textcoords="offset points", fontsize=fontsize, ha="center", va="center",
                     bbox={"facecolor": "white", "alpha": 0.85, "edgecolor": "none", "pad": 1},
                     arrowprops={"arrowstyle": "-", "color": "#888888", "linewidth": 0.6,
-                                "shrinkA": 0, "shrinkB": 3})
+                                "patchA": None, "shrinkA": 0, "shrinkB": 3})
