@@ -374,18 +374,23 @@ def _blit(fig, ax, background) -> Image.Image:
         "P", palette=Image.Palette.ADAPTIVE)
 
 
+def sweep_camera(mechanism: Mechanism, frames: list[dict[str, float]]):
+    """(view, extent): one camera (or one planar extent) for every frame of a sweep."""
+    flat = planar(mechanism)
+    view = None if flat else (22.0, 35.0) if spatial(mechanism) else facing(
+        mechanism, frames[len(frames) // 2])
+    extent = (planar_extent(mechanism, frames) if flat
+              else spatial_extent(mechanism, frames) if spatial(mechanism) else None)
+    return view, extent
+
+
 def draw_sweep(mechanism: Mechanism, joint: str, frames: list[dict[str, float]],
                path: Path) -> Path:
     """An animation (GIF) of the sweep, or a strip of frames when the path is a PNG
     or no GIF writer is available (then the suffix becomes ``.png``)."""
     from matplotlib import animation
 
-    flat = planar(mechanism)
-    # one camera (or one planar extent) for every frame
-    view = None if flat else (22.0, 35.0) if spatial(mechanism) else facing(
-        mechanism, frames[len(frames) // 2])
-    extent = (planar_extent(mechanism, frames) if flat
-              else spatial_extent(mechanism, frames) if spatial(mechanism) else None)
+    view, extent = sweep_camera(mechanism, frames)
     if path.suffix.lower() == ".gif" and animation.PillowWriter.isAvailable():
         fig = plt.figure(figsize=(6, 5.6), dpi=80)
         ax = _panel(fig, 1, 1, 1, mechanism)
@@ -394,16 +399,18 @@ def draw_sweep(mechanism: Mechanism, joint: str, frames: list[dict[str, float]],
             for artist in _drawn(ax):
                 artist.remove()
             _draw(ax, mechanism, frame, view=view, extent=extent)
-            if background is None:  # the axes and scenery alone, rendered once
-                ax.set_title("")
-                for artist in _drawn(ax):
-                    artist.set_visible(False)
-                fig.canvas.draw()
-                background = fig.canvas.copy_from_bbox(fig.bbox)
-                for artist in _drawn(ax):
-                    artist.set_visible(True)
             ax.set_title(f"{mechanism.name}\nsweep of {_value_text(mechanism, joint, frame[joint])}"
                          f"  (frame {k + 1}/{len(frames)})", fontsize=10)
+            if background is None:  # the axes and scenery alone, rendered once
+                hidden = _drawn(ax)
+                for artist in hidden:
+                    artist.set_visible(False)
+                ax.title.set_alpha(0.0)  # placed as every frame's is (unseen, not invisible)
+                fig.canvas.draw()
+                background = fig.canvas.copy_from_bbox(fig.bbox)
+                ax.title.set_alpha(None)
+                for artist in hidden:
+                    artist.set_visible(True)
             images.append(_blit(fig, ax, background))
         plt.close(fig)
         path.parent.mkdir(parents=True, exist_ok=True)

@@ -333,3 +333,42 @@ def test_labels_of_a_3d_picture_overlap_nothing_when_rendered(tmp_path, name):
         assert not any(b.x0 + 2 < dot[0] < b.x1 - 2 and b.y0 + 2 < dot[1] < b.y1 - 2
                        for b in others)
     plt.close(fig)
+
+
+@pytest.mark.parametrize("name, joint", [("spherical-four-bar", "rocker"),
+                                         ("planar-crank-rocker", "crank"),
+                                         ("spatial-gantry-stroke", "r1")])
+def test_a_blitted_gif_frame_is_the_frame_drawn_whole(tmp_path, name, joint):
+    """Each GIF frame is drawn on a background rendered once; it must look like the
+    same frame rendered from scratch by matplotlib (colours within the GIF palette's
+    rounding, almost every pixel alike).  The title keeps the first frame's place
+    (a whole render moves it a few pixels when a label comes near the top), so its
+    band is only checked to hold text."""
+    import matplotlib.pyplot as plt
+    from PIL import Image
+
+    from linkage_cli.show import draw
+
+    from ..examples import solved
+
+    mech, solution = solved(name)
+    reachable = next(r.feasible for r in solution.joints if r.joint.name == joint)
+    frames = motion.sweep(mech, joint, solution.witness, reachable, 4)
+    gif = draw.draw_sweep(mech, joint, frames, tmp_path / "s.gif")
+    view, extent = draw.sweep_camera(mech, frames)
+    movie = Image.open(gif)
+    for k in (0, len(frames) - 1):
+        fig = plt.figure(figsize=(6, 5.6), dpi=80)
+        ax = draw._panel(fig, 1, 1, 1, mech)
+        draw._draw(ax, mech, frames[k], view=view, extent=extent)
+        ax.set_title(f"{mech.name}\nsweep of {draw._value_text(mech, joint, frames[k][joint])}"
+                     f"  (frame {k + 1}/{len(frames)})", fontsize=10)
+        fig.canvas.draw()
+        whole = np.asarray(fig.canvas.buffer_rgba())[:, :, :3].astype(int)
+        plt.close(fig)
+        movie.seek(k)
+        blitted = np.asarray(movie.convert("RGB")).astype(int)
+        band = 90  # the title's rows, at 80 dpi
+        differs = np.abs(whole - blitted).max(axis=2)[band:] > 40
+        assert differs.mean() < 0.005, (k, differs.mean())
+        assert blitted[:band].min() < 100  # the title is there
