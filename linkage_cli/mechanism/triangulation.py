@@ -143,9 +143,16 @@ def _translations(steps: list[Step]) -> int:
     return sum(s.axis == "t" for s in steps)
 
 
+#: merge orders tried before a loop is taken as not triangulable: the shipped
+#: triangulable loops find theirs within 5 merges, while proving that a general 6R
+#: (twelve translations) cannot be triangulated visits 12,000 orders in 0.6 s (100 take 15 ms); such a
+#: loop is then solved whole (``solving.general_loop``)
+MAX_ORDERS = 100
+
+
 def merge_translations(steps: list[Step]) -> list[Step]:
     """Merge translations (eqs. 19, 20) until at most three remain, trying every order
-    (merging one pair can block another); the fewest reached if not."""
+    (merging one pair can block another) up to MAX_ORDERS; the fewest reached if not."""
     best = steps
     seen: set[tuple] = set()
 
@@ -156,7 +163,7 @@ def merge_translations(steps: list[Step]) -> list[Step]:
         if _translations(current) <= 3:
             return True
         key = tuple((s.axis, s.variable, s.origin) for s in current)
-        if key in seen:
+        if key in seen or len(seen) >= MAX_ORDERS:
             return False
         seen.add(key)
         for i, s in enumerate(current):
@@ -196,6 +203,12 @@ class Triangulated:
     exterior: tuple[float, ...]  # the triangle's exterior angles F_i
 
 
+def triangulable(loop: Loop) -> bool:
+    """Whether the loop's translations merge to three or fewer (``triangulate``
+    applies): False for a general spatial loop such as a 6R."""
+    return _translations(merge_translations(_steps(loop))) <= 3
+
+
 def triangulate(loop: Loop, names: tuple[str, str, str]) -> Triangulated:
     """The loop of rotation equations of a triangulable loop (``names``: the auxiliary
     angles a, b, c), or ``UnsupportedMechanism`` naming what could not be merged."""
@@ -207,8 +220,9 @@ def triangulate(loop: Loop, names: tuple[str, str, str]) -> Triangulated:
             f"loop '{loop.name}' (line {loop.line}) is not triangulable: {count} translations "
             f"(lengths and offsets) remain after merging those that can be merged ({left}); "
             "a joint between twists separates each pair. The exact method needs at most three, "
-            "which make a triangle (Bennett linkages and general 7R loops with link lengths "
-            "are outside it)")
+            "which make a triangle; a mechanism that is one loop of six revolute joints is "
+            "solved whole instead, but such a loop sharing joints with other loops, or one of "
+            "seven or more joints (a 7R, a Bennett linkage), is not solved yet")
     if count == 0:  # the translations cancel: a spherical loop
         return Triangulated((normalize([Factor(s.axis, s.terms, s.const) for s in steps]),),
                             (), (), ())

@@ -22,12 +22,26 @@ def _limits(mechanism: Mechanism, auxiliary=()) -> dict[str, ArcSet]:
     return {**{j.name: j.limits for j in mechanism.joints}, **{a: ArcSet.full() for a in auxiliary}}
 
 
+def _equations(mechanism: Mechanism):
+    """The mechanism's rotation equations (``reduction``), or UnsupportedMechanism
+    saying why a loop solved whole has none to plot."""
+    from ..solving.general_loop import general_loop
+
+    loop = general_loop(mechanism)
+    if loop is not None:
+        raise UnsupportedMechanism(
+            f"{mechanism.file}: loop '{loop.name}' (line {loop.line}) is solved whole, as an "
+            "inverse-kinematics problem of its revolute joints: it has no rotation equations, "
+            "so there is no Succ plot or M map of it")
+    return mechanism_equations(mechanism)
+
+
 def succ_plot(mechanism: Mechanism, path: Path, variable: str | None = None, samples: int = 720,
               solution=None) -> tuple[str, Path]:
     """Write the Succ plot of the mechanism's loop of rotation equations; (cut variable, path).
 
     ``variable`` may be a shared joint or an auxiliary angle of a triangulated loop."""
-    reduced = mechanism_equations(mechanism)
+    reduced = _equations(mechanism)
     equations = list(reduced.equations)
     cut = cycle_cut(equations)
     if cut is None:
@@ -61,6 +75,7 @@ def map_plot(mechanism: Mechanism, a: str, b: str, path: Path, samples: int = 36
         raise UnsupportedMechanism(
             f"{mechanism.file}: no loop holds both {a} and {b} (plot-map needs two joints of one loop; "
             f"loops: " + "; ".join(f"{lp.name}: {', '.join(lp.joints)}" for lp in mechanism.loops) + ")")
+    _equations(mechanism)
     eq = loop_equation(loop)
     limits = {q: lim for q, lim in _limits(mechanism).items() if q in eq.variables}
     solution = solution or solve(mechanism)  # the bars: the sets solve prints, every limit
@@ -94,7 +109,10 @@ def all_plots(mechanism: Mechanism, solution, folder: str) -> tuple[list[Path], 
     written, why a plot that does not apply was skipped)."""
     out_dir = Path(folder)
     stem = Path(mechanism.file).stem
-    equations = list(mechanism_equations(mechanism).equations)
+    try:
+        equations = list(_equations(mechanism).equations)
+    except UnsupportedMechanism as exc:
+        return [], [f"no Succ plot or M maps: {exc}"]
     written = []
     cut = cycle_cut(equations)
     if cut is not None:

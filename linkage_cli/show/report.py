@@ -144,7 +144,11 @@ def solution_table(solution: Solution, units: str) -> Group:
     if solution.assembles:  # after "assembles: no" a four-bar's type says nothing more
         lines += [Text(four_bar_line(fb, solution, units)) for fb in solution.four_bars]
     if solution.isolated:
-        lines.append(Text(f"{len(solution.isolated)} isolated configuration(s) (rigid: mobility 0) "
+        rigid = solution.mobility == 0 and all(r.feasible.is_finite_points()
+                                               for r in solution.joints)
+        lines.append(Text(f"{len(solution.isolated)} assembly mode(s), each a closing "
+                          "configuration (rigid: mobility 0):" if rigid else
+                          f"{len(solution.isolated)} isolated configuration(s) (rigid: mobility 0) "
                           "besides the family the sets describe:"))
         for config in solution.isolated:
             lines.append(Text("  " + ", ".join(

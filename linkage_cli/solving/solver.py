@@ -25,7 +25,7 @@ from ..mechanism.errors import UnsupportedMechanism
 from ..mechanism.model import Joint, Loop, Mechanism
 from ..mechanism.prismatic import complete as prismatic_complete
 from ..mechanism.prismatic import prismatic_joints, stroke_bounds
-from ..mechanism.reduction import mechanism_equations
+from ..mechanism.reduction import is_planar, mechanism_equations
 from . import budget, graph
 from .strokes import binding_strokes, prismatic_values, stroke_witness, within_limits, within_strokes
 
@@ -114,6 +114,13 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
     """``solve``, each fixed joint limited to its value widened by ``fix_width``: the
     stages in order, each taking and returning data."""
     start = time.perf_counter()
+    if any(not loop.spherical and not is_planar(loop) for loop in mechanism.loops):
+        from .general_loop import general_loop
+
+        loop = general_loop(mechanism)
+        if loop is not None:
+            return replace(_solve_whole(mechanism, loop, fix, precision),
+                           seconds=time.perf_counter() - start)
     problem = _reduce(mechanism, fix, precision, fix_width)
     found = _propagate_and_cut(problem)
     values, res, undecided = _witness(problem, found)
@@ -130,6 +137,30 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
                         cyclic=not found.exact, undecided=undecided)
     solution = _report(problem, found, values, res)
     return replace(solution, blocked_by=blocked_by, seconds=time.perf_counter() - start)
+
+
+def _solve_whole(mechanism: Mechanism, loop: Loop, fix: dict[str, float],
+                 precision: float) -> Solution:
+    """A spatial loop triangulation cannot reduce (``general_loop``): six revolute
+    joints solved whole, every closing configuration an isolated one (mobility 0);
+    the sets exact unless the loop had to be deformed."""
+    from . import general_loop
+
+    if len(loop.joints) != 6:
+        general_loop.refuse(loop, mechanism)
+    kept, deformed = general_loop.rigid_values(mechanism, loop, fix)
+    sets = general_loop.joint_sets(mechanism, kept)
+    results = tuple(JointResult(j, sets[j.name], not deformed) for j in mechanism.joints)
+    witness = kept[0] if kept else None
+    blocked = None
+    if witness is None and fix:
+        free = general_loop.joint_sets(mechanism,
+                                       general_loop.rigid_values(mechanism, loop, {})[0])
+        name = next((q for q, v in fix.items() if not free[q].contains(v, 1e-9)), "")
+        blocked = (name, free[name] if name else None)
+    return Solution(mechanism, witness is not None, 0 if witness else None, results, witness,
+                    residuals(mechanism, witness)[0] if witness else None, precision, 0.0,
+                    fix, blocked, isolated=tuple(kept))
 
 
 @dataclass
