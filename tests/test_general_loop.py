@@ -91,15 +91,16 @@ def test_fixing_a_joint_at_an_assembly_mode_s_value_selects_that_mode():
     assert not solve(mech, fix={"t1": mode["t1"] + 1e-3}).assembles
 
 
-def test_seven_revolute_joints_are_refused_with_the_loop_and_its_line():
+def test_eight_revolute_joints_are_refused_with_the_loop_and_its_line():
     links = "\n".join(f"      - {{joint: t{k}, offset: 0.{k}, length: 1.{k}, twist: {40 + 10 * k}}}"
-                      for k in range(1, 8))
-    mech = spec.loads("name: 7R\nunits: deg\njoints: {" + ", ".join(f"t{k}: {{}}" for k in
-                                                                     range(1, 8))
-                      + "}\nloops:\n  - name: seven\n    links:\n" + links + "\n", "7r.yaml")
+                      for k in range(1, 9))
+    mech = spec.loads("name: 8R\nunits: deg\njoints: {" + ", ".join(f"t{k}: {{}}" for k in
+                                                                     range(1, 9))
+                      + "}\nloops:\n  - name: eight\n    links:\n" + links + "\n", "8r.yaml")
     with pytest.raises(UnsupportedMechanism) as info:
         solve(mech)
-    assert "loop 'seven' (line 5)" in str(info.value) and "7 revolute joints" in str(info.value)
+    assert "loop 'eight' (line 5)" in str(info.value) and "8 revolute joints" in str(info.value)
+    assert "two degrees of freedom or more" in str(info.value)
 
 
 def test_the_command_line_reports_the_modes_and_skips_plots_with_a_note(tmp_path):

@@ -37,6 +37,9 @@ loosely), and every candidate taken by Newton onto the true loop, which alone
 decides; three deformations are joined.  A pair of true solutions closer than about
 DEFORM to each other (near a fold) can be missed this way: ``Solutions.deformed``
 says so.
+
+``solve_poses`` solves many loops at once (a 7R loop cut at its joints, at many values
+of them): every step above is done on arrays of poses.
 """
 
 from __future__ import annotations
@@ -61,6 +64,9 @@ _ANGLES = np.array([0.0, 2.0 * math.pi / 3.0, 4.0 * math.pi / 3.0])
 #: values of the basis (1, cos t, sin t) at _ANGLES: row i at angle i
 _BASIS = np.stack([np.ones(3), np.cos(_ANGLES), np.sin(_ANGLES)], axis=1)
 _FROM_VALUES = np.linalg.inv(_BASIS)  # coefficients from values at _ANGLES
+#: Moebius maps x = (a mu + b) / (c mu + d) tried for the best-conditioned leading matrix
+_MOEBIUS = np.array([(1.0, 0.0, 0.0, 1.0), (0.0, 1.0, 1.0, 0.0), (1.0, 0.6, -0.6, 1.0),
+                     (1.0, -1.3, 1.3, 1.0)])
 
 
 @dataclass(frozen=True)
@@ -74,7 +80,7 @@ class Solutions:
     deformed: bool
 
 
-def rx(t: np.ndarray) -> np.ndarray:
+def rx(t) -> np.ndarray:
     """4 x 4 rotations about x at each angle (shape (..., 4, 4))."""
     t = np.asarray(t, dtype=float)
     m = np.zeros(t.shape + (4, 4))
@@ -103,27 +109,44 @@ def _fourteen(m: np.ndarray) -> np.ndarray:
 
 
 def _left(b: np.ndarray, t3, t4, t5) -> np.ndarray:
-    return _fourteen(rx(t3) @ b[2] @ rx(t4) @ b[3] @ rx(t5) @ b[4])
+    """The fourteen quantities of ``A3 A4 A5`` (one loop's B_1..B_6, or (P, 6) of them
+    with the angles broadcast against the poses)."""
+    return _fourteen(rx(t3) @ b[..., 2, :, :] @ rx(t4) @ b[..., 3, :, :] @ rx(t5)
+                     @ b[..., 4, :, :])
 
 
 def _right(b: np.ndarray, t1, t2) -> np.ndarray:
     inv = inverse(b)
-    return _fourteen(inv[1] @ rx(-t2) @ inv[0] @ rx(-t1) @ inv[5])
+    return _fourteen(inv[..., 1, :, :] @ rx(-t2) @ inv[..., 0, :, :] @ rx(-t1)
+                     @ inv[..., 5, :, :])
+
+
+def _left_coefficients(bs: np.ndarray) -> np.ndarray:
+    """C[p, a, b, c, q]: pose p's ``L = sum C f_a(t3) f_b(t4) f_c(t5)``, f = (1, cos, sin)."""
+    g3, g4, g5 = (g[..., None] for g in np.meshgrid(_ANGLES, _ANGLES, _ANGLES, indexing="ij"))
+    values = _left(bs[None, None, None], g3, g4, g5)  # (3, 3, 3, P, 14)
+    return np.einsum("ai,bj,ck,ijkpq->pabcq", _FROM_VALUES, _FROM_VALUES, _FROM_VALUES, values,
+                     optimize=True)
+
+
+def _right_coefficients(bs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(Q (P, 14, 8), q0 (P, 14)) of each pose's right side ``Q m + q0``, m the products
+    of (1, c1, s1) and (1, c2, s2) but 1: c2, s2, c1, c1c2, c1s2, s1, s1c2, s1s2."""
+    g1, g2 = (g[..., None] for g in np.meshgrid(_ANGLES, _ANGLES, indexing="ij"))
+    values = _right(bs[None, None], g1, g2)  # (3, 3, P, 14)
+    flat = np.einsum("ai,bj,ijpq->pabq", _FROM_VALUES, _FROM_VALUES, values,
+                     optimize=True).reshape(-1, 9, 14)
+    return np.swapaxes(flat[:, 1:], 1, 2), flat[:, 0]
 
 
 def coefficients(b: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(C, Q, q0): the left side ``L = sum C[a, b, c] f_a(t3) f_b(t4) f_c(t5)`` with
-    f = (1, cos, sin), and the right side ``Q m + q0``."""
-    g3, g4, g5 = np.meshgrid(_ANGLES, _ANGLES, _ANGLES, indexing="ij")
-    left = np.einsum("ai,bj,ck,ijkq->abcq", _FROM_VALUES, _FROM_VALUES, _FROM_VALUES,
-                     _left(b, g3, g4, g5))
-    g1, g2 = np.meshgrid(_ANGLES, _ANGLES, indexing="ij")
-    right = np.einsum("ai,bj,ijq->abq", _FROM_VALUES, _FROM_VALUES, _right(b, g1, g2))
-    flat = right.reshape(9, 14)
-    return left, flat[1:].T, flat[0]
+    """(C, Q, q0) of one loop B_1..B_6: the left side and the right side ``Q m + q0``."""
+    q, q0 = _right_coefficients(b[None])
+    return _left_coefficients(b[None])[0], q[0], q0[0]
 
 
-def _basis(t: np.ndarray) -> np.ndarray:
+def _basis(t) -> np.ndarray:
+    t = np.asarray(t, dtype=float)
     return np.stack([np.ones_like(t), np.cos(t), np.sin(t)], axis=-1)
 
 
@@ -134,65 +157,64 @@ def _half_angle(phi: float) -> np.ndarray:
     return np.array([[1.0, 0.0, 1.0], [c, -2.0 * s, -c], [s, 2.0 * c, -s]])
 
 
-def _pencil(left: np.ndarray, q: np.ndarray, q0: np.ndarray, shifts) -> np.ndarray:
-    """The 12 x 12 x 3 coefficients of M(x3) (last axis: powers of x3)."""
-    u, sv, _ = np.linalg.svd(q)
-    rank = int(np.sum(sv > 1e-10 * max(sv[0], 1e-300)))
-    null = u[:, rank:].T  # rows n with n Q = 0
-    eqs = left.copy()
-    eqs[0, 0, 0] -= q0
-    e = np.einsum("eq,abcq->eabc", null, eqs)
+def _pencils(left: np.ndarray, null: np.ndarray, q0: np.ndarray, shifts) -> np.ndarray:
+    """The (P, 12, 12, 3) coefficients of each pose's M(x3) (last axis: powers of x3),
+    rows balanced; ``null`` (P, r, 14): rows n with n Q = 0 (six, or twelve random
+    combinations of the rows when there are more)."""
+    eqs = np.einsum("per,pabcr->peabc", null, left, optimize=True)
+    eqs[:, :, 0, 0, 0] -= np.einsum("per,pr->pe", null, q0)
     h3, h4, h5 = (_half_angle(phi) for phi in shifts)
-    poly = np.einsum("eabc,ai,bj,ck->eijk", e, h3, h4, h5)  # (eq, x3 power, x4, x5)
-    rows = []
-    for times_x4 in (0, 1):
-        for eq in poly:
-            row = np.zeros((4, 3, 3))  # (x4 power, x5 power, x3 power)
-            row[times_x4:times_x4 + 3] = np.transpose(eq, (1, 2, 0))
-            rows.append(row.reshape(12, 3))
-    m = np.array(rows)  # (2 * equations, 12 monomials, 3)
-    if len(m) > 12:  # more null vectors than six: twelve random combinations
-        m = np.einsum("rs,smp->rmp", np.random.default_rng(7).standard_normal((12, len(m))), m)
-    return m / np.max(np.abs(m), axis=(1, 2), keepdims=True)
+    poly = np.einsum("peabc,ai,bj,ck->peijk", eqs, h3, h4, h5,
+                     optimize=True)  # (pose, eq, x3, x4, x5)
+    count = poly.shape[1]
+    rows = np.zeros((len(poly), 2 * count, 4, 3, 3))  # (pose, row, x4 power, x5 power, x3)
+    moved = np.transpose(poly, (0, 1, 3, 4, 2))
+    rows[:, :count, 0:3] = moved
+    rows[:, count:, 1:4] = moved  # the x4-multiples
+    m = rows.reshape(len(poly), 2 * count, 12, 3)
+    if 2 * count > 12:  # more null vectors than six: twelve random combinations
+        mix = np.random.default_rng(7).standard_normal((12, 2 * count))
+        m = np.einsum("rs,psmk->prmk", mix, m)
+    return m / np.max(np.abs(m), axis=(2, 3), keepdims=True)
 
 
-def is_singular(m: np.ndarray, x: float = 0.7316) -> bool:
-    """Whether det M vanishes identically (a singular value of M(x) at a generic x
-    below SINGULAR of its largest)."""
-    sv = np.linalg.svd(m[:, :, 0] + m[:, :, 1] * x + m[:, :, 2] * x * x, compute_uv=False)
-    return bool(sv[-1] < SINGULAR * sv[0])
+def _singular(m: np.ndarray, x: float = 0.7316) -> np.ndarray:
+    """Per pose, whether det M vanishes identically (a singular value of M(x) at a
+    generic x below SINGULAR of its largest)."""
+    sv = np.linalg.svd(m[..., 0] + m[..., 1] * x + m[..., 2] * x * x, compute_uv=False)
+    return sv[:, -1] < SINGULAR * sv[:, 0]
 
 
-def _roots(m: np.ndarray, loose: bool) -> list[tuple[complex, np.ndarray]]:
-    """Nearly real roots x3 of det M with their monomial vectors v (12)."""
-    m0, m1, m2 = m[:, :, 0], m[:, :, 1], m[:, :, 2]
-    best = None
-    for a, b, c, d in ((1.0, 0.0, 0.0, 1.0), (0.0, 1.0, 1.0, 0.0), (1.0, 0.6, -0.6, 1.0),
-                       (1.0, -1.3, 1.3, 1.0)):  # x = (a mu + b) / (c mu + d)
-        n2 = a * a * m2 + a * c * m1 + c * c * m0
-        n1 = 2 * a * b * m2 + (a * d + b * c) * m1 + 2 * c * d * m0
-        n0 = b * b * m2 + b * d * m1 + d * d * m0
-        cond = np.linalg.cond(n2)
-        if best is None or cond < best[0]:
-            best = (cond, (a, b, c, d), n0, n1, n2)
-    _, (a, b, c, d), n0, n1, n2 = best
+def _roots(m: np.ndarray, loose: bool):
+    """Nearly real roots x3 of each pose's det M: (pose index, x3, monomial vector v)."""
+    m0, m1, m2 = m[..., 0], m[..., 1], m[..., 2]
+    a, b, c, d = (_MOEBIUS[:, k][:, None, None, None] for k in range(4))
+    n2 = a * a * m2 + a * c * m1 + c * c * m0  # (map, pose, 12, 12)
+    conds = np.linalg.cond(n2)
+    best = np.argmin(conds, axis=0)
+    a, b, c, d = (_MOEBIUS[best, k][:, None, None] for k in range(4))
+    n2 = a * a * m2 + a * c * m1 + c * c * m0
+    n1 = 2 * a * b * m2 + (a * d + b * c) * m1 + 2 * c * d * m0
+    n0 = b * b * m2 + b * d * m1 + d * d * m0
     inv2 = np.linalg.inv(n2)
-    companion = np.block([[np.zeros((12, 12)), np.eye(12)], [-inv2 @ n0, -inv2 @ n1]])
-    values, vectors = np.linalg.eig(companion)
-    out = []
-    for mu, z in zip(values, vectors.T):
-        x = (a * mu + b) / (c * mu + d) if abs(c * mu + d) > 1e-300 else np.inf
-        if not np.isfinite(x):
-            continue
-        room = 1e-2 if loose else 1e-5
-        if abs(x.imag) <= room * (1.0 + abs(x) ** 2):
-            out.append((x, z[:12]))
-    return out
+    companion = np.zeros((len(m), 24, 24))
+    companion[:, :12, 12:] = np.eye(12)
+    companion[:, 12:, :12] = -inv2 @ n0
+    companion[:, 12:, 12:] = -inv2 @ n1
+    mu, vectors = np.linalg.eig(companion)
+    a, b, c, d = (_MOEBIUS[best, k][:, None] for k in range(4))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x = (a * mu + b) / (c * mu + d)
+    room = 1e-2 if loose else 1e-5
+    real = np.isfinite(x) & (np.abs(x.imag) <= room * (1.0 + np.abs(x) ** 2))
+    pose, which = np.nonzero(real)
+    return pose, x[pose, which].real, vectors[pose, :12, which]
 
 
-def _ratio(v: np.ndarray, lower, upper) -> complex:
-    lo, hi = v[lower], v[upper]
-    return complex(np.vdot(lo, hi) / max(np.vdot(lo, lo).real, 1e-300))
+def _ratio(v: np.ndarray, lower, upper) -> np.ndarray:
+    lo, hi = v[:, lower], v[:, upper]
+    return (np.sum(np.conj(lo) * hi, axis=1) / np.maximum(np.sum(np.abs(lo) ** 2, axis=1),
+                                                          1e-300)).real
 
 
 _X4_LOW = [i * 3 + j for i in range(3) for j in range(3)]
@@ -201,97 +223,132 @@ _X5_LOW = [i * 3 + j for i in range(4) for j in range(2)]
 _X5_HIGH = [i * 3 + j + 1 for i in range(4) for j in range(2)]
 
 
-def _candidates(b: np.ndarray, shifts, loose: bool) -> list[np.ndarray]:
-    """Joint values t1..t6 from each nearly real root (not yet polished)."""
-    left, q, q0 = coefficients(b)
-    m = _pencil(left, q, q0, shifts)
-    out = []
-    for x3, v in _roots(m, loose):
-        x4 = _ratio(v, _X4_LOW, _X4_HIGH).real
-        x5 = _ratio(v, _X5_LOW, _X5_HIGH).real
-        t3, t4, t5 = (phi + 2.0 * math.atan(x) for phi, x in zip(shifts, (x3.real, x4, x5)))
-        lhs = np.einsum("abcq,a,b,c->q", left, _basis(np.array(t3)), _basis(np.array(t4)),
-                        _basis(np.array(t5))) - q0
-        mono = np.linalg.lstsq(q, lhs, rcond=None)[0]  # c2 s2 c1 c1c2 c1s2 s1 s1c2 s1s2
-        t1, t2 = math.atan2(mono[5], mono[2]), math.atan2(mono[1], mono[0])
-        t = np.array([t1, t2, t3, t4, t5, 0.0])
-        rest = inverse(_chain(b, t, 5)) @ inverse(b[5])  # Rx(t6)
-        t[5] = math.atan2(rest[2, 1], rest[1, 1])
-        out.append(t)
-    return out
+def _candidates(bs: np.ndarray, shifts, loose: bool):
+    """(pose index, joint values t1..t6) from each nearly real root of each pose's loop
+    (bs: (P, 6, 4, 4)), not polished; poses whose pencil is singular are left out, and
+    their indices returned."""
+    left = _left_coefficients(bs)
+    q, q0 = _right_coefficients(bs)
+    u, sv, _ = np.linalg.svd(q)
+    full = sv[:, 7] > 1e-10 * np.maximum(sv[:, 0], 1e-300)
+    poses = np.flatnonzero(full)
+    m = _pencils(left[poses], np.swapaxes(u[poses][:, :, 8:], 1, 2), q0[poses], shifts)
+    for p in np.flatnonzero(~full):  # more null vectors: one pose at a time
+        rank = int(np.sum(sv[p] > 1e-10 * max(sv[p, 0], 1e-300)))
+        extra = _pencils(left[p:p + 1], u[p][None, :, rank:].transpose(0, 2, 1), q0[p][None],
+                         shifts)
+        m, poses = np.concatenate([m, extra]), np.append(poses, p)
+    singular = _singular(m)
+    m, poses, bad = m[~singular], poses[~singular], poses[singular]
+    pose, x3, v = _roots(m, loose)
+    pose = poses[pose]
+    x4, x5 = _ratio(v, _X4_LOW, _X4_HIGH), _ratio(v, _X5_LOW, _X5_HIGH)
+    t3, t4, t5 = (phi + 2.0 * np.arctan(x) for phi, x in zip(shifts, (x3, x4, x5)))
+    lhs = np.einsum("nabcq,na,nb,nc->nq", left[pose], _basis(t3), _basis(t4), _basis(t5),
+                    optimize=True)
+    lhs -= q0[pose]
+    mono = np.einsum("pij,pj->pi", np.linalg.pinv(q)[pose], lhs)
+    t = np.stack([np.arctan2(mono[:, 5], mono[:, 2]), np.arctan2(mono[:, 1], mono[:, 0]),
+                  t3, t4, t5, np.zeros(len(pose))], axis=1)
+    rest = inverse(_chain(bs[pose], t, 5)) @ inverse(bs[pose, 5])  # Rx(t6)
+    t[:, 5] = np.arctan2(rest[:, 2, 1], rest[:, 1, 1])
+    return pose, t, bad
 
 
-def _chain(b: np.ndarray, t: np.ndarray, count: int) -> np.ndarray:
-    """``Rx(t1) B1 ... Rx(t_count) B_count`` at one configuration."""
-    m = np.eye(4)
+def _chain(bs: np.ndarray, t: np.ndarray, count: int) -> np.ndarray:
+    """``Rx(t1) B1 ... Rx(t_count) B_count`` per configuration (bs (N, 6, 4, 4), t (N, 6))."""
+    m = np.broadcast_to(np.eye(4), (len(t), 4, 4))
     for k in range(count):
-        m = m @ rx(t[k]) @ b[k]
+        m = m @ rx(t[:, k]) @ bs[:, k]
     return m
 
 
-def closure_error(b: np.ndarray, t: np.ndarray) -> float:
-    """Largest entry of (product - I) at configuration t."""
-    return float(np.max(np.abs(_chain(b, t, 6) - np.eye(4))))
+def _errors(bs: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Largest entry of (product - I) per configuration."""
+    return np.max(np.abs(_chain(bs, t, 6) - np.eye(4)), axis=(1, 2))
 
 
-def polish(b: np.ndarray, t: np.ndarray, steps: int = 8) -> np.ndarray:
-    """Gauss-Newton on the loop's closure from t: the error of P = [R, p] is
-    ``(w, p)`` with ``[w] = (R - R^T) / 2``; joint k turns about the axis u_k through
-    o_k (its frame's x axis and origin), so ``dw = u_k dt_k`` and ``dp = u_k x (p - o_k)
-    dt_k``; least-squares steps (the loop may sit at a fold)."""
+def _polish(bs: np.ndarray, t: np.ndarray, steps: int) -> np.ndarray:
+    """Gauss-Newton on the closure of every configuration t (N, 6) of its loop (bs,
+    (N, 6, 4, 4)): the error of P = [R, p] is ``(w, p)`` with ``[w] = (R - R^T) / 2``;
+    joint k turns about the axis u_k through o_k (its frame's x axis and origin), so
+    ``dw = u_k dt_k`` and ``dp = u_k x (p - o_k) dt_k``; damped least-squares steps
+    (the loop may sit at a fold)."""
     t = np.array(t, dtype=float)
     for _ in range(steps):
-        m = np.eye(4)
+        m = np.broadcast_to(np.eye(4), (len(t), 4, 4))
         axes, origins = [], []
         for k in range(6):
-            axes.append(m[:3, 0].copy())
-            origins.append(m[:3, 3].copy())
-            m = m @ rx(t[k]) @ b[k]
-        r, p = m[:3, :3], m[:3, 3]
-        error = np.concatenate([0.5 * np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0],
-                                                r[1, 0] - r[0, 1]]), p])
-        if np.max(np.abs(error)) < 1e-15:
+            axes.append(m[:, :3, 0])
+            origins.append(m[:, :3, 3])
+            m = m @ rx(t[:, k]) @ bs[:, k]
+        r, p = m[:, :3, :3], m[:, :3, 3]
+        error = np.concatenate([0.5 * np.stack([r[:, 2, 1] - r[:, 1, 2], r[:, 0, 2] - r[:, 2, 0],
+                                                r[:, 1, 0] - r[:, 0, 1]], axis=1), p], axis=1)
+        u, o = np.stack(axes, axis=1), np.stack(origins, axis=1)  # (N, 6, 3)
+        jac = np.concatenate([u, np.cross(u, p[:, None] - o)], axis=2).transpose(0, 2, 1)
+        if not len(t) or np.max(np.abs(error)) < 1e-15:
             break
-        u, o = np.array(axes), np.array(origins)
-        jac = np.concatenate([u.T, np.cross(u, p - o).T])
-        t = t - np.linalg.lstsq(jac, error, rcond=None)[0]
+        normal = np.swapaxes(jac, 1, 2) @ jac + 1e-14 * np.eye(6)
+        step = np.linalg.solve(normal, np.einsum("nji,nj->ni", jac, error)[..., None])[..., 0]
+        t = t - step
     return np.remainder(t, 2.0 * math.pi)
 
 
-def _distinct(found: list[np.ndarray]) -> list[np.ndarray]:
-    out: list[np.ndarray] = []
-    for t in found:
-        if all(np.max(np.abs(np.remainder(t - u + math.pi, 2.0 * math.pi) - math.pi)) > SAME
-               for u in out):
-            out.append(t)
+def _distinct(t: np.ndarray) -> np.ndarray:
+    """Which rows of t differ from every earlier row by more than SAME (a mask)."""
+    if len(t) < 2:
+        return np.ones(len(t), dtype=bool)
+    d = np.max(np.abs(np.remainder(t[:, None] - t[None] + math.pi, 2.0 * math.pi) - math.pi),
+               axis=2)
+    return ~np.tril(d <= SAME, k=-1).any(axis=1)
+
+
+def solve_poses(bs, seed: int = 1, scale: float | None = None) -> list[Solutions]:
+    """Every configuration of ``Rx(t1) B1 ... Rx(t6) B6 = I`` for each pose's B1..B6
+    (bs: (P, 6, 4, 4)) at once (module docstring).  Lengths are measured in ``scale``
+    (default the largest translation of them all): a caller solving one loop in
+    several batches passes the loop's own, so that a pose's answer does not depend on
+    the batch it came in."""
+    bs = np.array(bs, dtype=float)
+    if scale is None:
+        scale = float(np.max(np.abs(bs[..., :3, 3])))
+    if scale > 0.0:
+        bs[..., :3, 3] /= scale
+    rng = np.random.default_rng(seed)
+    shifts = rng.uniform(0.0, 2.0 * math.pi, 3)
+    pose, t, bad = _candidates(bs, shifts, loose=False)
+    t = _polish(bs[pose], t, 12)
+    poses, found = [pose], [t]
+    for _ in range(3 if len(bad) else 0):  # singular pencils: deformed loops, true Newton
+        moved = bs[bad] + _moves(rng, 6)
+        sub, t, _ = _candidates(moved, rng.uniform(0.0, 2.0 * math.pi, 3), loose=True)
+        poses.append(bad[sub])
+        found.append(_polish(bs[bad[sub]], t, 15))
+    pose, t = np.concatenate(poses), np.concatenate(found)
+    error = _errors(bs[pose], t)
+    order = np.argsort(pose, kind="stable")
+    pose, t, error = pose[order], t[order], error[order]
+    bounds = np.searchsorted(pose, np.arange(len(bs) + 1))
+    deformed = np.zeros(len(bs), dtype=bool)
+    deformed[bad] = True
+    out = []
+    for p in range(len(bs)):
+        closing = error[bounds[p]:bounds[p + 1]] <= CLOSES
+        rows, residual = t[bounds[p]:bounds[p + 1]][closing], error[bounds[p]:bounds[p + 1]][closing]
+        keep = _distinct(rows)
+        out.append(Solutions(rows[keep], residual[keep], bool(deformed[p])))
     return out
 
 
-def _scaled(b: np.ndarray) -> np.ndarray:
-    """The B_k with translations in units of the largest (1 when all vanish)."""
-    scale = float(np.max(np.abs(b[:, :3, 3])))
-    out = b.copy()
-    out[:, :3, 3] /= scale if scale > 0.0 else 1.0
+def _moves(rng, count: int) -> np.ndarray:
+    """Random translations of DEFORM, as additions to ``count`` 4 x 4 motions (the same
+    for every pose)."""
+    out = np.zeros((count, 4, 4))
+    out[:, :3, 3] = DEFORM * rng.standard_normal((count, 3))
     return out
 
 
 def solve(b, seed: int = 1) -> Solutions:
     """Every configuration of ``Rx(t1) B1 ... Rx(t6) B6 = I`` (module docstring)."""
-    b = _scaled(np.asarray(b, dtype=float))
-    rng = np.random.default_rng(seed)
-    shifts = rng.uniform(0.0, 2.0 * math.pi, 3)
-    left, q, q0 = coefficients(b)
-    deformed = is_singular(_pencil(left, q, q0, shifts))
-    if not deformed:
-        found = [polish(b, t) for t in _candidates(b, shifts, loose=False)]
-    else:
-        found = []
-        for _ in range(3):
-            moved = b.copy()
-            moved[:, :3, 3] += DEFORM * rng.standard_normal((6, 3))
-            for t in _candidates(moved, rng.uniform(0.0, 2.0 * math.pi, 3), loose=True):
-                found.append(polish(b, t, steps=15))
-    closing = [t for t in found if closure_error(b, t) <= CLOSES]
-    kept = _distinct(closing)
-    angles = np.array(kept).reshape(-1, 6)
-    return Solutions(angles, np.array([closure_error(b, t) for t in kept]), deformed)
+    return solve_poses(np.asarray(b, dtype=float)[None], seed)[0]

@@ -1,11 +1,12 @@
-"""A spatial loop that triangulation cannot reduce: six revolute joints, solved whole.
+"""A spatial loop that triangulation cannot reduce: six or seven revolute joints, whole.
 
 A loop of six revolute joints whose translations do not merge to three (a general
 6R, as a robot arm's inverse kinematics closed on itself) is rigid: its closing
 configurations are isolated, at most 16.  ``ik6r`` finds them all from one
 eigenvalue problem; each is checked by the loop's 4x4 product.  A joint's set is
 then its values in the configurations inside every limit, and every such
-configuration is an isolated configuration of the mechanism.
+configuration is an isolated configuration of the mechanism.  A loop of seven
+(one degree of freedom) is cut at one joint into such problems (``seven_r``).
 
 The loop ``... Rx(s_k q_k + c_k) F_k ...`` (F_k the constant factors after joint
 k) is written ``Rx(t_1) B_1 ... Rx(t_6) B_6 = I`` from its first joint on, with
@@ -44,8 +45,8 @@ def general_loop(mechanism: Mechanism) -> Loop | None:
     return None if triangulable(loop) else loop
 
 
-def six_r_form(loop: Loop) -> tuple[np.ndarray, list[tuple[str, int, float]]]:
-    """(B_1..B_6, per joint (name, sign s_k, constant c_k)) of a loop of six revolute
+def loop_form(loop: Loop) -> tuple[np.ndarray, list[tuple[str, int, float]]]:
+    """(B_1..B_n, per joint (name, sign s_k, constant c_k)) of a loop of revolute
     joints (module docstring)."""
     factors = list(loop.factors)
     first = next(i for i, f in enumerate(factors) if f.joint)
@@ -65,7 +66,7 @@ def configurations(loop: Loop) -> tuple[list[dict[str, float]], bool]:
     """Every closing configuration of a 6R loop (joint values in [0, 2 pi)), and
     whether the solver had to deform it (``ik6r``: then completeness is tested, not
     proved)."""
-    b, joints = six_r_form(loop)
+    b, joints = loop_form(loop)
     found = ik6r.solve(b)
     out = [{name: (sign * (t - const)) % TAU for (name, sign, const), t in zip(joints, row)}
            for row in found.angles]
@@ -76,12 +77,12 @@ def refuse(loop: Loop, mechanism: Mechanism) -> None:
     """The message for a general spatial loop this version does not solve."""
     count = len(loop.joints)
     what = ("an overconstrained or mobile loop" if count < 6 else
-            "a loop with one degree of freedom or more (7 or more revolute joints)")
+            "a loop with two degrees of freedom or more (8 or more revolute joints)")
     raise UnsupportedMechanism(
         f"{mechanism.file}: loop '{loop.name}' (line {loop.line}) is spatial with {count} "
         f"revolute joints and link lengths that do not reduce to a triangle: it is {what}, "
-        "which this version does not solve yet (six revolute joints are solved whole, as "
-        "an inverse-kinematics problem)")
+        "which this version does not solve yet (six or seven revolute joints are solved "
+        "whole, through the inverse kinematics of six)")
 
 
 def rigid_values(mechanism: Mechanism, loop: Loop, fix: Mapping[str, float]
@@ -108,3 +109,24 @@ def joint_sets(mechanism: Mechanism, kept: list[dict[str, float]]) -> dict[str, 
     """Each joint's values over the kept configurations (empty when there is none)."""
     return {j.name: ArcSet.points([v[j.name] for v in kept]) if kept else ArcSet.empty()
             for j in mechanism.joints}
+
+
+def mobile_sets(mechanism: Mechanism, loop: Loop, fix: Mapping[str, float]
+                ) -> tuple[dict[str, ArcSet], list[dict[str, float]]]:
+    """A 7R loop's sets under every limit (``seven_r``) and verified configurations in
+    them; with a fixed joint, the rigid 6R left at its value (its configurations)."""
+    from . import seven_r
+
+    b, joints = loop_form(loop)
+    limits = {j.name: j.limits for j in mechanism.joints}
+    names = [name for name, _, _ in joints]
+    if fix:
+        (first, value), *_ = fix.items()
+        found = seven_r.cut_values(b, joints, names.index(first), [value])[0]
+        kept = [dict(zip(names, map(float, q))) for q in found
+                if seven_r.inside(q[None], [limits[n] for n in names])[0]
+                and all(abs(math.remainder(q[names.index(k)] - v, TAU)) <= FIXED
+                        for k, v in fix.items())]
+        return joint_sets(mechanism, kept), kept
+    sets, configurations = seven_r.sets_of(b, joints, limits)
+    return sets, [dict(zip(names, map(float, q))) for q in configurations]

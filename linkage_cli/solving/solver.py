@@ -146,6 +146,8 @@ def _solve_whole(mechanism: Mechanism, loop: Loop, fix: dict[str, float],
     the sets exact unless the loop had to be deformed."""
     from . import general_loop
 
+    if len(loop.joints) == 7:
+        return _solve_seven(mechanism, loop, fix, precision)
     if len(loop.joints) != 6:
         general_loop.refuse(loop, mechanism)
     kept, deformed = general_loop.rigid_values(mechanism, loop, fix)
@@ -161,6 +163,24 @@ def _solve_whole(mechanism: Mechanism, loop: Loop, fix: dict[str, float],
     return Solution(mechanism, witness is not None, 0 if witness else None, results, witness,
                     residuals(mechanism, witness)[0] if witness else None, precision, 0.0,
                     fix, blocked, isolated=tuple(kept))
+
+
+def _solve_seven(mechanism: Mechanism, loop: Loop, fix: dict[str, float],
+                 precision: float) -> Solution:
+    """A loop of seven revolute joints (``seven_r``): one degree of freedom, every set
+    under every limit; with a joint fixed, the rigid loop left."""
+    from . import general_loop
+
+    sets, configurations = general_loop.mobile_sets(mechanism, loop, fix)
+    witness = configurations[0] if configurations else None
+    results = tuple(JointResult(j, sets[j.name]) for j in mechanism.joints)
+    mobility = None
+    if witness is not None:
+        free = [j.name for j in mechanism.joints if j.name not in fix]
+        mobility = max(len(free) - closure_rank(mechanism, witness, free), 0)
+    return Solution(mechanism, witness is not None, mobility, results, witness,
+                    residuals(mechanism, witness)[0] if witness else None, precision, 0.0,
+                    fix, None, isolated=tuple(configurations) if fix else ())
 
 
 @dataclass

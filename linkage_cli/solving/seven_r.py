@@ -1,0 +1,315 @@
+"""A loop of seven revolute joints (one degree of freedom): every joint's set under limits.
+
+Fixing joint j at a value leaves a 6R problem (``ik6r``), so "does the loop close
+with q_j = v inside every limit?" is decided by one eigenvalue problem.  The ends
+of q_j's set (its values over closing configurations inside every limit) are
+among three kinds of candidate:
+
+- the ends of q_j's own limits;
+- *limit hits*: closing configurations with another joint k at an end of its
+  limits (one 6R solve per end, shared by all joints), inside every limit;
+- *folds* of q_j: where q_j is extremal along the curve of configurations, so that
+  two solutions of the cut at j merge.  A sweep of q_j over SWEEP values finds
+  where the number of solutions changes; each such step is bisected (all of them
+  at once) and the fold refined by Newton on the closure and ``det J_-j = 0`` (J the
+  6 x 7 closure Jacobian, J_-j without column j).
+
+Between consecutive candidates q_j's set is all in or all out: a 6R solve at the
+middle (and at the quarters: two folds inside one sweep step would show there as
+disagreeing tests, and the step is then swept finer) decides.  A candidate whose
+neighbouring gaps are both out but whose configuration is inside every limit is
+an isolated value.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+
+import numpy as np
+
+from ..geometry import ik6r
+from ..geometry.arcs import ATOL, TAU, ArcSet
+
+#: values of a joint in its sweep (over the full circle; an arc of limits gets its
+#: share, at least 24)
+SWEEP = 720
+#: values of a joint in a finer sweep (``_finer``)
+FINER = 48
+#: a sweep step where the count of solutions changes is bisected down to this width
+#: (radians); much narrower, the two solutions that merge at the fold are one to SAME
+FOLD_BRACKET = 1e-9
+
+
+def cut_values(b: np.ndarray, joints, j: int, values) -> list[np.ndarray]:
+    """Per value v of joint j (file units), the closing configurations of the loop
+    with q_j = v: arrays (k, 7) of every joint's value in [0, 2 pi)."""
+    values = np.atleast_1d(np.asarray(values, dtype=float))
+    return cut_many(b, joints, np.full(len(values), j), values)
+
+
+def cut_many(b: np.ndarray, joints, js, values) -> list[np.ndarray]:
+    """``cut_values`` of joint js[i] at values[i] for every i, in one batch of 6R
+    solves: fixing joint j leaves ``Rx(t_j+1) B_j+1 ... Rx(t_j+6) (B_j+6 Rx(t_j) B_j)``."""
+    n = len(joints)
+    js, values = np.asarray(js, dtype=int), np.asarray(values, dtype=float)
+    if not len(values):
+        return []
+    orders = (js[:, None] + 1 + np.arange(6)[None]) % n  # the 6R's joints, per pose
+    signs = np.array([s for _, s, _ in joints], dtype=float)
+    consts = np.array([c for _, _, c in joints])
+    theta = signs[js] * values + consts[js]
+    bs = b[orders].copy()
+    bs[:, 5] = b[orders[:, 5]] @ ik6r.rx(theta) @ b[js]
+    scale = 2.0 * float(np.max(np.abs(b[:, :3, 3])))  # bounds every pose's translations
+    found = ik6r.solve_poses(bs, scale=scale if scale > 0.0 else None)
+    out = []
+    for p, sol in enumerate(found):
+        q = np.zeros((len(sol.angles), n))
+        q[:, js[p]] = values[p] % TAU
+        order = orders[p]
+        q[:, order] = np.remainder(signs[order] * (sol.angles - consts[order]), TAU)
+        out.append(q)
+    return out
+
+
+def inside(q: np.ndarray, limits: list[ArcSet]) -> np.ndarray:
+    """Which configurations (rows of q) are inside every limit (within ATOL, as
+    ``ArcSet.contains``)."""
+    ok = np.ones(len(q), dtype=bool)
+    for k, lim in enumerate(limits):
+        if lim.is_full():
+            continue
+        hit = np.zeros(len(q), dtype=bool)
+        for lo, hi in lim:
+            d = np.remainder(q[:, k] - lo, TAU)
+            hit |= (d <= hi - lo + ATOL) | (d >= TAU - ATOL)
+        ok &= hit
+    return ok
+
+
+def _in_set(values: np.ndarray, s: ArcSet) -> np.ndarray:
+    """Which values lie in the arc set (within ATOL)."""
+    return inside(values[:, None], [s])
+
+
+def _sweep_points(domain: ArcSet) -> list[float]:
+    if domain.is_full():
+        return list(np.linspace(0.0, TAU, SWEEP, endpoint=False))
+    out: list[float] = []
+    for lo, hi in domain:
+        count = max(24, int(SWEEP * (hi - lo) / TAU))
+        out += list(np.linspace(lo, hi, count))
+    return out
+
+
+def _closure_jacobian(b, joints, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(error (6), Jacobian (6, 7)) of the loop's closure at joint values q: the error
+    of P = [R, p] is ``(w, p)``, ``[w] = (R - R^T) / 2``; column k is joint k's twist
+    ``s_k (u_k, u_k x (p - o_k))``."""
+    m = np.eye(4)
+    axes, origins = [], []
+    for k, (_, s, c) in enumerate(joints):
+        axes.append(m[:3, 0].copy())
+        origins.append(m[:3, 3].copy())
+        m = m @ ik6r.rx(s * q[k] + c) @ b[k]
+    r, p = m[:3, :3], m[:3, 3]
+    error = np.concatenate([0.5 * np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0],
+                                            r[1, 0] - r[0, 1]]), p])
+    u, o = np.array(axes), np.array(origins)
+    signs = np.array([s for _, s, _ in joints], dtype=float)
+    jac = (np.concatenate([u, np.cross(u, p - o)], axis=1) * signs[:, None]).T
+    return error, jac
+
+
+def refine_fold(b, joints, j: int, q: np.ndarray, steps: int = 8) -> np.ndarray | None:
+    """Newton from q on the closure and ``det J_-j = 0`` (7 equations, 7 unknowns; the
+    determinant's gradient by central differences); the fold configuration, or None
+    when it does not converge."""
+    q = np.array(q, dtype=float)
+
+    def residual(x):
+        error, jac = _closure_jacobian(b, joints, x)
+        return np.append(error, np.linalg.det(np.delete(jac, j, axis=1)))
+
+    for _ in range(steps):
+        f = residual(q)
+        if np.max(np.abs(f)) < 1e-14:
+            break
+        h = 1e-7
+        grad = np.array([(residual(q + h * e) - residual(q - h * e)) / (2 * h)
+                         for e in np.eye(len(q))]).T
+        q = q - np.linalg.lstsq(grad, f, rcond=None)[0]
+    f = residual(q)
+    return np.remainder(q, TAU) if np.max(np.abs(f[:6])) < 1e-11 else None
+
+
+def _folds(b, joints, sweeps) -> dict[int, list[np.ndarray]]:
+    """Per joint j, configurations at its folds: the steps of its sweep ``sweeps[j] =
+    (values, configurations, circular)`` where the count changes, all bisected together
+    (every joint's at once) to FOLD_BRACKET (narrower, two merging solutions become
+    one), then refined by ``refine_fold`` from the middle of the two closest solutions
+    on the side with more; a refined fold outside its bracket is replaced by that
+    middle at the bracket's value."""
+    brackets = []  # [joint, lo, hi, count at lo, count at hi, configurations on the side with more]
+    for j, (grid, found, circular) in sweeps.items():
+        steps = [(grid[i], grid[i + 1], found[i], found[i + 1]) for i in range(len(grid) - 1)]
+        if circular:
+            steps.append((grid[-1], grid[0] + TAU, found[-1], found[0]))
+        brackets += [[j, lo, hi, len(a), len(c), a if len(a) > len(c) else c]
+                     for lo, hi, a, c in steps if len(a) != len(c)]
+    while True:
+        open_ = [k for k, br in enumerate(brackets) if br[2] - br[1] > FOLD_BRACKET]
+        if not open_:
+            break
+        middles = [0.5 * (brackets[k][1] + brackets[k][2]) for k in open_]
+        at = cut_many(b, joints, [brackets[k][0] for k in open_], middles)
+        for k, mid, sols in zip(open_, middles, at):
+            br = brackets[k]
+            if len(sols) == br[3]:
+                br[1] = mid
+            else:
+                br[2], br[4] = mid, len(sols)
+    sides = [br[2] if br[4] > br[3] else br[1] for br in brackets]
+    out: dict[int, list[np.ndarray]] = {j: [] for j in sweeps}
+    for br, sols in zip(brackets, cut_many(b, joints, [br[0] for br in brackets], sides)):
+        j, lo, hi, far = br[0], br[1], br[2], br[5]
+        value = (0.5 * (lo + hi)) % TAU
+        if len(sols) < 2:  # the merging pair already one, or lost to rounding
+            fold = (sols if len(sols) else far)[0].copy()
+            fold[j] = value
+            out[j].append(fold)
+            continue
+        pairs = [(np.max(np.abs(np.remainder(a - c + math.pi, TAU) - math.pi)), a, c)
+                 for i, a in enumerate(sols) for c in sols[i + 1:]]
+        _, a, c = min(pairs, key=lambda t: t[0])
+        start = np.remainder(a + 0.5 * (np.remainder(c - a + math.pi, TAU) - math.pi), TAU)
+        fold = refine_fold(b, joints, j, start)
+        if fold is None or abs(math.remainder(fold[j] - value, TAU)) > 1e-7:
+            fold = start.copy()
+            fold[j] = value
+        out[j].append(fold)
+    return out
+
+
+def _gaps(points: list[float], domain: ArcSet) -> list[tuple[float, float]]:
+    """The stretches between neighbouring candidates inside the domain."""
+    if domain.is_full():
+        closed = points + [points[0] + TAU]
+        return [(a, c) for a, c in zip(closed, closed[1:]) if c - a > 1e-12]
+    out = []
+    for lo, hi in domain:
+        inner = sorted({p for p in points if ArcSet.closed(lo, hi).contains(p, 1e-12)}
+                       | {lo % TAU, hi % TAU}, key=lambda p: (p - lo) % TAU)
+        lifted = [lo + (p - lo) % TAU for p in inner]
+        lifted = sorted(set(lifted) | {hi})
+        out += [(a, c) for a, c in zip(lifted, lifted[1:]) if c - a > 1e-12]
+    return out
+
+
+def _decide(b, joints, limits, gaps: dict[int, list[tuple[float, float]]]):
+    """Per joint, the gaps found in (tested at their middles and quarters, all joints'
+    in one batch), the gaps whose tests disagree, and the configurations found."""
+    pairs = [(j, lo + f * (hi - lo)) for j, gs in gaps.items() for lo, hi in gs
+             for f in (0.25, 0.5, 0.75)]
+    at = iter(cut_many(b, joints, [j for j, _ in pairs], [v for _, v in pairs]))
+    found: dict[int, list] = {j: [] for j in gaps}
+    mixed: dict[int, list] = {j: [] for j in gaps}
+    feasible = []
+    for j, gs in gaps.items():
+        for gap in gs:
+            verdicts = []
+            for _ in range(3):
+                sols = next(at)
+                verdicts.append(sols[inside(sols, limits)])
+            feasible += [c for v in verdicts for c in v]
+            if all(len(v) for v in verdicts):
+                found[j].append((gap, verdicts[1][0]))
+            elif any(len(v) for v in verdicts):  # two folds hidden in one sweep step
+                mixed[j].append(gap)
+    return found, mixed, feasible
+
+
+def _finer(b, joints, j, limits, lo, hi) -> tuple[ArcSet, list[np.ndarray]]:
+    """q_j's set inside [lo, hi], swept at FINER values of its own: for a gap whose
+    tests disagree, or round a feasible value the set misses (a piece of the curve
+    narrower than a sweep step)."""
+    sub = ArcSet.closed(lo, hi)
+    local = [lim if k != j else sub & lim for k, lim in enumerate(limits)]
+    grid = list(np.linspace(lo, hi, FINER))
+    folds = _folds(b, joints, {j: (grid, cut_values(b, joints, j, grid), False)})[j]
+    points = sorted({lo, hi} | {float(lo + (q[j] - lo) % TAU) for q in folds
+                                if inside(q[None], local)[0]})
+    middles = [0.5 * (a + c) for a, c in zip(points, points[1:])]
+    arcs, configs = [], []
+    for (a, c), sols in zip(zip(points, points[1:]), cut_values(b, joints, j, middles)):
+        ok = sols[inside(sols, local)]
+        if len(ok):
+            arcs.append((a, c))
+            configs.append(ok[0])
+    return ArcSet(arcs), configs
+
+
+def limit_hits(b, joints, limits: list[ArcSet]) -> list[np.ndarray]:
+    """Closing configurations with some joint at an end of its limits, inside every
+    limit."""
+    pairs = [(k, e) for k, lim in enumerate(limits) for e in lim.endpoints()]
+    out = []
+    for sols in cut_many(b, joints, [k for k, _ in pairs], [e for _, e in pairs]):
+        out += list(sols[inside(sols, limits)])
+    return out
+
+
+def sets_of(b, joints, limits: Mapping[str, ArcSet]) -> tuple[dict[str, ArcSet], list]:
+    """Every joint's set under every limit, and verified configurations in them (the
+    module docstring; every joint's sweeps, bisections and tests in shared batches).
+    Then every feasible configuration met on the way is checked against every set: a
+    value a set misses (a piece of the curve narrower than a sweep step of that
+    joint, seen by another joint's sweep) is swept finer round it."""
+    names = [name for name, _, _ in joints]
+    arcsets = [limits[q] for q in names]
+    hits = limit_hits(b, joints, arcsets)
+    grids = {j: _sweep_points(arcsets[j]) for j in range(len(names))}
+    pairs = [(j, v) for j, grid in grids.items() for v in grid]
+    at = iter(cut_many(b, joints, [j for j, _ in pairs], [v for _, v in pairs]))
+    sweeps = {j: (grid, [next(at) for _ in grid], arcsets[j].is_full())
+              for j, grid in grids.items()}
+    met = [c for _, found, _ in sweeps.values() for sols in found
+           for c in sols[inside(sols, arcsets)]] + hits
+    folds = _folds(b, joints, sweeps)
+    gaps, whole = {}, {}
+    for j in grids:
+        domain = arcsets[j]
+        candidates = list(domain.endpoints()) + [float(q[j]) for q in hits]
+        candidates += [float(q[j]) for q in folds[j] if inside(q[None], arcsets)[0]]
+        points = sorted({round(c % TAU, 13) for c in candidates if domain.contains(c)})
+        if points:
+            gaps[j] = _gaps(points, domain)
+        else:  # a full circle with no candidate: one test decides it all
+            whole[j] = True
+            gaps[j] = [(1.0, 1.0 + TAU / 2)]
+    found, mixed, feasible = _decide(b, joints, arcsets, gaps)
+    met += feasible
+    sets, configurations = {}, []
+    for j, name in enumerate(names):
+        if whole.get(j):
+            arcs = [(0.0, TAU)] if found[j] else []
+        else:
+            arcs = [gap for gap, _ in found[j]]
+        configurations += [c for _, c in found[j]]
+        result = ArcSet(arcs)
+        for lo, hi in mixed[j]:
+            sub, configs = _finer(b, joints, j, arcsets, lo, hi)
+            result, configurations = result.union(sub), configurations + configs
+        step = TAU / SWEEP
+        fold_met = [c for c in folds[j] if inside(c[None], arcsets)[0]]
+        everything = np.array(met + fold_met).reshape(-1, len(names))
+        missed = everything[~_in_set(everything[:, j], result)]
+        while len(missed):  # feasible, yet outside the set: a narrow piece, swept finer
+            v = float(missed[0, j])
+            sub, configs = _finer(b, joints, j, arcsets, v - step, v + step)
+            result = result.union(sub if not sub.is_empty() else ArcSet.point(v))
+            configurations += configs or [missed[0]]
+            missed = missed[~_in_set(missed[:, j], result)]
+        sets[name] = result
+    return sets, configurations
