@@ -112,9 +112,10 @@ def joint_sets(mechanism: Mechanism, kept: list[dict[str, float]]) -> dict[str, 
 
 
 def mobile_sets(mechanism: Mechanism, loop: Loop, fix: Mapping[str, float]
-                ) -> tuple[dict[str, ArcSet], list[dict[str, float]]]:
-    """A 7R loop's sets under every limit (``seven_r``) and verified configurations in
-    them; with a fixed joint, the rigid 6R left at its value (its configurations)."""
+                ) -> tuple[dict[str, ArcSet], list[dict[str, float]], dict[str, bool]]:
+    """A 7R loop's sets under every limit (``seven_r``), verified configurations in
+    them and whether each set is exact; with a fixed joint, the rigid 6R left at its
+    value (its configurations)."""
     from . import seven_r
 
     b, joints = loop_form(loop)
@@ -127,6 +128,7 @@ def mobile_sets(mechanism: Mechanism, loop: Loop, fix: Mapping[str, float]
                 if seven_r.inside(q[None], [limits[n] for n in names])[0]
                 and all(abs(math.remainder(q[names.index(k)] - v, TAU)) <= FIXED
                         for k, v in fix.items())]
-        return joint_sets(mechanism, kept), kept
-    sets, configurations = seven_r.sets_of(b, joints, limits)
-    return sets, [dict(zip(names, map(float, q))) for q in configurations]
+        exact = not seven_r.deformed(b, joints)
+        return joint_sets(mechanism, kept), kept, dict.fromkeys(names, exact)
+    sets, configurations, exact = seven_r.sets_of(b, joints, limits)
+    return sets, [dict(zip(names, map(float, q))) for q in configurations], exact

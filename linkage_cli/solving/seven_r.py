@@ -122,6 +122,12 @@ def _closure_jacobian(b, joints, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     return error, jac
 
 
+def _fold_distance(b, joints, j: int, q: np.ndarray) -> float:
+    """How far q is from a fold of joint j: its closure error plus |det J_-j|."""
+    error, jac = _closure_jacobian(b, joints, q)
+    return float(np.max(np.abs(error)) + abs(np.linalg.det(np.delete(jac, j, axis=1))))
+
+
 def refine_fold(b, joints, j: int, q: np.ndarray, steps: int = 8) -> np.ndarray | None:
     """Newton from q on the closure and ``det J_-j = 0`` (7 equations, 7 unknowns; the
     determinant's gradient by central differences); the fold configuration, or None
@@ -144,13 +150,16 @@ def refine_fold(b, joints, j: int, q: np.ndarray, steps: int = 8) -> np.ndarray 
     return np.remainder(q, TAU) if np.max(np.abs(f[:6])) < 1e-11 else None
 
 
-def _folds(b, joints, sweeps) -> dict[int, list[np.ndarray]]:
+def _folds(b, joints, sweeps, unrefined: set[int] | None = None
+           ) -> dict[int, list[np.ndarray]]:
     """Per joint j, configurations at its folds: the steps of its sweep ``sweeps[j] =
     (values, configurations, circular)`` where the count changes, all bisected together
     (every joint's at once) to FOLD_BRACKET (narrower, two merging solutions become
-    one), then refined by ``refine_fold`` from the middle of the two closest solutions
-    on the side with more; a refined fold outside its bracket is replaced by that
-    middle at the bracket's value."""
+    one), then refined by ``refine_fold`` from whichever solution on the side with
+    more, or middle of two close ones, is nearest a fold (``_fold_distance``).  A fold
+    that does not refine into its bracket keeps that start at the bracket's value (its
+    joint added to ``unrefined``: that end is then known to the bracket's width only
+    where the solves near it are exact)."""
     brackets = []  # [joint, lo, hi, count at lo, count at hi, configurations on the side with more]
     for j, (grid, found, circular) in sweeps.items():
         steps = [(grid[i], grid[i + 1], found[i], found[i + 1]) for i in range(len(grid) - 1)]
@@ -175,19 +184,25 @@ def _folds(b, joints, sweeps) -> dict[int, list[np.ndarray]]:
     for br, sols in zip(brackets, cut_many(b, joints, [br[0] for br in brackets], sides)):
         j, lo, hi, far = br[0], br[1], br[2], br[5]
         value = (0.5 * (lo + hi)) % TAU
-        if len(sols) < 2:  # the merging pair already one, or lost to rounding
-            fold = (sols if len(sols) else far)[0].copy()
+        if not len(sols):  # lost to rounding: the configurations at the grid value
+            fold = far[0].copy()
             fold[j] = value
             out[j].append(fold)
+            if unrefined is not None:
+                unrefined.add(j)
             continue
-        pairs = [(np.max(np.abs(np.remainder(a - c + math.pi, TAU) - math.pi)), a, c)
-                 for i, a in enumerate(sols) for c in sols[i + 1:]]
-        _, a, c = min(pairs, key=lambda t: t[0])
-        start = np.remainder(a + 0.5 * (np.remainder(c - a + math.pi, TAU) - math.pi), TAU)
+        starts = list(sols) + [np.remainder(a + 0.5 * (np.remainder(c - a + math.pi, TAU)
+                                                       - math.pi), TAU)
+                               for i, a in enumerate(sols) for c in sols[i + 1:]
+                               if np.max(np.abs(np.remainder(a - c + math.pi, TAU) - math.pi))
+                               < 1e-2]
+        start = min(starts, key=lambda q: _fold_distance(b, joints, j, q))
         fold = refine_fold(b, joints, j, start)
         if fold is None or abs(math.remainder(fold[j] - value, TAU)) > 1e-7:
             fold = start.copy()
             fold[j] = value
+            if unrefined is not None:
+                unrefined.add(j)
         out[j].append(fold)
     return out
 
@@ -260,12 +275,25 @@ def limit_hits(b, joints, limits: list[ArcSet]) -> list[np.ndarray]:
     return out
 
 
-def sets_of(b, joints, limits: Mapping[str, ArcSet]) -> tuple[dict[str, ArcSet], list]:
-    """Every joint's set under every limit, and verified configurations in them (the
-    module docstring; every joint's sweeps, bisections and tests in shared batches).
-    Then every feasible configuration met on the way is checked against every set: a
-    value a set misses (a piece of the curve narrower than a sweep step of that
-    joint, seen by another joint's sweep) is swept finer round it."""
+def deformed(b, joints) -> bool:
+    """Whether the loop's cuts are solved through deformed loops (``ik6r``: every pair
+    of neighbouring axes meets, as in a molecular ring)."""
+    n = len(joints)
+    order = [(1 + i) % n for i in range(6)]
+    bs = b[order].copy()
+    bs[5] = b[order[5]] @ ik6r.rx(1.0) @ b[0]
+    return ik6r.solve_poses(bs[None])[0].deformed
+
+
+def sets_of(b, joints, limits: Mapping[str, ArcSet]
+            ) -> tuple[dict[str, ArcSet], list, dict[str, bool]]:
+    """Every joint's set under every limit, verified configurations in them, and
+    whether each set is exact (the module docstring; every joint's sweeps, bisections
+    and tests in shared batches).  Then every feasible configuration met on the way is
+    checked against every set: a value a set misses (a piece of the curve narrower than
+    a sweep step of that joint, seen by another joint's sweep) is swept finer round it.
+    A set is not exact where the loop had to be deformed (``deformed``: its solves are
+    tested complete, not proved) or a fold of its joint could not be refined."""
     names = [name for name, _, _ in joints]
     arcsets = [limits[q] for q in names]
     hits = limit_hits(b, joints, arcsets)
@@ -276,7 +304,8 @@ def sets_of(b, joints, limits: Mapping[str, ArcSet]) -> tuple[dict[str, ArcSet],
               for j, grid in grids.items()}
     met = [c for _, found, _ in sweeps.values() for sols in found
            for c in sols[inside(sols, arcsets)]] + hits
-    folds = _folds(b, joints, sweeps)
+    unrefined: set[int] = set()
+    folds = _folds(b, joints, sweeps, unrefined)
     gaps, whole = {}, {}
     for j in grids:
         domain = arcsets[j]
@@ -312,4 +341,6 @@ def sets_of(b, joints, limits: Mapping[str, ArcSet]) -> tuple[dict[str, ArcSet],
             configurations += configs or [missed[0]]
             missed = missed[~_in_set(missed[:, j], result)]
         sets[name] = result
-    return sets, configurations
+    bent = deformed(b, joints)
+    exact = {name: not bent and j not in unrefined for j, name in enumerate(names)}
+    return sets, configurations, exact

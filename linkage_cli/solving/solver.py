@@ -171,9 +171,9 @@ def _solve_seven(mechanism: Mechanism, loop: Loop, fix: dict[str, float],
     under every limit; with a joint fixed, the rigid loop left."""
     from . import general_loop
 
-    sets, configurations = general_loop.mobile_sets(mechanism, loop, fix)
+    sets, configurations, exact = general_loop.mobile_sets(mechanism, loop, fix)
     witness = configurations[0] if configurations else None
-    results = tuple(JointResult(j, sets[j.name]) for j in mechanism.joints)
+    results = tuple(JointResult(j, sets[j.name], exact[j.name]) for j in mechanism.joints)
     mobility = None
     if witness is not None:
         free = [j.name for j in mechanism.joints if j.name not in fix]
