@@ -93,3 +93,105 @@ def test_every_joint_of_the_7r_without_stops_against_least_squares(q):
 
     mech = unlimited()
     check_joint(mech, solve(mech), q, starts=30, rng=np.random.default_rng(5))
+
+
+def _closure_and_jacobian(loop, names, x):
+    """The closure error (w, p) of the loop's product [R, p], ``[w] = (R - R^T) / 2``, and
+    its Jacobian: joint k turns about its frame's x axis u_k through its origin o_k, so
+    its column is ``sign_k (u_k, u_k x (p - o_k))`` (the oracles' own matrices)."""
+    from .oracles.matrices import transform
+
+    values = dict(zip(names, x))
+    m = np.eye(4)
+    columns = []
+    for f in loop.factors:
+        if f.joint and f.kind == "Rx":
+            columns.append((names.index(f.joint), f.sign, m[:3, 0].copy(), m[:3, 3].copy()))
+        m = m @ transform(f.kind, f.const + (f.sign * values[f.joint] if f.joint else 0.0))
+    r, p = m[:3, :3], m[:3, 3]
+    error = np.concatenate([0.5 * np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0],
+                                            r[1, 0] - r[0, 1]]), p])
+    jac = np.zeros((6, len(names)))
+    for k, sign, u, o in columns:
+        jac[:, k] += sign * np.concatenate([u, np.cross(u, p - o)])
+    return error, jac
+
+
+def _onto(loop, names, x, steps=8):
+    """Least-norm Newton steps onto closure from x; (x, closes to 1e-12)."""
+    for _ in range(steps):
+        error, jac = _closure_and_jacobian(loop, names, x)
+        if np.max(np.abs(error)) < 1e-13:
+            return x, True
+        x = x - np.linalg.lstsq(jac, error, rcond=None)[0]
+    return x, np.max(np.abs(_closure_and_jacobian(loop, names, x)[0])) < 1e-12
+
+
+def _tangent(loop, names, x):
+    return np.linalg.svd(_closure_and_jacobian(loop, names, x)[1])[2][-1]
+
+
+def trace(mechanism, start, step=0.05, most=4000):
+    """Continuation along the one-dimensional set of closing configurations through
+    start: a step along the tangent (the closure Jacobian's null vector, its sign
+    kept), least-norm Newton back onto closure, the step halved where that fails or
+    moves far; ends when it comes back round to start."""
+    loop, names = mechanism.loops[0], [j.name for j in mechanism.joints]
+    x, _ = _onto(loop, names, np.array([start[q] for q in names]))
+    first, path, previous = x.copy(), [x], _tangent(loop, names, x)
+    for _ in range(most):
+        h = step
+        while True:
+            tangent = _tangent(loop, names, x)
+            if tangent @ previous < 0:
+                tangent = -tangent
+            y, closes = _onto(loop, names, x + h * tangent)
+            if closes and np.linalg.norm(y - x - h * tangent) < 0.2 * h:
+                break
+            h /= 2
+        x, previous = y, tangent
+        path.append(x)
+        if len(path) > 20 and np.max(np.abs(np.remainder(x - first + math.pi, TAU) - math.pi)) < step:
+            break
+    return np.array(path)
+
+
+def extreme_along(mechanism, x, j):
+    """The extreme of joint j along the curve near the traced point x, where the unit
+    tangent's j-th component vanishes: Newton steps along the curve, the component's
+    rate of change by central differences of the tangent at points moved along it
+    and put back onto closure."""
+    loop, names = mechanism.loops[0], [q.name for q in mechanism.joints]
+    for _ in range(12):
+        tangent = _tangent(loop, names, x)
+        if abs(tangent[j]) < 1e-13:
+            break
+        h = 1e-5
+        ahead = _tangent(loop, names, _onto(loop, names, x + h * tangent)[0])
+        behind = _tangent(loop, names, _onto(loop, names, x - h * tangent)[0])
+        ahead, behind = (t if t @ tangent > 0 else -t for t in (ahead, behind))
+        rate = (ahead[j] - behind[j]) / (2 * h)
+        x = _onto(loop, names, x - (tangent[j] / rate) * tangent)[0]
+    return x[j]
+
+
+def test_cycloheptane_torsions_against_continuation_tracing():
+    """Every torsion's range from tracing the ring's motion (components found from
+    least-squares starts), each extreme of the trace refined along the curve: the
+    solver's ends agree to 1e-9."""
+    mech, solution = solved("cycloheptane")
+    names = [j.name for j in mech.joints]
+    lows, highs = np.full(7, np.inf), np.full(7, -np.inf)
+    for start in solutions(mech, np.random.default_rng(0), 4):
+        path = trace(mech, start)
+        signed = np.remainder(path + math.pi, TAU) - math.pi
+        for j in range(7):
+            low = extreme_along(mech, path[np.argmin(signed[:, j])], j)
+            high = extreme_along(mech, path[np.argmax(signed[:, j])], j)
+            lows[j] = min(lows[j], math.remainder(low, TAU))
+            highs[j] = max(highs[j], math.remainder(high, TAU))
+    for j, q in enumerate(names):
+        s = next(r.feasible for r in solution.joints if r.joint.name == q)
+        ((lo, hi),) = s.arcs
+        assert abs(math.remainder(lo - lows[j], TAU)) < 1e-9, (q, lo, lows[j])
+        assert abs(math.remainder(hi - highs[j], TAU)) < 1e-9, (q, hi, highs[j])

@@ -34,7 +34,7 @@ universal joints) the pencil is singular: ``det M`` vanishes for every x3 and it
 eigenvalues say nothing.  Then the loop is *deformed*: each B_k moved by a random
 translation of DEFORM of the length scale, the deformed loop solved (roots accepted
 loosely), and every candidate taken by Newton onto the true loop, which alone
-decides; three deformations are joined.  A pair of true solutions closer than about
+decides; DEFORMATIONS deformations are joined.  A pair of true solutions closer than about
 DEFORM to each other (near a fold) can be missed this way: ``Solutions.deformed``
 says so.
 
@@ -56,6 +56,11 @@ CLOSES = 1e-10
 SAME = 1e-7
 #: the random translations of a deformation, in units of the largest translation
 DEFORM = 1e-3
+#: deformations joined for a singular pencil (each a whole solve)
+DEFORMATIONS = 2
+#: a candidate whose closure error is still above this after three Newton steps is
+#: dropped from polishing (it will not close)
+HOPELESS = 1e-2
 #: a pencil whose matrix at a random x3 has a singular value below this (relative to
 #: its largest) is singular
 SINGULAR = 1e-9
@@ -64,6 +69,8 @@ _ANGLES = np.array([0.0, 2.0 * math.pi / 3.0, 4.0 * math.pi / 3.0])
 #: values of the basis (1, cos t, sin t) at _ANGLES: row i at angle i
 _BASIS = np.stack([np.ones(3), np.cos(_ANGLES), np.sin(_ANGLES)], axis=1)
 _FROM_VALUES = np.linalg.inv(_BASIS)  # coefficients from values at _ANGLES
+#: a leading matrix worse conditioned than this has the other Moebius maps tried
+POOR = 1e8
 #: Moebius maps x = (a mu + b) / (c mu + d) tried for the best-conditioned leading matrix
 _MOEBIUS = np.array([(1.0, 0.0, 0.0, 1.0), (0.0, 1.0, 1.0, 0.0), (1.0, 0.6, -0.6, 1.0),
                      (1.0, -1.3, 1.3, 1.0)])
@@ -188,10 +195,13 @@ def _singular(m: np.ndarray, x: float = 0.7316) -> np.ndarray:
 def _roots(m: np.ndarray, loose: bool):
     """Nearly real roots x3 of each pose's det M: (pose index, x3, monomial vector v)."""
     m0, m1, m2 = m[..., 0], m[..., 1], m[..., 2]
-    a, b, c, d = (_MOEBIUS[:, k][:, None, None, None] for k in range(4))
-    n2 = a * a * m2 + a * c * m1 + c * c * m0  # (map, pose, 12, 12)
-    conds = np.linalg.cond(n2)
+    conds = np.linalg.cond(np.stack([m2, m0]))  # x itself, or 1/x: _MOEBIUS[0], [1]
     best = np.argmin(conds, axis=0)
+    poor = np.flatnonzero(np.min(conds, axis=0) > POOR)
+    if len(poor):  # both ends ill-conditioned: the other maps too
+        a, b, c, d = (_MOEBIUS[:, k][:, None, None, None] for k in range(4))
+        more = np.linalg.cond(a * a * m2[poor] + a * c * m1[poor] + c * c * m0[poor])
+        best[poor] = np.argmin(more, axis=0)
     a, b, c, d = (_MOEBIUS[best, k][:, None, None] for k in range(4))
     n2 = a * a * m2 + a * c * m1 + c * c * m0
     n1 = 2 * a * b * m2 + (a * d + b * c) * m1 + 2 * c * d * m0
@@ -229,7 +239,7 @@ def _candidates(bs: np.ndarray, shifts, loose: bool):
     their indices returned."""
     left = _left_coefficients(bs)
     q, q0 = _right_coefficients(bs)
-    u, sv, _ = np.linalg.svd(q)
+    u, sv, vt = np.linalg.svd(q)
     full = sv[:, 7] > 1e-10 * np.maximum(sv[:, 0], 1e-300)
     poses = np.flatnonzero(full)
     m = _pencils(left[poses], np.swapaxes(u[poses][:, :, 8:], 1, 2), q0[poses], shifts)
@@ -247,7 +257,8 @@ def _candidates(bs: np.ndarray, shifts, loose: bool):
     lhs = np.einsum("nabcq,na,nb,nc->nq", left[pose], _basis(t3), _basis(t4), _basis(t5),
                     optimize=True)
     lhs -= q0[pose]
-    mono = np.einsum("pij,pj->pi", np.linalg.pinv(q)[pose], lhs)
+    inverse_q = np.swapaxes(vt, 1, 2) @ (np.swapaxes(u[:, :, :8], 1, 2) / sv[:, :, None])
+    mono = np.einsum("pij,pj->pi", inverse_q[pose], lhs)  # least squares: Q's pseudo-inverse
     t = np.stack([np.arctan2(mono[:, 5], mono[:, 2]), np.arctan2(mono[:, 1], mono[:, 0]),
                   t3, t4, t5, np.zeros(len(pose))], axis=1)
     rest = inverse(_chain(bs[pose], t, 5)) @ inverse(bs[pose, 5])  # Rx(t6)
@@ -275,23 +286,29 @@ def _polish(bs: np.ndarray, t: np.ndarray, steps: int) -> np.ndarray:
     ``dw = u_k dt_k`` and ``dp = u_k x (p - o_k) dt_k``; damped least-squares steps
     (the loop may sit at a fold)."""
     t = np.array(t, dtype=float)
-    for _ in range(steps):
-        m = np.broadcast_to(np.eye(4), (len(t), 4, 4))
+    active = np.arange(len(t))  # rows still moving: not yet closed, not hopeless
+    for step_number in range(steps):
+        if not len(active):
+            break
+        ta, ba = t[active], bs[active]
+        m = np.broadcast_to(np.eye(4), (len(ta), 4, 4))
         axes, origins = [], []
         for k in range(6):
             axes.append(m[:, :3, 0])
             origins.append(m[:, :3, 3])
-            m = m @ rx(t[:, k]) @ bs[:, k]
+            m = m @ rx(ta[:, k]) @ ba[:, k]
         r, p = m[:, :3, :3], m[:, :3, 3]
         error = np.concatenate([0.5 * np.stack([r[:, 2, 1] - r[:, 1, 2], r[:, 0, 2] - r[:, 2, 0],
                                                 r[:, 1, 0] - r[:, 0, 1]], axis=1), p], axis=1)
-        u, o = np.stack(axes, axis=1), np.stack(origins, axis=1)  # (N, 6, 3)
-        jac = np.concatenate([u, np.cross(u, p[:, None] - o)], axis=2).transpose(0, 2, 1)
-        if not len(t) or np.max(np.abs(error)) < 1e-15:
-            break
+        size = np.max(np.abs(error), axis=1)
+        moving = (size > 1e-15) & ((size < HOPELESS) | (step_number < 3))
+        active, ta, ba, error = active[moving], ta[moving], ba[moving], error[moving]
+        u = np.stack(axes, axis=1)[moving]
+        o = np.stack(origins, axis=1)[moving]  # (N, 6, 3)
+        jac = np.concatenate([u, np.cross(u, p[moving][:, None] - o)], axis=2).transpose(0, 2, 1)
         normal = np.swapaxes(jac, 1, 2) @ jac + 1e-14 * np.eye(6)
         step = np.linalg.solve(normal, np.einsum("nji,nj->ni", jac, error)[..., None])[..., 0]
-        t = t - step
+        t[active] = ta - step
     return np.remainder(t, 2.0 * math.pi)
 
 
@@ -320,7 +337,7 @@ def solve_poses(bs, seed: int = 1, scale: float | None = None) -> list[Solutions
     pose, t, bad = _candidates(bs, shifts, loose=False)
     t = _polish(bs[pose], t, 12)
     poses, found = [pose], [t]
-    for _ in range(3 if len(bad) else 0):  # singular pencils: deformed loops, true Newton
+    for _ in range(DEFORMATIONS if len(bad) else 0):  # singular pencils: deformed, true Newton
         moved = bs[bad] + _moves(rng, 6)
         sub, t, _ = _candidates(moved, rng.uniform(0.0, 2.0 * math.pi, 3), loose=True)
         poses.append(bad[sub])

@@ -33,7 +33,7 @@ from ..geometry.arcs import ATOL, TAU, ArcSet
 
 #: values of a joint in its sweep (over the full circle; an arc of limits gets its
 #: share, at least 24)
-SWEEP = 720
+SWEEP = 360
 #: values of a joint in a finer sweep (``_finer``)
 FINER = 48
 #: a sweep step where the count of solutions changes is bisected down to this width
