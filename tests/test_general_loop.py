@@ -99,8 +99,8 @@ def test_eight_revolute_joints_are_refused_with_the_loop_and_its_line():
                       + "}\nloops:\n  - name: eight\n    links:\n" + links + "\n", "8r.yaml")
     with pytest.raises(UnsupportedMechanism) as info:
         solve(mech)
-    assert "loop 'eight' (line 5)" in str(info.value) and "8 revolute joints" in str(info.value)
-    assert "two degrees of freedom or more" in str(info.value)
+    assert "loop 'eight' (line 5) is not triangulable" in str(info.value)
+    assert "eight or more joints" in str(info.value)
 
 
 def test_the_command_line_reports_the_modes_and_skips_plots_with_a_note(tmp_path):

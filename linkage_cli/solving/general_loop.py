@@ -32,16 +32,16 @@ FIXED = 1e-9
 
 
 def general_loop(mechanism: Mechanism) -> Loop | None:
-    """The mechanism's loop when it is one spatial loop of revolute joints that
-    triangulation cannot reduce, else None."""
+    """The mechanism's loop when it is one spatial loop of six or seven revolute joints
+    that triangulation cannot reduce, else None."""
     from ..mechanism.triangulation import triangulable
 
     if len(mechanism.loops) != 1:
         return None
     (loop,) = mechanism.loops
-    if loop.spherical or is_planar(loop) or any(not mechanism.joint(q).revolute
-                                                for q in loop.joints):
-        return None
+    if (len(loop.joints) not in (6, 7) or loop.spherical or is_planar(loop)
+            or any(not mechanism.joint(q).revolute for q in loop.joints)):
+        return None  # others: triangulation solves them or names what it cannot merge
     return None if triangulable(loop) else loop
 
 
@@ -71,18 +71,6 @@ def configurations(loop: Loop) -> tuple[list[dict[str, float]], bool]:
     out = [{name: (sign * (t - const)) % TAU for (name, sign, const), t in zip(joints, row)}
            for row in found.angles]
     return out, found.deformed
-
-
-def refuse(loop: Loop, mechanism: Mechanism) -> None:
-    """The message for a general spatial loop this version does not solve."""
-    count = len(loop.joints)
-    what = ("an overconstrained or mobile loop" if count < 6 else
-            "a loop with two degrees of freedom or more (8 or more revolute joints)")
-    raise UnsupportedMechanism(
-        f"{mechanism.file}: loop '{loop.name}' (line {loop.line}) is spatial with {count} "
-        f"revolute joints and link lengths that do not reduce to a triangle: it is {what}, "
-        "which this version does not solve yet (six or seven revolute joints are solved "
-        "whole, through the inverse kinematics of six)")
 
 
 def rigid_values(mechanism: Mechanism, loop: Loop, fix: Mapping[str, float]

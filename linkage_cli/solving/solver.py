@@ -148,8 +148,6 @@ def _solve_whole(mechanism: Mechanism, loop: Loop, fix: dict[str, float],
 
     if len(loop.joints) == 7:
         return _solve_seven(mechanism, loop, fix, precision)
-    if len(loop.joints) != 6:
-        general_loop.refuse(loop, mechanism)
     kept, deformed = general_loop.rigid_values(mechanism, loop, fix)
     sets = general_loop.joint_sets(mechanism, kept)
     results = tuple(JointResult(j, sets[j.name], not deformed) for j in mechanism.joints)
