@@ -137,12 +137,19 @@ def test_fig4_sets_against_a_dense_scan():
 @settings(max_examples=60, derandomize=True, deadline=None)
 @given(raw_equations())
 def test_random_configurations_lie_in_the_solution_sets(raw):
+    """Sampled configurations (closed in closed form by the oracle) lie in every vertex's
+    solution set, to 1e-7 plus the square root of their residual: at a flat triangle a
+    configuration closing to r is only known to about sqrt(r) in its angles (hypothesis
+    found one with sides 1.05 = 1.0 + 0.05, its angle 2.5e-7 from pi at a residual of
+    6e-14)."""
     eq = to_equation(raw)
     rng = np.random.default_rng(1)
     for config in sample_configurations(raw, rng, 40, tries=300):
-        assert residual(raw, config) < 1e-9
+        closes = residual(raw, config)
+        assert closes < 1e-9
         for k, vertex in enumerate(eq.vertices):
-            assert vertex_set(eq, k).contains(vertex.angle(config), 1e-7), (str(eq), k)
+            assert vertex_set(eq, k).contains(vertex.angle(config), 1e-7 + 10 * math.sqrt(closes)), (
+                str(eq), k)
 
 
 @settings(max_examples=40, derandomize=True, deadline=None)
