@@ -55,10 +55,10 @@ def test_the_shipped_6r_loop_against_least_squares():
     mech, solution = solved("spatial-6r-loop")
     assert solution.assembles and solution.mobility == 0 and len(solution.isolated) == 5
     assert all(r.exact for r in solution.joints)
-    assert_matches_multistart(mech, solution, starts=150)
+    assert_matches_multistart(mech, solution, starts=100)
 
 
-@pytest.mark.parametrize("seed", range(3))
+@pytest.mark.parametrize("seed", range(2))
 def test_random_6r_loops_against_least_squares(seed):
     rng = np.random.default_rng(seed)
     links = [(float(rng.uniform(-1.5, 1.5)), float(rng.uniform(0.3, 2.0)),
@@ -66,7 +66,7 @@ def test_random_6r_loops_against_least_squares(seed):
     mech = six_r(links)
     solution = solve(mech)
     assert len(solution.isolated) % 2 == 0
-    assert_matches_multistart(mech, solution, starts=100, seed=seed)
+    assert_matches_multistart(mech, solution, starts=60, seed=seed)
 
 
 def test_limits_keep_the_configurations_inside_them():

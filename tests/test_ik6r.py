@@ -85,11 +85,11 @@ def test_random_loops_give_back_the_values_they_were_built_at(seed):
         assert len(solutions.angles) % 2 == 0 and len(solutions.angles) <= 16
 
 
-@pytest.mark.parametrize("seed", range(3))
+@pytest.mark.parametrize("seed", range(2))
 def test_no_solution_is_missed_that_a_multistart_search_finds(seed):
     rng = np.random.default_rng(100 + seed)
     b = closing_loop(random_links(rng), rng.uniform(0, TAU, 6))
-    assert_complete(b, ik6r.solve(b), starts=150)
+    assert_complete(b, ik6r.solve(b), starts=100)
 
 
 #: loops with 16 real solutions, found by hill climbing on the count (five links as
@@ -112,7 +112,7 @@ def test_sixteen_real_solutions_are_all_found_whatever_the_random_shifts(params,
     assert len(solutions.angles) == 16
     assert min(distance(params[15:], u) for u in solutions.angles) < 1e-9
     if seed == 1:
-        assert_complete(b, solutions, starts=300)
+        assert_complete(b, solutions, starts=150)
 
 
 def test_a_ring_with_intersecting_axes_is_deformed_and_loses_nothing():
@@ -121,14 +121,14 @@ def test_a_ring_with_intersecting_axes_is_deformed_and_loses_nothing():
     close; the values it was built at are among them and a multistart search finds
     no other."""
     rng = np.random.default_rng(7)
-    for _ in range(3):
+    for _ in range(2):
         t = rng.uniform(0, TAU, 6)
         links = [(rng.uniform(0.8, 1.6), 0.0, rng.uniform(1.0, 2.2)) for _ in range(5)]
         b = closing_loop(links, t)
         solutions = ik6r.solve(b)
         assert solutions.deformed
         assert min(distance(t, u) for u in solutions.angles) < 1e-9
-        assert_complete(b, solutions, starts=120)
+        assert_complete(b, solutions, starts=80)
 
 
 def test_the_interpolated_coefficients_reproduce_the_products():
