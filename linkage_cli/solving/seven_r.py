@@ -316,7 +316,7 @@ def sets_of(b, joints, limits: Mapping[str, ArcSet]
             gaps[j] = _gaps(points, domain)
         else:  # a full circle with no candidate: one test decides it all
             whole[j] = True
-            gaps[j] = [(1.0, 1.0 + TAU / 2)]
+            gaps[j] = [(1.0, 1.0 + TAU)]
     found, mixed, feasible = _decide(b, joints, arcsets, gaps)
     met += feasible
     sets, configurations = {}, []
