@@ -73,9 +73,8 @@ def configurations(loop: Loop) -> tuple[list[dict[str, float]], bool]:
     return out, found.deformed
 
 
-def rigid_values(mechanism: Mechanism, loop: Loop, fix: Mapping[str, float]
-                 ) -> tuple[list[dict[str, float]], bool]:
-    """The 6R loop's configurations inside every limit and at every fixed value, and
+def rigid_values(mechanism: Mechanism, loop: Loop) -> tuple[list[dict[str, float]], bool]:
+    """The 6R loop's configurations inside every limit, the best closing first, and
     whether they were found by deformation.  A configuration where the loop's
     Jacobian loses rank means the loop moves (an overconstrained loop, such as
     Bricard's): refused, as the isolated values would not be its sets."""
@@ -86,11 +85,17 @@ def rigid_values(mechanism: Mechanism, loop: Loop, fix: Mapping[str, float]
                 f"{mechanism.file}: loop '{loop.name}' (line {loop.line}) has six revolute "
                 "joints yet moves (its closure loses rank at a configuration): an "
                 "overconstrained loop such as Bricard's, which this version does not solve yet")
-    limits = {j.name: j.limits for j in mechanism.joints}
-    kept = [v for v in found if all(limits[q].contains(x) for q, x in v.items())
-            and all(abs(math.remainder(v[q] - x, TAU)) <= FIXED for q, x in fix.items())]
+    kept = admitted(mechanism, found, {})
     kept.sort(key=lambda v: residuals(mechanism, v)[1])  # the best closing first
     return kept, deformed
+
+
+def admitted(mechanism: Mechanism, found: list[dict[str, float]], fix: Mapping[str, float]
+             ) -> list[dict[str, float]]:
+    """The configurations inside every limit and at every fixed value (within FIXED)."""
+    limits = {j.name: j.limits for j in mechanism.joints}
+    return [v for v in found if all(limits[q].contains(x) for q, x in v.items())
+            and all(abs(math.remainder(v[q] - x, TAU)) <= FIXED for q, x in fix.items())]
 
 
 def joint_sets(mechanism: Mechanism, kept: list[dict[str, float]]) -> dict[str, ArcSet]:
@@ -112,10 +117,7 @@ def mobile_sets(mechanism: Mechanism, loop: Loop, fix: Mapping[str, float]
     if fix:
         (first, value), *_ = fix.items()
         found = seven_r.cut_values(b, joints, names.index(first), [value])[0]
-        kept = [dict(zip(names, map(float, q))) for q in found
-                if seven_r.inside(q[None], [limits[n] for n in names])[0]
-                and all(abs(math.remainder(q[names.index(k)] - v, TAU)) <= FIXED
-                        for k, v in fix.items())]
+        kept = admitted(mechanism, [dict(zip(names, map(float, q))) for q in found], fix)
         exact = not seven_r.deformed(b, joints)
         return joint_sets(mechanism, kept), kept, dict.fromkeys(names, exact)
     sets, configurations, exact = seven_r.sets_of(b, joints, limits)

@@ -148,14 +148,14 @@ def _solve_whole(mechanism: Mechanism, loop: Loop, fix: dict[str, float],
 
     if len(loop.joints) == 7:
         return _solve_seven(mechanism, loop, fix, precision)
-    kept, deformed = general_loop.rigid_values(mechanism, loop, fix)
+    inside, deformed = general_loop.rigid_values(mechanism, loop)
+    kept = general_loop.admitted(mechanism, inside, fix)
     sets = general_loop.joint_sets(mechanism, kept)
     results = tuple(JointResult(j, sets[j.name], not deformed) for j in mechanism.joints)
     witness = kept[0] if kept else None
     blocked = None
-    if witness is None and fix:
-        free = general_loop.joint_sets(mechanism,
-                                       general_loop.rigid_values(mechanism, loop, {})[0])
+    if witness is None and fix:  # the unfixed sets, from the same configurations
+        free = general_loop.joint_sets(mechanism, inside)
         name = next((q for q, v in fix.items() if not free[q].contains(v, 1e-9)), "")
         blocked = (name, free[name] if name else None)
     return Solution(mechanism, witness is not None, 0 if witness else None, results, witness,
