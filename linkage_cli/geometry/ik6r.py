@@ -279,36 +279,41 @@ def _errors(bs: np.ndarray, t: np.ndarray) -> np.ndarray:
     return np.max(np.abs(_chain(bs, t, 6) - np.eye(4)), axis=(1, 2))
 
 
+def closure_twists(bs: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The closure error and its Jacobian for loops ``Rx(t1) B1 ... Rx(tn) Bn = I``
+    (bs (N, n, 4, 4), t (N, n)): the error of P = [R, p] is ``(w, p)`` with ``[w] =
+    (R - R^T) / 2``; joint k turns about the axis u_k through o_k (its frame's x axis and
+    origin), so its column is ``(u_k, u_k x (p - o_k))``.  Shapes (N, 6), (N, 6, n)."""
+    m = np.broadcast_to(np.eye(4), (len(t), 4, 4))
+    axes, origins = [], []
+    for k in range(t.shape[1]):
+        axes.append(m[:, :3, 0])
+        origins.append(m[:, :3, 3])
+        m = m @ rx(t[:, k]) @ bs[:, k]
+    r, p = m[:, :3, :3], m[:, :3, 3]
+    error = np.concatenate([0.5 * np.stack([r[:, 2, 1] - r[:, 1, 2], r[:, 0, 2] - r[:, 2, 0],
+                                            r[:, 1, 0] - r[:, 0, 1]], axis=1), p], axis=1)
+    u, o = np.stack(axes, axis=1), np.stack(origins, axis=1)  # (N, n, 3)
+    jac = np.concatenate([u, np.cross(u, p[:, None] - o)], axis=2).transpose(0, 2, 1)
+    return error, jac
+
+
 def _polish(bs: np.ndarray, t: np.ndarray, steps: int) -> np.ndarray:
     """Gauss-Newton on the closure of every configuration t (N, 6) of its loop (bs,
-    (N, 6, 4, 4)): the error of P = [R, p] is ``(w, p)`` with ``[w] = (R - R^T) / 2``;
-    joint k turns about the axis u_k through o_k (its frame's x axis and origin), so
-    ``dw = u_k dt_k`` and ``dp = u_k x (p - o_k) dt_k``; damped least-squares steps
-    (the loop may sit at a fold)."""
+    (N, 6, 4, 4); ``closure_twists``), damped least-squares steps (the loop may sit at a
+    fold); a row stops when it closes, or after three steps when it is HOPELESS."""
     t = np.array(t, dtype=float)
     active = np.arange(len(t))  # rows still moving: not yet closed, not hopeless
     for step_number in range(steps):
         if not len(active):
             break
-        ta, ba = t[active], bs[active]
-        m = np.broadcast_to(np.eye(4), (len(ta), 4, 4))
-        axes, origins = [], []
-        for k in range(6):
-            axes.append(m[:, :3, 0])
-            origins.append(m[:, :3, 3])
-            m = m @ rx(ta[:, k]) @ ba[:, k]
-        r, p = m[:, :3, :3], m[:, :3, 3]
-        error = np.concatenate([0.5 * np.stack([r[:, 2, 1] - r[:, 1, 2], r[:, 0, 2] - r[:, 2, 0],
-                                                r[:, 1, 0] - r[:, 0, 1]], axis=1), p], axis=1)
+        error, jac = closure_twists(bs[active], t[active])
         size = np.max(np.abs(error), axis=1)
         moving = (size > 1e-15) & ((size < HOPELESS) | (step_number < 3))
-        active, ta, ba, error = active[moving], ta[moving], ba[moving], error[moving]
-        u = np.stack(axes, axis=1)[moving]
-        o = np.stack(origins, axis=1)[moving]  # (N, 6, 3)
-        jac = np.concatenate([u, np.cross(u, p[moving][:, None] - o)], axis=2).transpose(0, 2, 1)
+        active, error, jac = active[moving], error[moving], jac[moving]
         normal = np.swapaxes(jac, 1, 2) @ jac + 1e-14 * np.eye(6)
         step = np.linalg.solve(normal, np.einsum("nji,nj->ni", jac, error)[..., None])[..., 0]
-        t[active] = ta - step
+        t[active] = t[active] - step
     return np.remainder(t, 2.0 * math.pi)
 
 

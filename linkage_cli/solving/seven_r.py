@@ -104,22 +104,12 @@ def _sweep_points(domain: ArcSet) -> list[float]:
 
 
 def _closure_jacobian(b, joints, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(error (6), Jacobian (6, 7)) of the loop's closure at joint values q: the error
-    of P = [R, p] is ``(w, p)``, ``[w] = (R - R^T) / 2``; column k is joint k's twist
-    ``s_k (u_k, u_k x (p - o_k))``."""
-    m = np.eye(4)
-    axes, origins = [], []
-    for k, (_, s, c) in enumerate(joints):
-        axes.append(m[:3, 0].copy())
-        origins.append(m[:3, 3].copy())
-        m = m @ ik6r.rx(s * q[k] + c) @ b[k]
-    r, p = m[:3, :3], m[:3, 3]
-    error = np.concatenate([0.5 * np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0],
-                                            r[1, 0] - r[0, 1]]), p])
-    u, o = np.array(axes), np.array(origins)
+    """(error (6), Jacobian (6, 7)) of the loop's closure at joint values q
+    (``ik6r.closure_twists`` at t_k = s_k q_k + c_k, column k times s_k)."""
     signs = np.array([s for _, s, _ in joints], dtype=float)
-    jac = (np.concatenate([u, np.cross(u, p - o)], axis=1) * signs[:, None]).T
-    return error, jac
+    consts = np.array([c for _, _, c in joints])
+    error, jac = ik6r.closure_twists(b[None], (signs * q + consts)[None])
+    return error[0], jac[0] * signs
 
 
 def _fold_distance(b, joints, j: int, q: np.ndarray) -> float:
