@@ -6,11 +6,9 @@ job, 3 undecided (neither a verified configuration nor a proof of impossibility)
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import sys
-import traceback
 from pathlib import Path
 
 import click
@@ -33,6 +31,8 @@ def _error(message: str, debug: bool, file: str = "") -> dict:
     """One unwrapped line on stderr (editors and CI read ``file ... line``), the traceback
     first with ``--debug``; the document of a file that could not be solved."""
     if debug:
+        import traceback
+
         click.echo(traceback.format_exc(), err=True)
     click.echo(f"error: {message}", err=True)
     return {"file": file, "error": message}
@@ -173,6 +173,8 @@ def solve(files: tuple[str, ...], as_json: bool, units: str | None, fixes: tuple
         codes.append(code)
         documents.append(document)
     if as_json and (len(files) > 1 or documents[0] is not None):
+        import json
+
         click.echo(json.dumps(documents[0] if len(files) == 1 else documents, indent=2,
                               ensure_ascii=False))
     sys.exit(next((c for c in (2, 3, 1) if c in codes), 0))
@@ -368,6 +370,8 @@ def check(paths: tuple[str, ...], as_json: bool, junit: str | None, jobs: int | 
             progress.stop()
     failed = [r for r in results if not r.passed]
     if as_json:
+        import json
+
         click.echo(json.dumps({
             "files": [r.to_json() for r in results],
             "passed": len(results) - len(failed),

@@ -10,7 +10,6 @@ whole tree, and every key's check sits beside the key it checks, with its line.
 
 from __future__ import annotations
 
-import difflib
 import math
 import re
 from pathlib import Path
@@ -129,6 +128,8 @@ def _refuse(file: str, problem: str, mark, hint: str = "") -> MechanismFileError
 
 def suggest(word: str, choices) -> str:
     """``did you mean 'x'?`` for the nearest choice (short names like t1/t2 differ by 0.5)."""
+    import difflib
+
     close = difflib.get_close_matches(word, list(choices), n=1, cutoff=0.5)
     return f"did you mean {close[0]!r}?" if close else ""
 
