@@ -5,9 +5,10 @@ description: >
   length 1.526), each twist 180 degrees minus the tetrahedral bond angle
   (109.5 degrees: 1.911135530933790887 rad).  The neighbouring axes meet at
   the atoms, so the ring is solved through slightly deformed rings, each
-  configuration then taken onto the true one and checked there (the sets
-  say "exact": false: tested complete, not proved).  Every torsion ranges
-  over [-104.6, 104.6] degrees.
+  configuration then taken onto the true one and checked there.  Every
+  torsion ranges over [-104.6, 104.6] degrees; the sets are tested, not
+  proved ("proved": false), so the checks below ask only what a verified
+  configuration proves: that the torsions reach given values.
 joints:
   w1: {display: signed}
   w2: {display: signed}
@@ -30,5 +31,5 @@ expect:
   assembles: true
   witness: true
   joints:
-    w1: {within: [-104.7, 104.7]}
-    w4: {within: [-104.7, 104.7]}
+    w1: {reaches: 60}
+    w4: {reaches: -100}

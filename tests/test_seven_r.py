@@ -48,7 +48,33 @@ def test_the_shipped_7r_has_one_degree_of_freedom_and_a_closing_witness():
     mech, solution = solved("spatial-7r-loop")
     assert solution.assembles and solution.mobility == 1
     assert closure_residual(mech, solution.witness) < 1e-10
-    assert all(r.exact and len(r.feasible) == 1 for r in solution.joints)
+    assert all(len(r.feasible) == 1 for r in solution.joints)
+    # found by sweeps: tested, not proved, and said so
+    assert all(r.tested and not r.exact for r in solution.joints)
+    assert "sweep" in solution.tested
+
+
+def test_a_7r_that_closes_nowhere_inside_its_limits_is_undecided_not_no():
+    """The shipped 7R with q1 held to [10, 20] (its set is [73.65, 140.7]): nothing is
+    found, and a sweep that finds nothing proves nothing; limits stand as the sets."""
+    from linkage_cli.solving.solver import solve
+
+    text = (EXAMPLES / "spatial-7r-loop.yaml").read_text().replace(
+        "q1: {limits: [40, 160]}", "q1: {limits: [10, 20]}")
+    mech = spec.loads(text, "narrow-7r.yaml")
+    solution = solve(mech)
+    assert not solution.assembles and solution.undecided and solution.witness is None
+    assert "can miss" in solution.undecided
+    assert all(r.feasible == r.joint.limits and not r.exact for r in solution.joints)
+
+
+def test_a_fixed_7r_is_a_rigid_6r_and_proves_its_no():
+    """With q1 fixed outside its set, the 6R left is solved exactly: a proved no."""
+    from linkage_cli.solving.solver import solve
+
+    mech, _ = solved("spatial-7r-loop")
+    solution = solve(mech, {"q1": math.radians(60)})
+    assert not solution.assembles and not solution.undecided and not solution.tested
 
 
 @pytest.mark.parametrize("q", ["q1"])

@@ -99,7 +99,7 @@ def evaluate(mechanism: Mechanism, solution) -> list[AssertionResult]:
         passed, measured = judge(item, result, solution, units)
         measured_value = None if solution.undecided else {
             "feasible": pieces(result.feasible) if solution.assembles else [],
-            "exact": result.exact}
+            "exact": result.exact, "proved": not result.tested}
         results.append(AssertionResult(f"joints.{item.joint}.{item.kind}", passed,
                                        _expected_text(item, joint, units), measured, item.line,
                                        _value(item.value), measured_value))
@@ -141,7 +141,11 @@ def judge(item: JointExpectation, result, solution, units: str) -> tuple[bool, s
     with the joint fixed at v (a verified configuration, or a proof that none
     exists); ``covers`` and ``full: true`` fail when part of the asked set lies outside
     the enclosure, and are otherwise undecided: values between two verified ones are
-    reachable only along a continuous path, which an enclosure does not certify."""
+    reachable only along a continuous path, which an enclosure does not certify.
+
+    A tested set (``result.tested``: neither exact nor an enclosure) proves only its
+    verified values: ``within`` fails when one lies outside, ``reaches v`` is decided by
+    the verified values or the solve at v; everything else cannot be decided."""
     from .report import format_angle, format_set
 
     joint = result.joint
@@ -151,6 +155,8 @@ def judge(item: JointExpectation, result, solution, units: str) -> tuple[bool, s
     shown = format_set(feasible, joint, units)
     if result.exact or not solution.assembles:  # an exact set, or proved empty
         return _holds(item, feasible), shown
+    if result.tested:
+        return _judge_tested(item, result, solution, units, f"tested set {shown}")
     shown = f"enclosure {shown}"
     if item.kind == "within":
         if covers(item.value, feasible):
@@ -176,6 +182,28 @@ def judge(item: JointExpectation, result, solution, units: str) -> tuple[bool, s
         return False, shown
     return False, UNDECIDED + (f"the asked values lie inside the {shown}, but the enclosure does "
                                "not certify that a continuous motion reaches all of them")
+
+
+def _judge_tested(item: JointExpectation, result, solution, units: str, shown: str
+                  ) -> tuple[bool, str]:
+    """``judge`` on a tested set: only verified configurations (and, for ``reaches``,
+    the solve with the joint fixed) prove anything."""
+    from .report import format_angle
+
+    joint = result.joint
+    verified = _verified_values(solution, joint.name)
+    if solution.witness and joint.name in solution.witness:
+        verified.append(solution.witness[joint.name])
+    if item.kind == "within":
+        outside = [v for v in verified if not item.value.contains(v, SET_ATOL)]
+        if outside:
+            return False, f"{shown}; a verified configuration has {format_angle(outside[0], joint, units)}"
+    if item.kind == "reaches":
+        value = float(item.value)
+        if any(_angle_gap(v, value, joint.revolute) <= SET_ATOL for v in verified):
+            return True, f"a verified configuration at {format_angle(value, joint, units)}; {shown}"
+        return _reaches_by_fixing(solution, joint, value, units, shown)
+    return False, UNDECIDED + f"the {shown} was {solution.tested}"
 
 
 def _verified_values(solution, name: str) -> list[float]:

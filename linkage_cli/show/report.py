@@ -118,7 +118,8 @@ def solution_table(solution: Solution, units: str) -> Group:
         wval = format_angle(w[j.name], j, units) if w and j.name in w else "-"
         if j.name in solution.fixed:
             wval += " (fixed)"
-        reachable = format_set(r.feasible, j, units, 1e-9 if r.exact else ENCLOSED_POINT)
+        reachable = format_set(r.feasible, j, units,
+                               1e-9 if r.exact or r.tested else ENCLOSED_POINT)
         table.add_row(Text(j.name), j.type, Text(limits), Text(reachable),
                       span(r, units), kind(r), Text(wval))
     lines = [table]
@@ -163,6 +164,10 @@ def solution_table(solution: Solution, units: str) -> Group:
             f"not exact: the fixed value is at a flat configuration, where the closed forms "
             f"are known to rounding only; solved with it widened by {solution.fix_widened_by:g} "
             "(radians, or a slider's unit): the other sets hold every configuration within that"))
+    elif solution.assembles and solution.tested:
+        vague = ", ".join(r.joint.name for r in solution.joints if r.tested)
+        lines.append(Text(f"not proved: {vague}: their sets were {solution.tested}. The "
+                          "witness is verified; the sets are tested, not proved", style="yellow"))
     elif solution.assembles and not all(r.exact for r in solution.joints):
         vague = ", ".join(r.joint.name for r in solution.joints if not r.exact)
         lines.append(Text(f"not exact: {vague} (a spatial loop solved through its spherical "
@@ -301,6 +306,7 @@ def solution_json(solution: Solution) -> dict:
             "feasible": pieces(r.feasible) if solution.assembles or solution.undecided else [],
             "full": bool(solution.assembles and r.feasible.is_full()),
             "exact": r.exact,
+            "proved": not r.tested,
             **_reached_fields(solution, j.name, r.feasible),
         })
     return {
@@ -308,6 +314,7 @@ def solution_json(solution: Solution) -> dict:
         "file": solution.mechanism.file,
         "assembles": None if solution.undecided else solution.assembles,
         **({"undecided": solution.undecided} if solution.undecided else {}),
+        **({"tested": solution.tested} if solution.tested else {}),
         "mobility": solution.mobility,
         "joints": joints,
         "auxiliary": [{"name": a,

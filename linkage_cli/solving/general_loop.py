@@ -105,10 +105,10 @@ def joint_sets(mechanism: Mechanism, kept: list[dict[str, float]]) -> dict[str, 
 
 
 def mobile_sets(mechanism: Mechanism, loop: Loop, fix: Mapping[str, float]
-                ) -> tuple[dict[str, ArcSet], list[dict[str, float]], dict[str, bool]]:
+                ) -> tuple[dict[str, ArcSet], list[dict[str, float]], str]:
     """A 7R loop's sets under every limit (``seven_r``), verified configurations in
-    them and whether each set is exact; with a fixed joint, the rigid 6R left at its
-    value (its configurations)."""
+    them and why they are tested, not proved ("" when proved); with a fixed joint, the
+    rigid 6R left at its value (its configurations: proved unless deformed)."""
     from . import seven_r
 
     b, joints = loop_form(loop)
@@ -118,7 +118,7 @@ def mobile_sets(mechanism: Mechanism, loop: Loop, fix: Mapping[str, float]
         (first, value), *_ = fix.items()
         found = seven_r.cut_values(b, joints, names.index(first), [value])[0]
         kept = admitted(mechanism, [dict(zip(names, map(float, q))) for q in found], fix)
-        exact = not seven_r.deformed(b, joints)
-        return joint_sets(mechanism, kept), kept, dict.fromkeys(names, exact)
-    sets, configurations, exact = seven_r.sets_of(b, joints, limits)
-    return sets, [dict(zip(names, map(float, q))) for q in configurations], exact
+        return (joint_sets(mechanism, kept), kept,
+                seven_r.DEFORMED if seven_r.deformed(b, joints) else "")
+    sets, configurations, tested = seven_r.sets_of(b, joints, limits)
+    return sets, [dict(zip(names, map(float, q))) for q in configurations], tested

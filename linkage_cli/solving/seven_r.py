@@ -275,15 +275,24 @@ def deformed(b, joints) -> bool:
     return ik6r.solve_poses(bs[None])[0].deformed
 
 
+#: why a 7R loop's sets are tested, not proved (``sets_of``)
+SWEPT = (f"found by a sweep of each joint ({SWEEP} values per turn), every end refined and "
+         "verified: a piece of the motion narrower than one step of every sweep would be missed")
+#: and why, besides, a loop solved through deformed loops is (``deformed``)
+DEFORMED = ("solved through slightly deformed loops (neighbouring axes all meet): a "
+            "configuration lost in the deformation would not be seen")
+
+
 def sets_of(b, joints, limits: Mapping[str, ArcSet]
-            ) -> tuple[dict[str, ArcSet], list, dict[str, bool]]:
+            ) -> tuple[dict[str, ArcSet], list, str]:
     """Every joint's set under every limit, verified configurations in them, and
     whether each set is exact (the module docstring; every joint's sweeps, bisections
     and tests in shared batches).  Then every feasible configuration met on the way is
     checked against every set: a value a set misses (a piece of the curve narrower than
     a sweep step of that joint, seen by another joint's sweep) is swept finer round it.
-    A set is not exact where the loop had to be deformed (``deformed``: its solves are
-    tested complete, not proved) or a fold of its joint could not be refined."""
+    The sets are tested, not proved complete, and the reason (``SWEPT``, with
+    ``DEFORMED`` where the loop had to be deformed and the joints whose folds could not
+    be refined, known to FOLD_BRACKET) is returned with them."""
     names = [name for name, _, _ in joints]
     arcsets = [limits[q] for q in names]
     hits = limit_hits(b, joints, arcsets)
@@ -331,6 +340,8 @@ def sets_of(b, joints, limits: Mapping[str, ArcSet]
             configurations += configs or [missed[0]]
             missed = missed[~_in_set(missed[:, j], result)]
         sets[name] = result
-    bent = deformed(b, joints)
-    exact = {name: not bent and j not in unrefined for j, name in enumerate(names)}
-    return sets, configurations, exact
+    reasons = [SWEPT] + ([DEFORMED] if deformed(b, joints) else [])
+    if unrefined:
+        reasons.append("the folds of " + ", ".join(names[j] for j in sorted(unrefined))
+                       + f" are known to {FOLD_BRACKET:g} rad")
+    return sets, configurations, "; ".join(reasons)

@@ -37,7 +37,12 @@ if TYPE_CHECKING:
 class JointResult:
     joint: Joint
     feasible: ArcSet | IntervalSet
+    #: the set is exact; false: an outer enclosure (nothing reachable left out), unless
+    #: ``tested``
     exact: bool = True
+    #: found by tests that can miss a narrow piece (``Solution.tested`` says which):
+    #: neither exact nor an enclosure; only its verified configurations are proved
+    tested: bool = False
 
 
 @dataclass(frozen=True)
@@ -74,6 +79,8 @@ class Solution:
     #: why neither a witness nor a proof of impossibility was found (exit 3), or ""; the
     #: sets are then outer enclosures (nothing feasible left out), not a proof of anything
     undecided: str = ""
+    #: why the ``tested`` sets are tested, not proved complete (general loops), or ""
+    tested: str = ""
 
 
 def solve(mechanism: Mechanism, fix: Mapping[str, float] | None = None,
@@ -143,15 +150,19 @@ def _solve_whole(mechanism: Mechanism, loop: Loop, fix: dict[str, float],
                  precision: float) -> Solution:
     """A spatial loop triangulation cannot reduce (``general_loop``): six revolute
     joints solved whole, every closing configuration an isolated one (mobility 0);
-    the sets exact unless the loop had to be deformed."""
-    from . import general_loop
+    the sets exact unless the loop had to be deformed (then tested, not proved)."""
+    from . import general_loop, seven_r
 
     if len(loop.joints) == 7:
         return _solve_seven(mechanism, loop, fix, precision)
     inside, deformed = general_loop.rigid_values(mechanism, loop)
     kept = general_loop.admitted(mechanism, inside, fix)
+    tested = seven_r.DEFORMED if deformed else ""
+    if not kept and tested:
+        return _not_found(mechanism, fix, precision, tested)
     sets = general_loop.joint_sets(mechanism, kept)
-    results = tuple(JointResult(j, sets[j.name], not deformed) for j in mechanism.joints)
+    results = tuple(JointResult(j, sets[j.name], not tested, bool(tested))
+                    for j in mechanism.joints)
     witness = kept[0] if kept else None
     blocked = None
     if witness is None and fix:  # the unfixed sets, from the same configurations
@@ -160,25 +171,39 @@ def _solve_whole(mechanism: Mechanism, loop: Loop, fix: dict[str, float],
         blocked = (name, free[name] if name else None)
     return Solution(mechanism, witness is not None, 0 if witness else None, results, witness,
                     residuals(mechanism, witness)[0] if witness else None, precision, 0.0,
-                    fix, blocked, isolated=tuple(kept))
+                    fix, blocked, isolated=tuple(kept), tested=tested)
 
 
 def _solve_seven(mechanism: Mechanism, loop: Loop, fix: dict[str, float],
                  precision: float) -> Solution:
     """A loop of seven revolute joints (``seven_r``): one degree of freedom, every set
-    under every limit; with a joint fixed, the rigid loop left."""
+    under every limit (tested, not proved); with a joint fixed, the rigid loop left."""
     from . import general_loop
 
-    sets, configurations, exact = general_loop.mobile_sets(mechanism, loop, fix)
+    sets, configurations, tested = general_loop.mobile_sets(mechanism, loop, fix)
+    if not configurations and tested:
+        return _not_found(mechanism, fix, precision, tested)
     witness = configurations[0] if configurations else None
-    results = tuple(JointResult(j, sets[j.name], exact[j.name]) for j in mechanism.joints)
+    results = tuple(JointResult(j, sets[j.name], not tested, bool(tested))
+                    for j in mechanism.joints)
     mobility = None
     if witness is not None:
         free = [j.name for j in mechanism.joints if j.name not in fix]
         mobility = max(len(free) - closure_rank(mechanism, witness, free), 0)
     return Solution(mechanism, witness is not None, mobility, results, witness,
                     residuals(mechanism, witness)[0] if witness else None, precision, 0.0,
-                    fix, None, isolated=tuple(configurations) if fix else ())
+                    fix, None, isolated=tuple(configurations) if fix else (), tested=tested)
+
+
+def _not_found(mechanism: Mechanism, fix: dict[str, float], precision: float,
+               tested: str) -> Solution:
+    """Undecided (exit 3): tests that can miss a narrow piece found no configuration,
+    which proves nothing; each joint's limits (its fixed value) stand as its enclosure."""
+    results = tuple(JointResult(j, type(j.limits).point(fix[j.name]) if j.name in fix
+                                else j.limits, False) for j in mechanism.joints)
+    return Solution(mechanism, False, None, results, None, None, precision, 0.0, fix,
+                    undecided="no closing configuration was found, and the search that "
+                              f"found none can miss one: its sets were {tested}")
 
 
 @dataclass

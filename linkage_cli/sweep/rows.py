@@ -6,7 +6,8 @@ units), ``assembles`` (true, false, or empty when undecided or in error),
 ``undecided:``), then per joint ``JOINT.full``, ``JOINT.span`` (the total measure of
 its set, file units; 0 for isolated values), ``JOINT.arcs`` (its set as JSON text,
 ``[[lo, hi], ...]`` in file units, ``null`` for an unbounded end) and
-``JOINT.exact``, and last ``seconds`` (the solve's time).
+``JOINT.exact`` and ``JOINT.proved`` (false for a set that is tested, not proved),
+and last ``seconds`` (the solve's time).
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from ..solving import budget
 #: the columns that are not parameters or joints
 FIRST = ("variant",)
 VERDICT = ("assembles", "mobility", "error")
-JOINT_FIELDS = ("full", "span", "arcs", "exact")
+JOINT_FIELDS = ("full", "span", "arcs", "exact", "proved")
 LAST = ("seconds",)
 
 
@@ -39,7 +40,8 @@ def arrow_schema(paths: list[str], joints: list[str]):
 
     types = {"variant": pa.int64(), "assembles": pa.bool_(), "mobility": pa.int64(),
              "error": pa.string(), "seconds": pa.float64()}
-    kinds = {"full": pa.bool_(), "span": pa.float64(), "arcs": pa.string(), "exact": pa.bool_()}
+    kinds = {"full": pa.bool_(), "span": pa.float64(), "arcs": pa.string(), "exact": pa.bool_(),
+             "proved": pa.bool_()}
     fields = []
     for name in columns(paths, joints):
         field = name.rpartition(".")[2]
@@ -95,7 +97,7 @@ def _solution_fields(mechanism: Mechanism, solution) -> dict:
         name = joint.name
         if not known:
             fields.update({f"{name}.full": False, f"{name}.span": 0.0, f"{name}.arcs": "[]",
-                           f"{name}.exact": True})
+                           f"{name}.exact": True, f"{name}.proved": True})
             continue
         isolated = report.kind(result) == "isolated values"
         fields[f"{name}.full"] = bool(solution.assembles and feasible.is_full())
@@ -105,6 +107,7 @@ def _solution_fields(mechanism: Mechanism, solution) -> dict:
             [None if math.isinf(v) else report.to_units(v, joint, mechanism.units)
              for v in piece] for piece in feasible])
         fields[f"{name}.exact"] = bool(result.exact)
+        fields[f"{name}.proved"] = not result.tested
     return fields
 
 

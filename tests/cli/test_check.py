@@ -266,3 +266,38 @@ def test_a_worker_that_dies_or_overruns_is_replaced_and_its_file_fails_alone(des
                                           "timed out after 1 s", "",
                                           "the checking process died", ""]
     assert [r.passed for r in results] == [False, True, False, True, False, True]
+
+
+def test_a_tested_set_decides_only_what_verified_configurations_prove(tmp_path):
+    """The shipped 7R's sets come from sweeps (tested, not proved).  q1's set is
+    [73.65, 140.7] within stops [40, 160]: ``within`` and ``covers`` that an exact set
+    would pass cannot be decided; ``within`` that the witness breaks fails as proved;
+    ``reaches 60`` fails as proved (fixing q1 there leaves a 6R solved exactly) and
+    ``reaches 100`` passes.  Least squares agrees on 60 and 100."""
+    import math
+    from pathlib import Path
+
+    import numpy as np
+
+    from linkage_cli.mechanism import spec
+    from linkage_cli.show.check import UNDECIDED, check_file
+
+    from ..oracles.mechanism import solutions
+
+    source = Path(__file__).resolve().parents[2] / "mechanisms" / "spatial-7r-loop.yaml"
+    text = source.read_text()
+    assert "q1: {reaches: 100}" in text
+    verdicts = {}
+    for claim in ("within: [73, 141]", "covers: [80, 130]", "within: [0, 10]",
+                  "reaches: 60", "reaches: 100"):
+        wrong = tmp_path / "claim.yaml"
+        wrong.write_text(text.replace("q1: {reaches: 100}", "q1: {%s}" % claim))
+        (assertion,) = [a for a in check_file(str(wrong)).assertions if a.name.startswith("joints.q1")]
+        verdicts[claim] = ("pass" if assertion.passed else
+                           "undecided" if assertion.measured.startswith(UNDECIDED) else "fail")
+    assert verdicts == {"within: [73, 141]": "undecided", "covers: [80, 130]": "undecided",
+                        "within: [0, 10]": "fail", "reaches: 60": "fail", "reaches: 100": "pass"}
+    mech = spec.load(source)
+    rng = np.random.default_rng(3)
+    assert solutions(mech, rng, starts=12, fixed={"q1": math.radians(100)}, tol=1e-10)
+    assert not solutions(mech, rng, starts=12, fixed={"q1": math.radians(60)}, tol=1e-10)

@@ -44,7 +44,7 @@ def test_json_follows_the_contract():
     assert doc["assembles"] is True and doc["mobility"] == 2 and doc["auxiliary"] == []
     assert doc["residual"] < 1e-9 and doc["precision"] == 1e-9
     for joint in doc["joints"]:
-        assert set(joint) == {"name", "type", "limits", "feasible", "full", "exact"}
+        assert set(joint) == {"name", "type", "limits", "feasible", "full", "exact", "proved"}
         assert joint["limits"] == [[0.0, TAU]]
         arcs = joint["feasible"]
         assert arcs == sorted(arcs)

@@ -54,7 +54,7 @@ def test_a_grid_sweep_writes_one_row_a_variant_with_the_documented_columns(tmp_p
     joints = ["crank", "elbow", "wrist", "rocker"]
     assert table.column_names == ["variant", COUPLER, ROCKER, "assembles", "mobility", "error",
                                   *[f"{j}.{f}" for j in joints
-                                    for f in ("full", "span", "arcs", "exact")], "seconds"]
+                                    for f in ("full", "span", "arcs", "exact", "proved")], "seconds"]
     got = table.to_pylist()
     assert [(r[COUPLER], r[ROCKER]) for r in got] == [
         (a, b) for a in (4.0, 4.5, 5.0) for b in (3.0, 4.0)]
