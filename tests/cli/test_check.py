@@ -291,7 +291,7 @@ def test_a_tested_set_decides_only_what_verified_configurations_prove(tmp_path):
     for claim in ("within: [73, 141]", "covers: [80, 130]", "within: [0, 10]",
                   "reaches: 60", "reaches: 100"):
         wrong = tmp_path / "claim.yaml"
-        wrong.write_text(text.replace("q1: {reaches: 100}", "q1: {%s}" % claim))
+        wrong.write_text(text.replace("q1: {reaches: 100}", "q1: {" + claim + "}"))
         (assertion,) = [a for a in check_file(str(wrong)).assertions if a.name.startswith("joints.q1")]
         verdicts[claim] = ("pass" if assertion.passed else
                            "undecided" if assertion.measured.startswith(UNDECIDED) else "fail")
