@@ -61,6 +61,10 @@ DEFORMATIONS = 2
 #: a candidate whose closure error is still above this after three Newton steps is
 #: dropped from polishing (it will not close)
 HOPELESS = 1e-2
+#: two real roots x3 of one pose this close (relative) are a double root: the pose is
+#: solved again from its second joint on, and from its third if that has one too
+#: (``solve_poses``)
+REPEATED = 1e-6
 #: a pencil whose matrix at a random x3 has a singular value below this (relative to
 #: its largest) is singular
 SINGULAR = 1e-9
@@ -221,6 +225,15 @@ def _roots(m: np.ndarray, loose: bool):
     return pose, x[pose, which].real, vectors[pose, :12, which]
 
 
+def _repeated(pose: np.ndarray, x3: np.ndarray) -> np.ndarray:
+    """The poses with two real roots x3 within REPEATED of each other: there the
+    eigenvectors of the double root mix two solutions, and their ratios are neither."""
+    order = np.lexsort((x3, pose))
+    pose, x3 = pose[order], x3[order]
+    close = (pose[1:] == pose[:-1]) & (np.abs(np.diff(x3)) <= REPEATED * (1.0 + np.abs(x3[1:])))
+    return np.unique(pose[1:][close])
+
+
 def _ratio(v: np.ndarray, lower, upper) -> np.ndarray:
     lo, hi = v[:, lower], v[:, upper]
     return (np.sum(np.conj(lo) * hi, axis=1) / np.maximum(np.sum(np.abs(lo) ** 2, axis=1),
@@ -236,7 +249,7 @@ _X5_HIGH = [i * 3 + j + 1 for i in range(4) for j in range(2)]
 def _candidates(bs: np.ndarray, shifts, loose: bool):
     """(pose index, joint values t1..t6) from each nearly real root of each pose's loop
     (bs: (P, 6, 4, 4)), not polished; poses whose pencil is singular are left out, and
-    their indices returned."""
+    their indices returned; and the poses with a repeated root (``_repeated``)."""
     left = _left_coefficients(bs)
     q, q0 = _right_coefficients(bs)
     u, sv, vt = np.linalg.svd(q)
@@ -252,6 +265,7 @@ def _candidates(bs: np.ndarray, shifts, loose: bool):
     m, poses, bad = m[~singular], poses[~singular], poses[singular]
     pose, x3, v = _roots(m, loose)
     pose = poses[pose]
+    repeated = _repeated(pose, x3)
     x4, x5 = _ratio(v, _X4_LOW, _X4_HIGH), _ratio(v, _X5_LOW, _X5_HIGH)
     t3, t4, t5 = (phi + 2.0 * np.arctan(x) for phi, x in zip(shifts, (x3, x4, x5)))
     lhs = np.einsum("nabcq,na,nb,nc->nq", left[pose], _basis(t3), _basis(t4), _basis(t5),
@@ -263,7 +277,7 @@ def _candidates(bs: np.ndarray, shifts, loose: bool):
                   t3, t4, t5, np.zeros(len(pose))], axis=1)
     rest = inverse(_chain(bs[pose], t, 5)) @ inverse(bs[pose, 5])  # Rx(t6)
     t[:, 5] = np.arctan2(rest[:, 2, 1], rest[:, 1, 1])
-    return pose, t, bad
+    return pose, t, bad, repeated
 
 
 def _chain(bs: np.ndarray, t: np.ndarray, count: int) -> np.ndarray:
@@ -339,12 +353,19 @@ def solve_poses(bs, seed: int = 1, scale: float | None = None) -> list[Solutions
         bs[..., :3, 3] /= scale
     rng = np.random.default_rng(seed)
     shifts = rng.uniform(0.0, 2.0 * math.pi, 3)
-    pose, t, bad = _candidates(bs, shifts, loose=False)
+    pose, t, bad, repeated = _candidates(bs, shifts, loose=False)
     t = _polish(bs[pose], t, 12)
     poses, found = [pose], [t]
+    for turn in (1, 2):  # a double root: the loop from joint 1 + turn, while one remains
+        if not len(repeated):
+            break
+        sub, t, _, again = _candidates(np.roll(bs[repeated], -turn, axis=1), shifts, loose=False)
+        poses.append(repeated[sub])
+        found.append(_polish(bs[repeated[sub]], np.roll(t, turn, axis=1), 12))
+        repeated = repeated[again]
     for _ in range(DEFORMATIONS if len(bad) else 0):  # singular pencils: deformed, true Newton
         moved = bs[bad] + _moves(rng, 6)
-        sub, t, _ = _candidates(moved, rng.uniform(0.0, 2.0 * math.pi, 3), loose=True)
+        sub, t, _, _ = _candidates(moved, rng.uniform(0.0, 2.0 * math.pi, 3), loose=True)
         poses.append(bad[sub])
         found.append(_polish(bs[bad[sub]], t, 15))
     pose, t = np.concatenate(poses), np.concatenate(found)

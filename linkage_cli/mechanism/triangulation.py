@@ -220,10 +220,10 @@ def triangulate(loop: Loop, names: tuple[str, str, str]) -> Triangulated:
             f"loop '{loop.name}' (line {loop.line}) is not triangulable: {count} translations "
             f"(lengths and offsets) remain after merging those that can be merged ({left}); "
             "a joint between twists separates each pair. The exact method needs at most three, "
-            "which make a triangle; a mechanism that is one loop of six or seven revolute "
-            "joints is solved whole instead, but such a loop sharing joints with other loops, "
-            "or one of four, five or eight or more joints (a Bennett linkage), is not solved "
-            "yet")
+            "which make a triangle; a mechanism that is one loop of four to seven revolute "
+            "joints is solved whole instead (a general 6R or 7R, or an overconstrained loop "
+            "that moves: Bennett's, Goldberg's, Bricard's), but such a loop sharing joints "
+            "with other loops, or one of eight or more joints, is not solved yet")
     if count == 0:  # the translations cancel: a spherical loop
         return Triangulated((normalize([Factor(s.axis, s.terms, s.const) for s in steps]),),
                             (), (), ())

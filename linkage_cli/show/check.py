@@ -203,7 +203,7 @@ def _judge_tested(item: JointExpectation, result, solution, units: str, shown: s
         if any(_angle_gap(v, value, joint.revolute) <= SET_ATOL for v in verified):
             return True, f"a verified configuration at {format_angle(value, joint, units)}; {shown}"
         return _reaches_by_fixing(solution, joint, value, units, shown)
-    return False, UNDECIDED + f"the {shown} was {solution.tested}"
+    return False, UNDECIDED + f"the {shown} comes from {solution.tested}"
 
 
 def _verified_values(solution, name: str) -> list[float]:

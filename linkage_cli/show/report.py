@@ -166,7 +166,7 @@ def solution_table(solution: Solution, units: str) -> Group:
             "(radians, or a slider's unit): the other sets hold every configuration within that"))
     elif solution.assembles and solution.tested:
         vague = ", ".join(r.joint.name for r in solution.joints if r.tested)
-        lines.append(Text(f"not proved: {vague}: their sets were {solution.tested}. The "
+        lines.append(Text(f"not proved: {vague}: their sets come from {solution.tested}. The "
                           "witness is verified; the sets are tested, not proved", style="yellow"))
     elif solution.assembles and not all(r.exact for r in solution.joints):
         vague = ", ".join(r.joint.name for r in solution.joints if not r.exact)

@@ -1,12 +1,14 @@
-"""A spatial loop that triangulation cannot reduce: six or seven revolute joints, whole.
+"""A spatial loop that triangulation cannot reduce: four to seven revolute joints, whole.
 
 A loop of six revolute joints whose translations do not merge to three (a general
 6R, as a robot arm's inverse kinematics closed on itself) is rigid: its closing
 configurations are isolated, at most 16.  ``ik6r`` finds them all from one
 eigenvalue problem; each is checked by the loop's 4x4 product.  A joint's set is
 then its values in the configurations inside every limit, and every such
-configuration is an isolated configuration of the mechanism.  A loop of seven
-(one degree of freedom) is cut at one joint into such problems (``seven_r``).
+configuration is an isolated configuration of the mechanism.  A 6R whose closure
+loses rank at them moves (Bricard's), as do a general 7R and the overconstrained
+4R and 5R loops that close at all (Bennett's, Goldberg's): one degree of freedom,
+cut at one joint into such problems (``mobile_loop``).
 
 The loop ``... Rx(s_k q_k + c_k) F_k ...`` (F_k the constant factors after joint
 k) is written ``Rx(t_1) B_1 ... Rx(t_6) B_6 = I`` from its first joint on, with
@@ -32,14 +34,14 @@ FIXED = 1e-9
 
 
 def general_loop(mechanism: Mechanism) -> Loop | None:
-    """The mechanism's loop when it is one spatial loop of six or seven revolute joints
-    that triangulation cannot reduce, else None."""
+    """The mechanism's loop when it is one spatial loop of four to seven revolute
+    joints that triangulation cannot reduce, else None."""
     from ..mechanism.triangulation import triangulable
 
     if len(mechanism.loops) != 1:
         return None
     (loop,) = mechanism.loops
-    if (len(loop.joints) not in (6, 7) or loop.spherical or is_planar(loop)
+    if (not 4 <= len(loop.joints) <= 7 or loop.spherical or is_planar(loop)
             or any(not mechanism.joint(q).revolute for q in loop.joints)):
         return None  # others: triangulation solves them or names what it cannot merge
     return None if triangulable(loop) else loop
@@ -73,21 +75,23 @@ def configurations(loop: Loop) -> tuple[list[dict[str, float]], bool]:
     return out, found.deformed
 
 
-def rigid_values(mechanism: Mechanism, loop: Loop) -> tuple[list[dict[str, float]], bool]:
-    """The 6R loop's configurations inside every limit, the best closing first, and
-    whether they were found by deformation.  A configuration where the loop's
-    Jacobian loses rank means the loop moves (an overconstrained loop, such as
-    Bricard's): refused, as the isolated values would not be its sets."""
+def rigid_values(mechanism: Mechanism, loop: Loop
+                 ) -> tuple[list[dict[str, float]], bool, bool]:
+    """The 6R loop's configurations inside every limit, the best closing first, whether
+    they were found by deformation, and whether the loop moves: its closure loses rank
+    (to 5) at a configuration, an overconstrained loop such as Bricard's (then the
+    isolated values are not its sets: ``mobile_sets``).  A closure of rank 4 or less
+    (two or more degrees of freedom) is refused."""
     found, deformed = configurations(loop)
-    for values in found:
-        if closure_rank(mechanism, values) < 6:
-            raise UnsupportedMechanism(
-                f"{mechanism.file}: loop '{loop.name}' (line {loop.line}) has six revolute "
-                "joints yet moves (its closure loses rank at a configuration): an "
-                "overconstrained loop such as Bricard's, which this version does not solve yet")
+    rank = min((closure_rank(mechanism, values) for values in found), default=6)
+    if rank < 5:
+        raise UnsupportedMechanism(
+            f"{mechanism.file}: loop '{loop.name}' (line {loop.line}) has six revolute "
+            f"joints and moves with {6 - rank} degrees of freedom at a closing "
+            "configuration; a general loop is solved with one degree of freedom at most")
     kept = admitted(mechanism, found, {})
     kept.sort(key=lambda v: residuals(mechanism, v)[1])  # the best closing first
-    return kept, deformed
+    return kept, deformed, rank == 5
 
 
 def admitted(mechanism: Mechanism, found: list[dict[str, float]], fix: Mapping[str, float]
@@ -106,19 +110,19 @@ def joint_sets(mechanism: Mechanism, kept: list[dict[str, float]]) -> dict[str, 
 
 def mobile_sets(mechanism: Mechanism, loop: Loop, fix: Mapping[str, float]
                 ) -> tuple[dict[str, ArcSet], list[dict[str, float]], str]:
-    """A 7R loop's sets under every limit (``seven_r``), verified configurations in
+    """A mobile loop's sets under every limit (``mobile_loop``), verified configurations in
     them and why they are tested, not proved ("" when proved); with a fixed joint, the
     rigid 6R left at its value (its configurations: proved unless deformed)."""
-    from . import seven_r
+    from . import mobile_loop
 
     b, joints = loop_form(loop)
     limits = {j.name: j.limits for j in mechanism.joints}
     names = [name for name, _, _ in joints]
     if fix:
         (first, value), *_ = fix.items()
-        found = seven_r.cut_values(b, joints, names.index(first), [value])[0]
+        found = mobile_loop.cut_values(b, joints, names.index(first), [value])[0]
         kept = admitted(mechanism, [dict(zip(names, map(float, q))) for q in found], fix)
         return (joint_sets(mechanism, kept), kept,
-                seven_r.DEFORMED if seven_r.deformed(b, joints) else "")
-    sets, configurations, tested = seven_r.sets_of(b, joints, limits)
+                mobile_loop.DEFORMED if mobile_loop.deformed(b, joints) else "")
+    sets, configurations, tested = mobile_loop.sets_of(b, joints, limits)
     return sets, [dict(zip(names, map(float, q))) for q in configurations], tested

@@ -79,7 +79,7 @@ class Solution:
     #: why neither a witness nor a proof of impossibility was found (exit 3), or ""; the
     #: sets are then outer enclosures (nothing feasible left out), not a proof of anything
     undecided: str = ""
-    #: why the ``tested`` sets are tested, not proved complete (general loops), or ""
+    #: what the ``tested`` sets come from, and why that is no proof (general loops), or ""
     tested: str = ""
 
 
@@ -148,16 +148,21 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
 
 def _solve_whole(mechanism: Mechanism, loop: Loop, fix: dict[str, float],
                  precision: float) -> Solution:
-    """A spatial loop triangulation cannot reduce (``general_loop``): six revolute
-    joints solved whole, every closing configuration an isolated one (mobility 0);
-    the sets exact unless the loop had to be deformed (then tested, not proved)."""
-    from . import general_loop, seven_r
+    """A spatial loop triangulation cannot reduce (``general_loop``).  Six revolute
+    joints are solved whole, every closing configuration an isolated one (mobility 0),
+    the sets exact unless the loop had to be deformed (then tested, not proved), unless
+    the loop moves; a loop that moves (Bricard's 6R), a general 7R, and the 4R and 5R
+    loops that close at all (overconstrained: Bennett's, Goldberg's) go to
+    ``_solve_mobile``."""
+    from . import general_loop, mobile_loop
 
-    if len(loop.joints) == 7:
-        return _solve_seven(mechanism, loop, fix, precision)
-    inside, deformed = general_loop.rigid_values(mechanism, loop)
+    if len(loop.joints) != 6:
+        return _solve_mobile(mechanism, loop, fix, precision)
+    inside, deformed, moves = general_loop.rigid_values(mechanism, loop)
+    if moves:
+        return _solve_mobile(mechanism, loop, fix, precision)
     kept = general_loop.admitted(mechanism, inside, fix)
-    tested = seven_r.DEFORMED if deformed else ""
+    tested = mobile_loop.DEFORMED if deformed else ""
     if not kept and tested:
         return _not_found(mechanism, fix, precision, tested)
     sets = general_loop.joint_sets(mechanism, kept)
@@ -174,22 +179,28 @@ def _solve_whole(mechanism: Mechanism, loop: Loop, fix: dict[str, float],
                     fix, blocked, isolated=tuple(kept), tested=tested)
 
 
-def _solve_seven(mechanism: Mechanism, loop: Loop, fix: dict[str, float],
-                 precision: float) -> Solution:
-    """A loop of seven revolute joints (``seven_r``): one degree of freedom, every set
-    under every limit (tested, not proved); with a joint fixed, the rigid loop left."""
+def _solve_mobile(mechanism: Mechanism, loop: Loop, fix: dict[str, float],
+                  precision: float) -> Solution:
+    """A loop of four to seven revolute joints with one degree of freedom
+    (``mobile_loop``): every set under every limit (tested, not proved); with a joint
+    fixed, the rigid loop left.  A loop found to move with more is refused."""
     from . import general_loop
 
     sets, configurations, tested = general_loop.mobile_sets(mechanism, loop, fix)
     if not configurations and tested:
         return _not_found(mechanism, fix, precision, tested)
     witness = configurations[0] if configurations else None
-    results = tuple(JointResult(j, sets[j.name], not tested, bool(tested))
-                    for j in mechanism.joints)
     mobility = None
     if witness is not None:
         free = [j.name for j in mechanism.joints if j.name not in fix]
         mobility = max(len(free) - closure_rank(mechanism, witness, free), 0)
+        if mobility > 1 and not fix:  # (fixed, a witness at a fold loses rank: no sign)
+            raise UnsupportedMechanism(
+                f"{mechanism.file}: loop '{loop.name}' (line {loop.line}) moves with "
+                f"{mobility} degrees of freedom; a general loop is solved with one degree "
+                "of freedom at most")
+    results = tuple(JointResult(j, sets[j.name], not tested, bool(tested))
+                    for j in mechanism.joints)
     return Solution(mechanism, witness is not None, mobility, results, witness,
                     residuals(mechanism, witness)[0] if witness else None, precision, 0.0,
                     fix, None, isolated=tuple(configurations) if fix else (), tested=tested)
@@ -202,8 +213,7 @@ def _not_found(mechanism: Mechanism, fix: dict[str, float], precision: float,
     results = tuple(JointResult(j, type(j.limits).point(fix[j.name]) if j.name in fix
                                 else j.limits, False) for j in mechanism.joints)
     return Solution(mechanism, False, None, results, None, None, precision, 0.0, fix,
-                    undecided="no closing configuration was found, and the search that "
-                              f"found none can miss one: its sets were {tested}")
+                    undecided=f"no closing configuration was found by {tested}")
 
 
 @dataclass

@@ -152,17 +152,19 @@ def test_names_are_printed_as_text_not_markup(tmp_path):
 
 
 def test_a_loop_outside_the_exact_method_is_refused_by_name(tmp_path):
-    """A Bennett linkage: four link lengths that no pair of joints lets merge."""
-    path = tmp_path / "bennett.yaml"
-    path.write_text("name: bennett\njoints: {t1: {}, t2: {}, t3: {}, t4: {}}\nloops:\n"
-                    "  - name: bennett\n    links: [{joint: t1, length: 1, twist: 30},"
-                    " {joint: t2, length: 2, twist: 90}, {joint: t3, length: 1, twist: 30},"
-                    " {joint: t4, length: 2, twist: 90}]\n")
+    """A loop of eight revolute joints: eight link lengths that no pair of joints lets
+    merge."""
+    path = tmp_path / "eight.yaml"
+    names = [f"t{k}" for k in range(1, 9)]
+    links = ", ".join(f"{{joint: {q}, length: {1 + k % 2}, twist: {30 + 20 * k}}}"
+                      for k, q in enumerate(names))
+    path.write_text("name: eight\njoints: {" + ", ".join(f"{q}: {{}}" for q in names)
+                    + "}\nloops:\n  - name: eight\n    links: [" + links + "]\n")
     result = run("solve", path)
     assert result.exit_code == 2
-    assert (f"error: {path}: loop 'bennett' (line 4) is not triangulable: 4 translations "
+    assert (f"error: {path}: loop 'eight' (line 4) is not triangulable: 8 translations "
             "(lengths and offsets) remain") in result.output  # the file named, once
-    assert "length 1 of link 1" in result.output and "length 2 of link 4" in result.output
+    assert "length 1 of link 1" in result.output and "length 2 of link 8" in result.output
     assert "eqs." not in result.output  # no equation numbers of a paper the user has not read
     from linkage_cli.show import check
 

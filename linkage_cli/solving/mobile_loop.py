@@ -1,20 +1,26 @@
-"""A loop of seven revolute joints (one degree of freedom): every joint's set under limits.
+"""A loop of four to seven revolute joints with one degree of freedom: every joint's set
+under limits.
 
-Fixing joint j at a value leaves a 6R problem (``ik6r``), so "does the loop close
-with q_j = v inside every limit?" is decided by one eigenvalue problem.  The ends
-of q_j's set (its values over closing configurations inside every limit) are
-among three kinds of candidate:
+The loop is a general 7R, or an overconstrained loop that moves although it has
+fewer joints (Bennett's 4R, Goldberg's 5R, Bricard's 6R).  Fixing joint j at a value
+leaves the other n - 1 joints to close a known pose: for a 7R a 6R problem
+(``ik6r``); for fewer joints the same 6R problem padded with 7 - n *virtual* joints,
+each ``C Rx(v) C^-1`` for a fixed generic rigid step C, so that v = 0 is the true
+loop: its solutions with every v = 0 are exactly the cut's (``cut_many``).  So "does
+the loop close with q_j = v inside every limit?" is decided by one eigenvalue
+problem.  The ends of q_j's set (its values over closing configurations inside
+every limit) are among three kinds of candidate:
 
 - the ends of q_j's own limits;
 - *limit hits*: closing configurations with another joint k at an end of its
-  limits (one 6R solve per end, shared by all joints), inside every limit;
+  limits (one cut solve per end, shared by all joints), inside every limit;
 - *folds* of q_j: where q_j is extremal along the curve of configurations, so that
   two solutions of the cut at j merge.  A sweep of q_j over SWEEP values finds
   where the number of solutions changes; each such step is bisected (all of them
-  at once) and the fold refined by Newton on the closure and ``det J_-j = 0`` (J the
-  6 x 7 closure Jacobian, J_-j without column j).
+  at once) and the fold refined by Newton on the closure and ``t_j = 0``, t the
+  curve's tangent (``fold_function``).
 
-Between consecutive candidates q_j's set is all in or all out: a 6R solve at the
+Between consecutive candidates q_j's set is all in or all out: a cut solve at the
 middle (and at the quarters: two folds inside one sweep step would show there as
 disagreeing tests, and the step is then swept finer) decides.  A candidate whose
 neighbouring gaps are both out but whose configuration is inside every limit is
@@ -23,6 +29,7 @@ an isolated value.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Mapping
 
@@ -41,36 +48,104 @@ FINER = 48
 FOLD_BRACKET = 1e-9
 
 
+#: a padded cut's solution is the true loop's when every virtual angle is within this
+VIRTUAL = 1e-6
+
+
 def cut_values(b: np.ndarray, joints, j: int, values) -> list[np.ndarray]:
     """Per value v of joint j (file units), the closing configurations of the loop
-    with q_j = v: arrays (k, 7) of every joint's value in [0, 2 pi)."""
+    with q_j = v: arrays (k, n) of every joint's value in [0, 2 pi)."""
     values = np.atleast_1d(np.asarray(values, dtype=float))
     return cut_many(b, joints, np.full(len(values), j), values)
 
 
+def _virtual_steps(count: int, scale: float) -> np.ndarray:
+    """The generic rigid steps C_1..C_count of the virtual joints (fixed: seeded),
+    translations of the loop's scale."""
+    rng = np.random.default_rng(20261220)
+    out = np.tile(np.eye(4), (count, 1, 1))
+    for c in out:
+        quaternion = rng.standard_normal(4)
+        w, x, y, z = quaternion / np.linalg.norm(quaternion)
+        c[:3, :3] = [[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]]
+        c[:3, 3] = scale * rng.uniform(-0.5, 0.5, 3)
+    return out
+
+
+def _poses(b: np.ndarray, joints, js: np.ndarray, values: np.ndarray):
+    """The 6R problems of the cuts of joint js[i] at values[i] (``cut_many``): their
+    motions (P, 6, 4, 4), the cuts' own (P, n - 1, 4, 4), the cuts' joints (P, n - 1)
+    and the loop's length scale."""
+    n = len(joints)
+    free = n - 1
+    pad = 6 - free
+    orders = (js[:, None] + 1 + np.arange(free)[None]) % n
+    signs = np.array([s for _, s, _ in joints], dtype=float)
+    consts = np.array([c for _, _, c in joints])
+    theta = signs[js] * values + consts[js]
+    scale = 2.0 * float(np.max(np.abs(b[:, :3, 3])))  # bounds every pose's translations
+    reduced = b[orders].copy()
+    reduced[:, -1] = b[orders[:, -1]] @ ik6r.rx(theta) @ b[js]
+    bs = np.zeros((len(values), 6, 4, 4))
+    bs[:, :free] = reduced
+    if pad:
+        steps = _virtual_steps(pad, scale if scale > 0.0 else 1.0)
+        bs[:, free - 1] = reduced[:, -1] @ steps[0]
+        for i in range(pad):
+            bs[:, free + i] = ik6r.inverse(steps[i]) @ (steps[i + 1] if i + 1 < pad else np.eye(4))
+    return bs, reduced, orders, scale
+
+
 def cut_many(b: np.ndarray, joints, js, values) -> list[np.ndarray]:
     """``cut_values`` of joint js[i] at values[i] for every i, in one batch of 6R
-    solves: fixing joint j leaves ``Rx(t_j+1) B_j+1 ... Rx(t_j+6) (B_j+6 Rx(t_j) B_j)``."""
+    solves.  Fixing joint j leaves ``Rx(t_j+1) B_j+1 ... Rx(t_j+n-1) (B_j+n-1 Rx(t_j)
+    B_j) = I``: n - 1 joints; for n < 7 the 6R is padded as ``(... B_j C_1) Rx(v_1)
+    (C_1^-1 C_2) ... Rx(v_p) C_p^-1`` and its solutions with every |v| <= VIRTUAL,
+    polished on the true loop, are the cut's."""
     n = len(joints)
     js, values = np.asarray(js, dtype=int), np.asarray(values, dtype=float)
     if not len(values):
         return []
-    orders = (js[:, None] + 1 + np.arange(6)[None]) % n  # the 6R's joints, per pose
+    bs, reduced, orders, scale = _poses(b, joints, js, values)
     signs = np.array([s for _, s, _ in joints], dtype=float)
     consts = np.array([c for _, _, c in joints])
-    theta = signs[js] * values + consts[js]
-    bs = b[orders].copy()
-    bs[:, 5] = b[orders[:, 5]] @ ik6r.rx(theta) @ b[js]
-    scale = 2.0 * float(np.max(np.abs(b[:, :3, 3])))  # bounds every pose's translations
     found = ik6r.solve_poses(bs, scale=scale if scale > 0.0 else None)
+    angles = [sol.angles for sol in found]
+    if n < 7:  # the padded solutions with every virtual angle 0, on the true cut
+        angles = [a[np.all(np.abs(np.remainder(a[:, n - 1:] + math.pi, TAU) - math.pi)
+                           <= VIRTUAL, axis=1), :n - 1] for a in angles]
+        angles = _polish_cut(reduced, angles, scale)
     out = []
-    for p, sol in enumerate(found):
-        q = np.zeros((len(sol.angles), n))
+    for p, t in enumerate(angles):
+        q = np.zeros((len(t), n))
         q[:, js[p]] = values[p] % TAU
         order = orders[p]
-        q[:, order] = np.remainder(signs[order] * (sol.angles - consts[order]), TAU)
+        q[:, order] = np.remainder(signs[order] * (t - consts[order]), TAU)
         out.append(q)
     return out
+
+
+def _polish_cut(reduced: np.ndarray, angles: list[np.ndarray], scale: float, steps: int = 3
+                ) -> list[np.ndarray]:
+    """Gauss-Newton on each cut's own closure (``reduced[p]``: its n - 1 motions) from
+    its padded solutions ``angles[p]`` (k, n - 1), all at once; kept where they close to
+    ``ik6r.CLOSES`` of the scale."""
+    counts = [len(a) for a in angles]
+    if not sum(counts):
+        return angles
+    t = np.concatenate(angles)
+    bs = np.repeat(reduced, counts, axis=0)
+    if scale > 0.0:
+        bs[..., :3, 3] /= scale
+    for _ in range(steps):
+        error, jac = ik6r.closure_twists(bs, t)
+        t = t - np.einsum("nij,nj->ni", np.linalg.pinv(jac), error)
+    error, _ = ik6r.closure_twists(bs, t)
+    closes = np.max(np.abs(error), axis=1) <= ik6r.CLOSES
+    bounds = np.cumsum([0, *counts])
+    return [np.remainder(t[lo:hi][closes[lo:hi]], TAU) for lo, hi in zip(bounds, bounds[1:])]
 
 
 def inside(q: np.ndarray, limits: list[ArcSet]) -> np.ndarray:
@@ -104,7 +179,7 @@ def _sweep_points(domain: ArcSet) -> list[float]:
 
 
 def _closure_jacobian(b, joints, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(error (6), Jacobian (6, 7)) of the loop's closure at joint values q
+    """(error (6), Jacobian (6, n)) of the loop's closure at joint values q
     (``ik6r.closure_twists`` at t_k = s_k q_k + c_k, column k times s_k)."""
     signs = np.array([s for _, s, _ in joints], dtype=float)
     consts = np.array([c for _, _, c in joints])
@@ -112,21 +187,37 @@ def _closure_jacobian(b, joints, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     return error[0], jac[0] * signs
 
 
+def fold_rows(jac: np.ndarray) -> tuple[int, ...]:
+    """The n - 1 rows of the 6 x n closure Jacobian (rank n - 1 along the motion) that
+    are best conditioned (largest least singular value; all six for a 7R)."""
+    n = jac.shape[1]
+    return max(itertools.combinations(range(6), n - 1),
+               key=lambda rows: np.linalg.svd(jac[list(rows)], compute_uv=False)[-1])
+
+
+def fold_function(jac: np.ndarray, j: int, rows: tuple[int, ...]) -> float:
+    """``det J_R,-j``: J's rows R without column j.  Along the motion the tangent t
+    spans J's null space, and by Cramer's rule on J_R (rank n - 1) t_j is this minor up
+    to a common factor: it vanishes exactly at the folds of q_j (for a 7R, ``det J_-j``)."""
+    return float(np.linalg.det(np.delete(jac[list(rows)], j, axis=1)))
+
+
 def _fold_distance(b, joints, j: int, q: np.ndarray) -> float:
-    """How far q is from a fold of joint j: its closure error plus |det J_-j|."""
+    """How far q is from a fold of joint j: its closure error plus |fold_function|."""
     error, jac = _closure_jacobian(b, joints, q)
-    return float(np.max(np.abs(error)) + abs(np.linalg.det(np.delete(jac, j, axis=1))))
+    return float(np.max(np.abs(error)) + abs(fold_function(jac, j, fold_rows(jac))))
 
 
 def refine_fold(b, joints, j: int, q: np.ndarray, steps: int = 8) -> np.ndarray | None:
-    """Newton from q on the closure and ``det J_-j = 0`` (7 equations, 7 unknowns; the
-    determinant's gradient by central differences); the fold configuration, or None
-    when it does not converge."""
+    """Gauss-Newton from q on the closure and ``fold_function = 0`` (7 equations in n
+    unknowns, rank n on the motion; the minor's gradient by central differences, its
+    rows chosen at q); the fold configuration, or None when it does not converge."""
     q = np.array(q, dtype=float)
+    rows = fold_rows(_closure_jacobian(b, joints, q)[1])
 
     def residual(x):
         error, jac = _closure_jacobian(b, joints, x)
-        return np.append(error, np.linalg.det(np.delete(jac, j, axis=1)))
+        return np.append(error, fold_function(jac, j, rows))
 
     for _ in range(steps):
         f = residual(q)
@@ -268,19 +359,16 @@ def limit_hits(b, joints, limits: list[ArcSet]) -> list[np.ndarray]:
 def deformed(b, joints) -> bool:
     """Whether the loop's cuts are solved through deformed loops (``ik6r``: every pair
     of neighbouring axes meets, as in a molecular ring)."""
-    n = len(joints)
-    order = [(1 + i) % n for i in range(6)]
-    bs = b[order].copy()
-    bs[5] = b[order[5]] @ ik6r.rx(1.0) @ b[0]
-    return ik6r.solve_poses(bs[None])[0].deformed
+    bs, _, _, scale = _poses(b, joints, np.array([0]), np.array([1.0]))
+    return ik6r.solve_poses(bs, scale=scale if scale > 0.0 else None)[0].deformed
 
 
-#: why a 7R loop's sets are tested, not proved (``sets_of``)
-SWEPT = (f"found by a sweep of each joint ({SWEEP} values per turn), every end refined and "
-         "verified: a piece of the motion narrower than one step of every sweep would be missed")
+#: why a mobile loop's sets are tested, not proved (``sets_of``)
+SWEPT = (f"a sweep of each joint ({SWEEP} values per turn), which would miss a piece of the "
+         "motion narrower than one step of every sweep")
 #: and why, besides, a loop solved through deformed loops is (``deformed``)
-DEFORMED = ("solved through slightly deformed loops (neighbouring axes all meet): a "
-            "configuration lost in the deformation would not be seen")
+DEFORMED = ("solves of slightly deformed loops (neighbouring axes all meet), which would miss "
+            "a configuration lost in the deformation")
 
 
 def sets_of(b, joints, limits: Mapping[str, ArcSet]
@@ -290,9 +378,9 @@ def sets_of(b, joints, limits: Mapping[str, ArcSet]
     and tests in shared batches).  Then every feasible configuration met on the way is
     checked against every set: a value a set misses (a piece of the curve narrower than
     a sweep step of that joint, seen by another joint's sweep) is swept finer round it.
-    The sets are tested, not proved complete, and the reason (``SWEPT``, with
+    The sets are tested, not proved complete, and what they come from (``SWEPT``, with
     ``DEFORMED`` where the loop had to be deformed and the joints whose folds could not
-    be refined, known to FOLD_BRACKET) is returned with them."""
+    be refined, located to FOLD_BRACKET) is returned with them."""
     names = [name for name, _, _ in joints]
     arcsets = [limits[q] for q in names]
     hits = limit_hits(b, joints, arcsets)
@@ -342,6 +430,6 @@ def sets_of(b, joints, limits: Mapping[str, ArcSet]
         sets[name] = result
     reasons = [SWEPT] + ([DEFORMED] if deformed(b, joints) else [])
     if unrefined:
-        reasons.append("the folds of " + ", ".join(names[j] for j in sorted(unrefined))
-                       + f" are known to {FOLD_BRACKET:g} rad")
-    return sets, configurations, "; ".join(reasons)
+        reasons.append("folds of " + ", ".join(names[j] for j in sorted(unrefined))
+                       + f" located to {FOLD_BRACKET:g} rad")
+    return sets, configurations, "; and ".join(reasons)

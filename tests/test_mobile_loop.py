@@ -64,7 +64,7 @@ def test_a_7r_that_closes_nowhere_inside_its_limits_is_undecided_not_no():
     mech = spec.loads(text, "narrow-7r.yaml")
     solution = solve(mech)
     assert not solution.assembles and solution.undecided and solution.witness is None
-    assert "can miss" in solution.undecided
+    assert "would miss" in solution.undecided
     assert all(r.feasible == r.joint.limits and not r.exact for r in solution.joints)
 
 
