@@ -6,7 +6,8 @@ description: >
   same for both (1 / sin 30 = sqrt 3 / sin 60 = 2): the one spatial loop of
   four revolute joints that moves, with one degree of freedom.  Its
   input-output relation is tan(t1/2) tan(t2/2) = sin 45 / sin 15, with
-  t3 = -t1 and t4 = -t2.  Stops on t1, t2 and t4.
+  t3 = -t1 and t4 = -t2.  Recognised by its geometry, it is solved in
+  closed form: every set is exact.  Stops on t1, t2 and t4.
 joints:
   t1: {limits: [20, 200]}
   t2: {limits: [90, 330]}
@@ -23,5 +24,6 @@ expect:
   assembles: true
   witness: true
   joints:
-    t1: {reaches: 60}
+    t1: {within: [20, 125], covers: [20, 124.7]}
     t2: {reaches: 150}
+    t4: {covers: [187.5, 250]}

@@ -85,9 +85,11 @@ def _arc_distance(a, b) -> float:
 
 
 def test_the_shipped_bennett_sets_are_the_closed_form_ones():
-    """Every joint's set under the stops of t1, t2, t4: the same arcs, ends to 1e-8."""
+    """Every joint's set under the stops of t1, t2, t4: the same arcs, ends to 1e-8,
+    and exact (the product recognises the geometry and fits its own relations)."""
     mech, solution = solved("bennett")
     assert solution.assembles and solution.mobility == 1
+    assert all(r.exact and not r.tested for r in solution.joints)
     want = closed_form_sets(mech)
     for r in solution.joints:
         got = list(r.feasible.arcs)
@@ -119,3 +121,32 @@ def test_the_shipped_bricard_against_least_squares(q):
 def test_every_joint_of_the_shipped_bricard_against_least_squares(q):
     mech, solution = solved("bricard-line-symmetric")
     check_joint(mech, solution, q, starts=30, rng=np.random.default_rng(7))
+
+
+def test_a_bennett_with_a_twist_reversed_and_a_joint_offset_against_least_squares():
+    """Twists (30, -60) (|a1 sin a2| = |a2 sin a1| still) and a constant angle at t3:
+    recognised, exact, and least squares agrees at every end of t2's set."""
+    from linkage_cli.solving.solver import solve
+
+    text = (EXAMPLES / "bennett.yaml").read_text().replace("twist: 60}", "twist: -60}").replace(
+        "{joint: t3, length: 1.0", "{joint: t3, angle: 25, length: 1.0")
+    mech = spec.loads(text, "bennett-variant.yaml")
+    solution = solve(mech)
+    assert solution.assembles and all(r.exact for r in solution.joints)
+    check_joint(mech, solution, "t2", starts=12, rng=np.random.default_rng(8))
+
+
+def test_a_four_joint_loop_near_bennett_is_not_taken_for_one():
+    """One length 1e-3 off Bennett's condition: the loop is rigid and closes nowhere
+    (least squares finds nothing); the sweep finds nothing either, which proves
+    nothing: undecided, not "no", and not Bennett's sets."""
+    from linkage_cli.solving.solver import solve
+
+    from .oracles.mechanism import solutions
+
+    text = (EXAMPLES / "bennett.yaml").read_text().replace(
+        "{joint: t4, length: 1.7320508075688772", "{joint: t4, length: 1.7330508075688772")
+    mech = spec.loads(text, "near-bennett.yaml")
+    solution = solve(mech)
+    assert not solution.assembles and solution.undecided
+    assert not solutions(mech, np.random.default_rng(9), starts=20)

@@ -156,6 +156,12 @@ def _solve_whole(mechanism: Mechanism, loop: Loop, fix: dict[str, float],
     ``_solve_mobile``."""
     from . import general_loop, mobile_loop
 
+    if len(loop.joints) == 4:
+        from . import bennett
+
+        relations = bennett.relations(loop)
+        if relations is not None:
+            return _solve_bennett(mechanism, loop, relations, fix, precision)
     if len(loop.joints) != 6:
         return _solve_mobile(mechanism, loop, fix, precision)
     inside, deformed, moves = general_loop.rigid_values(mechanism, loop)
@@ -204,6 +210,29 @@ def _solve_mobile(mechanism: Mechanism, loop: Loop, fix: dict[str, float],
     return Solution(mechanism, witness is not None, mobility, results, witness,
                     residuals(mechanism, witness)[0] if witness else None, precision, 0.0,
                     fix, None, isolated=tuple(configurations) if fix else (), tested=tested)
+
+
+def _solve_bennett(mechanism: Mechanism, loop: Loop, relations, fix: dict[str, float],
+                   precision: float) -> Solution:
+    """A Bennett linkage (``bennett``): every set exact, in closed form."""
+    from . import bennett
+
+    sets = bennett.sets(mechanism, loop, relations, fix)
+    first = loop.joints[0]
+    witness = bennett.witness(mechanism, loop, relations, sets[first])
+    results = tuple(JointResult(j, sets[j.name] if witness else type(j.limits).empty())
+                    for j in mechanism.joints)
+    mobility = blocked = None
+    if witness is not None:
+        free = [j.name for j in mechanism.joints if j.name not in fix]
+        mobility = max(len(free) - closure_rank(mechanism, witness, free), 0)
+    elif fix:  # the unfixed sets say which fixed value is why
+        free_sets = bennett.sets(mechanism, loop, relations, {})
+        name = next((q for q, v in fix.items() if not free_sets[q].contains(v, 1e-9)), "")
+        blocked = (name, free_sets[name] if name else None)
+    return Solution(mechanism, witness is not None, mobility, results, witness,
+                    residuals(mechanism, witness)[0] if witness else None, precision, 0.0,
+                    fix, blocked)
 
 
 def _not_found(mechanism: Mechanism, fix: dict[str, float], precision: float,
