@@ -44,7 +44,11 @@ SWEEP = 360
 #: values of a joint in a finer sweep (``_finer``)
 FINER = 48
 #: a sweep step where the count of solutions changes is bisected down to this width
-#: (radians); much narrower, the two solutions that merge at the fold are one to SAME
+#: (radians) before Newton refines the fold in it (``_folds``): the two solutions that
+#: merge there are still about sqrt of it apart, a good start on either side
+NEWTON_BRACKET = 1e-6
+#: and, for a fold Newton does not refine, on down to this; much narrower, the two
+#: solutions that merge at the fold are one to SAME
 FOLD_BRACKET = 1e-9
 
 
@@ -235,12 +239,12 @@ def _folds(b, joints, sweeps, unrefined: set[int] | None = None
            ) -> dict[int, list[np.ndarray]]:
     """Per joint j, configurations at its folds: the steps of its sweep ``sweeps[j] =
     (values, configurations, circular)`` where the count changes, all bisected together
-    (every joint's at once) to FOLD_BRACKET (narrower, two merging solutions become
-    one), then refined by ``refine_fold`` from whichever solution on the side with
-    more, or middle of two close ones, is nearest a fold (``_fold_distance``).  A fold
-    that does not refine into its bracket keeps that start at the bracket's value (its
-    joint added to ``unrefined``: that end is then known to the bracket's width only
-    where the solves near it are exact)."""
+    (every joint's at once) to NEWTON_BRACKET, then refined by ``refine_fold``
+    (``_refined``).  A fold that does not refine into its bracket is bisected on to
+    FOLD_BRACKET (narrower, two merging solutions become one) and tried again; one that
+    still does not keeps its start at the bracket's value (its joint added to
+    ``unrefined``: that end is then known to the bracket's width only where the solves
+    near it are exact)."""
     brackets = []  # [joint, lo, hi, count at lo, count at hi, configurations on the side with more]
     for j, (grid, found, circular) in sweeps.items():
         steps = [(grid[i], grid[i + 1], found[i], found[i + 1]) for i in range(len(grid) - 1)]
@@ -248,10 +252,28 @@ def _folds(b, joints, sweeps, unrefined: set[int] | None = None
             steps.append((grid[-1], grid[0] + TAU, found[-1], found[0]))
         brackets += [[j, lo, hi, len(a), len(c), a if len(a) > len(c) else c]
                      for lo, hi, a, c in steps if len(a) != len(c)]
+    _bisect(b, joints, brackets, NEWTON_BRACKET)
+    folds = _refined(b, joints, brackets, None)
+    late = [k for k, fold in enumerate(folds) if fold is None]
+    if late:
+        narrow = [brackets[k] for k in late]
+        _bisect(b, joints, narrow, FOLD_BRACKET)
+        for k, fold in zip(late, _refined(b, joints, narrow, set() if unrefined is None
+                                          else unrefined)):
+            folds[k] = fold
+    out: dict[int, list[np.ndarray]] = {j: [] for j in sweeps}
+    for br, fold in zip(brackets, folds):
+        out[br[0]].append(fold)
+    return out
+
+
+def _bisect(b, joints, brackets: list[list], width: float) -> None:
+    """Halve every bracket (all at once, one batch of cuts a round) until each is at
+    most ``width`` wide, keeping the count change inside it."""
     while True:
-        open_ = [k for k, br in enumerate(brackets) if br[2] - br[1] > FOLD_BRACKET]
+        open_ = [k for k, br in enumerate(brackets) if br[2] - br[1] > width]
         if not open_:
-            break
+            return
         middles = [0.5 * (brackets[k][1] + brackets[k][2]) for k in open_]
         at = cut_many(b, joints, [brackets[k][0] for k in open_], middles)
         for k, mid, sols in zip(open_, middles, at):
@@ -260,31 +282,38 @@ def _folds(b, joints, sweeps, unrefined: set[int] | None = None
                 br[1] = mid
             else:
                 br[2], br[4] = mid, len(sols)
+
+
+def _refined(b, joints, brackets: list[list], unrefined: set[int] | None
+             ) -> list[np.ndarray | None]:
+    """Each bracket's fold by ``refine_fold`` from whichever solution on the side with
+    more, or middle of two close ones, is nearest a fold (``_fold_distance``), kept when
+    it lies in the bracket.  Where it does not: None, or with ``unrefined`` given, that
+    start at the bracket's value (its joint added to ``unrefined``)."""
     sides = [br[2] if br[4] > br[3] else br[1] for br in brackets]
-    out: dict[int, list[np.ndarray]] = {j: [] for j in sweeps}
+    out: list[np.ndarray | None] = []
     for br, sols in zip(brackets, cut_many(b, joints, [br[0] for br in brackets], sides)):
         j, lo, hi, far = br[0], br[1], br[2], br[5]
         value = (0.5 * (lo + hi)) % TAU
-        if not len(sols):  # lost to rounding: the configurations at the grid value
-            fold = far[0].copy()
-            fold[j] = value
-            out[j].append(fold)
-            if unrefined is not None:
-                unrefined.add(j)
+        start = None
+        if len(sols):
+            starts = list(sols) + [
+                np.remainder(a + 0.5 * (np.remainder(c - a + math.pi, TAU) - math.pi), TAU)
+                for i, a in enumerate(sols) for c in sols[i + 1:]
+                if np.max(np.abs(np.remainder(a - c + math.pi, TAU) - math.pi)) < 1e-2]
+            start = min(starts, key=lambda q: _fold_distance(b, joints, j, q))
+            fold = refine_fold(b, joints, j, start)
+            if fold is not None and abs(math.remainder(fold[j] - value, TAU)) <= (
+                    0.5 * (hi - lo) + 1e-7):
+                out.append(fold)
+                continue
+        if unrefined is None:
+            out.append(None)
             continue
-        starts = list(sols) + [np.remainder(a + 0.5 * (np.remainder(c - a + math.pi, TAU)
-                                                       - math.pi), TAU)
-                               for i, a in enumerate(sols) for c in sols[i + 1:]
-                               if np.max(np.abs(np.remainder(a - c + math.pi, TAU) - math.pi))
-                               < 1e-2]
-        start = min(starts, key=lambda q: _fold_distance(b, joints, j, q))
-        fold = refine_fold(b, joints, j, start)
-        if fold is None or abs(math.remainder(fold[j] - value, TAU)) > 1e-7:
-            fold = start.copy()
-            fold[j] = value
-            if unrefined is not None:
-                unrefined.add(j)
-        out[j].append(fold)
+        fold = (far[0] if start is None else start).copy()  # none at the side: the grid's
+        fold[j] = value
+        unrefined.add(j)
+        out.append(fold)
     return out
 
 
