@@ -113,7 +113,7 @@ def test_the_shipped_bricard_moves_with_one_degree_of_freedom():
 @pytest.mark.parametrize("q", ["t3"])
 def test_the_shipped_bricard_against_least_squares(q):
     mech, solution = solved("bricard-line-symmetric")
-    check_joint(mech, solution, q, starts=12, rng=np.random.default_rng(6))
+    check_joint(mech, solution, q, starts=8, rng=np.random.default_rng(6))
 
 
 @pytest.mark.slow

@@ -269,11 +269,12 @@ def test_a_worker_that_dies_or_overruns_is_replaced_and_its_file_fails_alone(des
 
 
 def test_a_tested_set_decides_only_what_verified_configurations_prove(tmp_path):
-    """The shipped 7R's sets come from sweeps (tested, not proved).  q1's set is
-    [73.65, 140.7] within stops [40, 160]: ``within`` and ``covers`` that an exact set
-    would pass cannot be decided; ``within`` that the witness breaks fails as proved;
-    ``reaches 60`` fails as proved (fixing q1 there leaves a 6R solved exactly) and
-    ``reaches 100`` passes.  Least squares agrees on 60 and 100."""
+    """The shipped 7R's sets come from sweeps (tested, not proved), all claims in one
+    file.  q1's set is [73.65, 140.7] within stops [40, 160]: ``within`` and ``covers``
+    that an exact set would pass cannot be decided; ``reaches 60`` fails as proved
+    (fixing q1 there leaves a 6R, solved exactly); q2 ``within [0, 10]`` fails as proved
+    (the witness has 115.9); q6 ``reaches 100`` passes by fixing, q5 ``reaches 145``
+    too.  Least squares agrees on q6 = 100 and q1 = 60."""
     import math
     from pathlib import Path
 
@@ -286,18 +287,19 @@ def test_a_tested_set_decides_only_what_verified_configurations_prove(tmp_path):
 
     source = Path(__file__).resolve().parents[2] / "mechanisms" / "spatial-7r-loop.yaml"
     text = source.read_text()
-    assert "q1: {reaches: 100}" in text
-    verdicts = {}
-    for claim in ("within: [73, 141]", "covers: [80, 130]", "within: [0, 10]",
-                  "reaches: 60", "reaches: 100"):
-        wrong = tmp_path / "claim.yaml"
-        wrong.write_text(text.replace("q1: {reaches: 100}", "q1: {" + claim + "}"))
-        (assertion,) = [a for a in check_file(str(wrong)).assertions if a.name.startswith("joints.q1")]
-        verdicts[claim] = ("pass" if assertion.passed else
-                           "undecided" if assertion.measured.startswith(UNDECIDED) else "fail")
-    assert verdicts == {"within: [73, 141]": "undecided", "covers: [80, 130]": "undecided",
-                        "within: [0, 10]": "fail", "reaches: 60": "fail", "reaches: 100": "pass"}
+    shipped = "    q1: {reaches: 100}\n    q4: {reaches: 0}\n    q5: {reaches: 145}\n"
+    assert shipped in text
+    claims = tmp_path / "claims.yaml"
+    claims.write_text(text.replace(shipped, "    q1: {within: [73, 141], covers: [80, 130], "
+                                            "reaches: 60}\n    q5: {reaches: 145}\n"
+                                            "    q2: {within: [0, 10]}\n    q6: {reaches: 100}\n"))
+    verdicts = {a.name: "pass" if a.passed else
+                "undecided" if a.measured.startswith(UNDECIDED) else "fail"
+                for a in check_file(str(claims)).assertions if a.name.startswith("joints.")}
+    assert verdicts == {"joints.q1.within": "undecided", "joints.q1.covers": "undecided",
+                        "joints.q1.reaches": "fail", "joints.q5.reaches": "pass",
+                        "joints.q2.within": "fail", "joints.q6.reaches": "pass"}
     mech = spec.load(source)
     rng = np.random.default_rng(3)
-    assert solutions(mech, rng, starts=12, fixed={"q1": math.radians(100)}, tol=1e-10)
+    assert solutions(mech, rng, starts=12, fixed={"q6": math.radians(100)}, tol=1e-10)
     assert not solutions(mech, rng, starts=12, fixed={"q1": math.radians(60)}, tol=1e-10)
