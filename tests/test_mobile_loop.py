@@ -221,3 +221,37 @@ def test_cycloheptane_torsions_against_continuation_tracing():
         ((lo, hi),) = s.arcs
         assert abs(math.remainder(lo - lows[j], TAU)) < 1e-9, (q, lo, lows[j])
         assert abs(math.remainder(hi - highs[j], TAU)) < 1e-9, (q, hi, highs[j])
+
+
+RSUR = """\
+name: RSUR written as revolutes
+units: deg
+joints: {crank: {}, b1: {}, b2: {}, b3: {}, c1: {}, c2: {}, rocker: {}}
+loops:
+  - name: rsur
+    links:
+      - {joint: crank, length: 1.0, twist: 90}
+      - {joint: b1, twist: 90}
+      - {joint: b2, twist: -90}
+      - {joint: b3, length: 3.0}
+      - {joint: c1, twist: 90}
+      - {joint: c2, twist: -90}
+      - {length: 2.0, twist: 90}
+      - {joint: rocker, offset: 1.5, length: 2.5, twist: 60}
+"""
+
+
+@pytest.mark.slow
+def test_degenerate_cuts_stop_and_say_so():
+    """A ball joint and a universal joint written as revolutes (their axes meet, and
+    two are parallel across the rod): the cuts at b2 and c1 disagree with the others'
+    configurations.  The solve stops sweeping finer after MAX_NARROW pieces (it took
+    the whole budget before), names them as tested, not proved, and the rocker's set
+    still agrees with least squares."""
+    from linkage_cli.solving.solver import solve
+
+    mech = spec.loads(RSUR, "rsur.yaml")
+    solution = solve(mech)
+    assert solution.assembles and solution.mobility == 1
+    assert "disagree" in solution.tested and all(r.tested for r in solution.joints)
+    check_joint(mech, solution, "rocker", starts=10, rng=np.random.default_rng(0))

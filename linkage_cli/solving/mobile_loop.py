@@ -43,6 +43,9 @@ from ..geometry.arcs import ATOL, TAU, ArcSet
 SWEEP = 360
 #: values of a joint in a finer sweep (``_finer``)
 FINER = 48
+#: finer sweeps round values a joint's set misses, at most (``sets_of``): past them
+#: the joint's cuts disagree with the others' too often to be trusted
+MAX_NARROW = 12
 #: a sweep step where the count of solutions changes is bisected down to this width
 #: (radians) before Newton refines the fold in it (``_folds``): the two solutions that
 #: merge there are still about sqrt of it apart, a good start on either side
@@ -435,7 +438,7 @@ def sets_of(b, joints, limits: Mapping[str, ArcSet]
             gaps[j] = [(1.0, 1.0 + TAU)]
     found, mixed, feasible = _decide(b, joints, arcsets, gaps)
     met += feasible
-    sets, configurations = {}, []
+    sets, configurations, disagreed = {}, [], []
     for j, name in enumerate(names):
         if whole.get(j):
             arcs = [(0.0, TAU)] if found[j] else []
@@ -450,14 +453,23 @@ def sets_of(b, joints, limits: Mapping[str, ArcSet]
         fold_met = [c for c in folds[j] if inside(c[None], arcsets)[0]]
         everything = np.array(met + fold_met).reshape(-1, len(names))
         missed = everything[~_in_set(everything[:, j], result)]
-        while len(missed):  # feasible, yet outside the set: a narrow piece, swept finer
+        for _ in range(MAX_NARROW):  # feasible, yet outside the set: a narrow piece
+            if not len(missed):
+                break
             v = float(missed[0, j])
             sub, configs = _finer(b, joints, j, arcsets, v - step, v + step)
             result = result.union(sub if not sub.is_empty() else ArcSet.point(v))
             configurations += configs or [missed[0]]
             missed = missed[~_in_set(missed[:, j], result)]
+        if len(missed):  # the cuts at j disagree with the others': their values, as found
+            result = result.union(ArcSet.points(missed[:, j]))
+            disagreed.append(name)
         sets[name] = result
     reasons = [SWEPT] + ([DEFORMED] if deformed(b, joints) else [])
+    if disagreed:
+        reasons.append(f"sweeps of {', '.join(disagreed)} that disagree with configurations "
+                       f"the others found (past {MAX_NARROW} pieces swept finer, the rest are "
+                       "points): degenerate cuts, whose sets may miss pieces")
     if unrefined:
         reasons.append("folds of " + ", ".join(names[j] for j in sorted(unrefined))
                        + f" located to {FOLD_BRACKET:g} rad")

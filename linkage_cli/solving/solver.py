@@ -164,6 +164,7 @@ def _solve_whole(mechanism: Mechanism, loop: Loop, fix: dict[str, float],
             return _solve_bennett(mechanism, loop, relations, fix, precision)
     if len(loop.joints) != 6:
         return _solve_mobile(mechanism, loop, fix, precision)
+    budget.stage(f"solving loop '{loop.name}' (line {loop.line}) whole: six revolute joints")
     inside, deformed, moves = general_loop.rigid_values(mechanism, loop)
     if moves:
         return _solve_mobile(mechanism, loop, fix, precision)
@@ -192,6 +193,9 @@ def _solve_mobile(mechanism: Mechanism, loop: Loop, fix: dict[str, float],
     fixed, the rigid loop left.  A loop found to move with more is refused."""
     from . import general_loop
 
+    limited = sum(1 for q in loop.joints if mechanism.joint(q).limited)
+    budget.stage(f"sweeping the joints of loop '{loop.name}' (line {loop.line}): "
+                 f"{len(loop.joints)} joints, {limited} limited")
     sets, configurations, tested = general_loop.mobile_sets(mechanism, loop, fix)
     if not configurations and tested:
         return _not_found(mechanism, fix, precision, tested)
