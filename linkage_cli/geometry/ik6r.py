@@ -32,9 +32,12 @@ coefficients found by interpolation of 4 x 4 products instead of symbolic algebr
 Where every pair of neighbouring axes meets (molecular rings, spherical and
 universal joints) the pencil is singular: ``det M`` vanishes for every x3 and its
 eigenvalues say nothing.  Then the loop is *deformed*: each B_k moved by a random
-translation of DEFORM of the length scale, the deformed loop solved (roots accepted
-loosely), and every candidate taken by Newton onto the true loop, which alone
-decides; DEFORMATIONS deformations are joined.  A pair of true solutions closer than about
+translation of DEFORM of the length scale and turned by a random rotation of about
+DEFORM radians (a translation alone leaves parallel neighbouring axes parallel, as
+across the rod of a ball and a universal joint, and the cuts there lost every
+solution), the deformed loop solved (roots accepted loosely), and every candidate
+taken by Newton onto the true loop, which alone decides; DEFORMATIONS deformations
+are joined.  A pair of true solutions closer than about
 DEFORM to each other (near a fold) can be missed this way: ``Solutions.deformed``
 says so.
 
@@ -54,7 +57,8 @@ import numpy as np
 CLOSES = 1e-10
 #: configurations closer than this (radians, every joint) are one
 SAME = 1e-7
-#: the random translations of a deformation, in units of the largest translation
+#: the random translations of a deformation, in units of the largest translation,
+#: and its random rotations, in radians
 DEFORM = 1e-3
 #: deformations joined for a singular pencil (each a whole solve)
 DEFORMATIONS = 2
@@ -364,7 +368,7 @@ def solve_poses(bs, seed: int = 1, scale: float | None = None) -> list[Solutions
         found.append(_polish(bs[repeated[sub]], np.roll(t, turn, axis=1), 12))
         repeated = repeated[again]
     for _ in range(DEFORMATIONS if len(bad) else 0):  # singular pencils: deformed, true Newton
-        moved = bs[bad] + _moves(rng, 6)
+        moved = (bs[bad] + _moves(rng, 6)) @ _turns(rng, 6)
         sub, t, _, _ = _candidates(moved, rng.uniform(0.0, 2.0 * math.pi, 3), loose=True)
         poses.append(bad[sub])
         found.append(_polish(bs[bad[sub]], t, 15))
@@ -381,6 +385,17 @@ def solve_poses(bs, seed: int = 1, scale: float | None = None) -> list[Solutions
         rows, residual = t[bounds[p]:bounds[p + 1]][closing], error[bounds[p]:bounds[p + 1]][closing]
         keep = _distinct(rows)
         out.append(Solutions(rows[keep], residual[keep], bool(deformed[p])))
+    return out
+
+
+def _turns(rng, count: int) -> np.ndarray:
+    """Random rotations by about DEFORM radians (small angles: I + [w]x, orthonormalised)."""
+    out = np.tile(np.eye(4), (count, 1, 1))
+    for m in out:
+        w = DEFORM * rng.standard_normal(3)
+        k = np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]])
+        u, _, vt = np.linalg.svd(np.eye(3) + k)
+        m[:3, :3] = u @ vt
     return out
 
 

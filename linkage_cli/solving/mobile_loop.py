@@ -238,16 +238,17 @@ def refine_fold(b, joints, j: int, q: np.ndarray, steps: int = 8) -> np.ndarray 
     return np.remainder(q, TAU) if np.max(np.abs(f[:6])) < 1e-11 else None
 
 
-def _folds(b, joints, sweeps, unrefined: set[int] | None = None
+def _folds(b, joints, sweeps, unrefined: set[int] | None = None, near: float = 1e-7
            ) -> dict[int, list[np.ndarray]]:
     """Per joint j, configurations at its folds: the steps of its sweep ``sweeps[j] =
     (values, configurations, circular)`` where the count changes, all bisected together
     (every joint's at once) to NEWTON_BRACKET, then refined by ``refine_fold``
-    (``_refined``).  A fold that does not refine into its bracket is bisected on to
-    FOLD_BRACKET (narrower, two merging solutions become one) and tried again; one that
-    still does not keeps its start at the bracket's value (its joint added to
-    ``unrefined``: that end is then known to the bracket's width only where the solves
-    near it are exact)."""
+    (``_refined``; the fold may lie ``near`` beyond its bracket: through deformed
+    loops, whose solutions near a fold can be lost, up to ``ik6r.DEFORM``).  A fold
+    that does not refine so is bisected on to FOLD_BRACKET (narrower, two merging
+    solutions become one) and tried again; one that still does not keeps its start at
+    the bracket's value (its joint added to ``unrefined``: that end is then known to
+    the bracket's width only where the solves near it are exact)."""
     brackets = []  # [joint, lo, hi, count at lo, count at hi, configurations on the side with more]
     for j, (grid, found, circular) in sweeps.items():
         steps = [(grid[i], grid[i + 1], found[i], found[i + 1]) for i in range(len(grid) - 1)]
@@ -256,13 +257,13 @@ def _folds(b, joints, sweeps, unrefined: set[int] | None = None
         brackets += [[j, lo, hi, len(a), len(c), a if len(a) > len(c) else c]
                      for lo, hi, a, c in steps if len(a) != len(c)]
     _bisect(b, joints, brackets, NEWTON_BRACKET)
-    folds = _refined(b, joints, brackets, None)
+    folds = _refined(b, joints, brackets, None, near)
     late = [k for k, fold in enumerate(folds) if fold is None]
     if late:
         narrow = [brackets[k] for k in late]
         _bisect(b, joints, narrow, FOLD_BRACKET)
         for k, fold in zip(late, _refined(b, joints, narrow, set() if unrefined is None
-                                          else unrefined)):
+                                          else unrefined, near)):
             folds[k] = fold
     out: dict[int, list[np.ndarray]] = {j: [] for j in sweeps}
     for br, fold in zip(brackets, folds):
@@ -287,11 +288,11 @@ def _bisect(b, joints, brackets: list[list], width: float) -> None:
                 br[2], br[4] = mid, len(sols)
 
 
-def _refined(b, joints, brackets: list[list], unrefined: set[int] | None
+def _refined(b, joints, brackets: list[list], unrefined: set[int] | None, near: float
              ) -> list[np.ndarray | None]:
     """Each bracket's fold by ``refine_fold`` from whichever solution on the side with
     more, or middle of two close ones, is nearest a fold (``_fold_distance``), kept when
-    it lies in the bracket.  Where it does not: None, or with ``unrefined`` given, that
+    it lies in the bracket or ``near`` beyond it.  Where it does not: None, or with ``unrefined`` given, that
     start at the bracket's value (its joint added to ``unrefined``)."""
     sides = [br[2] if br[4] > br[3] else br[1] for br in brackets]
     out: list[np.ndarray | None] = []
@@ -307,7 +308,7 @@ def _refined(b, joints, brackets: list[list], unrefined: set[int] | None
             start = min(starts, key=lambda q: _fold_distance(b, joints, j, q))
             fold = refine_fold(b, joints, j, start)
             if fold is not None and abs(math.remainder(fold[j] - value, TAU)) <= (
-                    0.5 * (hi - lo) + 1e-7):
+                    0.5 * (hi - lo) + near):
                 out.append(fold)
                 continue
         if unrefined is None:
@@ -358,14 +359,14 @@ def _decide(b, joints, limits, gaps: dict[int, list[tuple[float, float]]]):
     return found, mixed, feasible
 
 
-def _finer(b, joints, j, limits, lo, hi) -> tuple[ArcSet, list[np.ndarray]]:
+def _finer(b, joints, j, limits, lo, hi, near: float) -> tuple[ArcSet, list[np.ndarray]]:
     """q_j's set inside [lo, hi], swept at FINER values of its own: for a gap whose
     tests disagree, or round a feasible value the set misses (a piece of the curve
     narrower than a sweep step)."""
     sub = ArcSet.closed(lo, hi)
     local = [lim if k != j else sub & lim for k, lim in enumerate(limits)]
     grid = list(np.linspace(lo, hi, FINER))
-    folds = _folds(b, joints, {j: (grid, cut_values(b, joints, j, grid), False)})[j]
+    folds = _folds(b, joints, {j: (grid, cut_values(b, joints, j, grid), False)}, near=near)[j]
     points = sorted({lo, hi} | {float(lo + (q[j] - lo) % TAU) for q in folds
                                 if inside(q[None], local)[0]})
     middles = [0.5 * (a + c) for a, c in zip(points, points[1:])]
@@ -376,6 +377,30 @@ def _finer(b, joints, j, limits, lo, hi) -> tuple[ArcSet, list[np.ndarray]]:
             arcs.append((a, c))
             configs.append(ok[0])
     return ArcSet(arcs), configs
+
+
+#: a verified value this close beyond an end of a set moves that end out to it
+#: (``_reach_out``): the precision of an end found by exact cut solves; through
+#: deformed loops, ``ik6r.DEFORM`` (solutions that close near a fold can be lost)
+NEAR = 1e-6
+
+
+def _reach_out(s: ArcSet, values: np.ndarray, near: float) -> ArcSet:
+    """s with each end that a value lies beyond by at most ``near`` moved out to it,
+    until none does (a chain of values so spaced extends the end along it)."""
+    values = [float(v) for v in values]
+    while True:
+        extra = []
+        for v in values:
+            for lo, hi in s:
+                if 0.0 < (lo - v) % TAU <= near:
+                    extra.append((v, lo))
+                elif 0.0 < (v - hi) % TAU <= near:
+                    extra.append((hi, hi + (v - hi) % TAU))
+        if not extra:
+            return s
+        s = s.union(ArcSet(extra))
+        values = [v for v in values if not s.contains(v)]
 
 
 def limit_hits(b, joints, limits: list[ArcSet]) -> list[np.ndarray]:
@@ -415,6 +440,8 @@ def sets_of(b, joints, limits: Mapping[str, ArcSet]
     be refined, located to FOLD_BRACKET) is returned with them."""
     names = [name for name, _, _ in joints]
     arcsets = [limits[q] for q in names]
+    bent = deformed(b, joints)
+    near = ik6r.DEFORM if bent else 1e-7
     hits = limit_hits(b, joints, arcsets)
     grids = {j: _sweep_points(arcsets[j]) for j in range(len(names))}
     pairs = [(j, v) for j, grid in grids.items() for v in grid]
@@ -424,7 +451,7 @@ def sets_of(b, joints, limits: Mapping[str, ArcSet]
     met = [c for _, found, _ in sweeps.values() for sols in found
            for c in sols[inside(sols, arcsets)]] + hits
     unrefined: set[int] = set()
-    folds = _folds(b, joints, sweeps, unrefined)
+    folds = _folds(b, joints, sweeps, unrefined, near)
     gaps, whole = {}, {}
     for j in grids:
         domain = arcsets[j]
@@ -447,17 +474,19 @@ def sets_of(b, joints, limits: Mapping[str, ArcSet]
         configurations += [c for _, c in found[j]]
         result = ArcSet(arcs)
         for lo, hi in mixed[j]:
-            sub, configs = _finer(b, joints, j, arcsets, lo, hi)
+            sub, configs = _finer(b, joints, j, arcsets, lo, hi, near)
             result, configurations = result.union(sub), configurations + configs
         step = TAU / SWEEP
         fold_met = [c for c in folds[j] if inside(c[None], arcsets)[0]]
         everything = np.array(met + fold_met).reshape(-1, len(names))
         missed = everything[~_in_set(everything[:, j], result)]
+        result = _reach_out(result, missed[:, j], ik6r.DEFORM if bent else NEAR)
+        missed = missed[~_in_set(missed[:, j], result)]
         for _ in range(MAX_NARROW):  # feasible, yet outside the set: a narrow piece
             if not len(missed):
                 break
             v = float(missed[0, j])
-            sub, configs = _finer(b, joints, j, arcsets, v - step, v + step)
+            sub, configs = _finer(b, joints, j, arcsets, v - step, v + step, near)
             result = result.union(sub if not sub.is_empty() else ArcSet.point(v))
             configurations += configs or [missed[0]]
             missed = missed[~_in_set(missed[:, j], result)]
@@ -465,7 +494,7 @@ def sets_of(b, joints, limits: Mapping[str, ArcSet]
             result = result.union(ArcSet.points(missed[:, j]))
             disagreed.append(name)
         sets[name] = result
-    reasons = [SWEPT] + ([DEFORMED] if deformed(b, joints) else [])
+    reasons = [SWEPT] + ([DEFORMED] if bent else [])
     if disagreed:
         reasons.append(f"sweeps of {', '.join(disagreed)} that disagree with configurations "
                        f"the others found (past {MAX_NARROW} pieces swept finer, the rest are "
