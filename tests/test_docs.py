@@ -1,5 +1,6 @@
 """The examples in the user docs load and solve as the docs say."""
 
+import math
 import re
 from pathlib import Path
 
@@ -24,7 +25,7 @@ def test_complete_examples_load_and_solve():
 def test_fragments_load_inside_the_first_example():
     blocks = yaml_blocks()
     first = blocks[0]
-    (joints,) = [b for b in blocks if b.startswith("joints:")]
+    (joints,) = [b for b in blocks if b.startswith("joints:") and "t1:" in b]
     (expect,) = [b for b in blocks if b.startswith("expect:")]
     mech = loads(first + expect, "doc")
     assert mech.expect.assembles and len(mech.expect.joints) == 4
@@ -34,6 +35,19 @@ def test_fragments_load_inside_the_first_example():
     loop += "      - {joint: p1, length: 1}\n"
     mech = loads("name: j\n" + joints + loop, "doc")
     assert mech.joint("t4").limits.is_full() and mech.joint("t3").limits.contains(0.0)
+
+
+def test_the_ball_and_universal_joint_fragment_names_their_revolutes():
+    (joints,) = [b for b in yaml_blocks() if "type: spherical" in b]
+    loop = ("loops:\n  - links:\n      - {joint: ball, offset: 1}\n"
+            "      - {joint: socket, length: 2, twist: 90}\n"
+            "      - {joint: cross, length: 1, twist: 40}\n")
+    mech = loads("name: j\n" + joints + loop, "doc")
+    assert [j.name for j in mech.joints] == ["ball_1", "ball_2", "ball_3", "socket_2",
+                                            "socket_3", "cross_1", "cross_2"]
+    assert mech.notes  # the rod from ball to socket spins idly: socket_1 is held
+    assert mech.joint("socket_2").limits.contains(math.radians(-29.9))
+    assert not mech.joint("cross_2").limits.contains(math.radians(31))
 
 
 def test_the_planar_slider_fragment_is_a_slider_crank():

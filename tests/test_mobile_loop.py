@@ -242,16 +242,15 @@ loops:
 
 
 @pytest.mark.slow
-def test_degenerate_cuts_stop_and_say_so():
-    """A ball joint and a universal joint written as revolutes (their axes meet, and
-    two are parallel across the rod): the cuts at b2 and c1 disagree with the others'
-    configurations.  The solve stops sweeping finer after MAX_NARROW pieces (it took
-    the whole budget before), names them as tested, not proved, and the rocker's set
-    still agrees with least squares."""
+@pytest.mark.parametrize("q", ["crank", "b1", "b2", "b3", "c1", "c2", "rocker"])
+def test_an_rsur_written_as_revolutes_against_least_squares(q):
+    """A ball joint (b1-b3) and a universal joint (c1, c2) written as revolutes: their
+    axes meet, and b3 and c1 are parallel across the rod, so every cut is solved
+    through deformed loops (turned as well as moved).  Every set agrees with least
+    squares."""
     from linkage_cli.solving.solver import solve
 
     mech = spec.loads(RSUR, "rsur.yaml")
     solution = solve(mech)
     assert solution.assembles and solution.mobility == 1
-    assert "disagree" in solution.tested and all(r.tested for r in solution.joints)
-    check_joint(mech, solution, "rocker", starts=10, rng=np.random.default_rng(0))
+    check_joint(mech, solution, q, starts=10, rng=np.random.default_rng(0))

@@ -81,6 +81,8 @@ class Mechanism:
     description: str = ""
     expect: Expectations | None = None
     warnings: tuple[str, ...] = field(default=())
+    #: what the solve's report says of the mechanism itself (an idle spin, ``compound``)
+    notes: tuple[str, ...] = field(default=())
 
     @property
     def length_scale(self) -> float:

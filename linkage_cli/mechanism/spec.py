@@ -17,6 +17,7 @@ from pathlib import Path
 import yaml
 
 from ..geometry.arcs import TAU, ArcSet, IntervalSet
+from . import compound
 from .errors import MechanismFileError
 from .expressions import ExpressionError, evaluate, parse_equation
 from .model import Expectations, Joint, JointExpectation, Loop, LoopFactor, Mechanism
@@ -29,7 +30,10 @@ STANDARD_TAGS = {
     *(f"tag:yaml.org,2002:{t}" for t in ("str", "int", "float", "bool", "null", "map", "seq")),
 }
 TOP_KEYS = ("name", "units", "description", "joints", "loops", "expect")
-JOINT_KEYS = ("type", "limits", "forbidden", "display")
+JOINT_KEYS = ("type", "limits", "forbidden", "display", "cone", "axes")
+JOINT_TYPES = ("revolute", "prismatic", "spherical", "universal")
+#: what each axis of a spherical or universal joint may say (``axes``)
+AXIS_KEYS = ("limits", "forbidden", "display")
 #: the ways a revolute joint's angles may be shown (``Joint.display``)
 DISPLAYS = ("positive", "signed")
 LOOP_KEYS = ("name", "links", "equation")
@@ -142,6 +146,8 @@ class _Reader:
         self.units = "deg"
         self.warnings: list[str] = []
         self.sizes: list[tuple[float, yaml.Node, str]] = []  # nonzero lengths and offsets
+        self.compounds: dict[str, str] = {}  # spherical and universal joints: name -> type
+        self.idle: dict[str, str] = {}  # held revolute (``compound``) -> the note saying why
 
     # -- primitives --------------------------------------------------------
 
@@ -319,11 +325,17 @@ class _Reader:
             "description" in top) else ""
         joints = self.joints(top["joints"][1])
         loops = self.loops(top["loops"][1], joints)
+        for held in self.idle:
+            if joints[held].limited:
+                raise self.error(top["joints"][1], f"joint {held!r} has limits, but it is the "
+                                 "idle spin of a rod between two ball joints", "joints",
+                                 "remove its limits: the spin moves nothing")
+            del joints[held]
         self.check_all_used(top["joints"][1], joints, loops)
         self.check_sizes()
         expect = self.expect(top["expect"][1], joints) if "expect" in top else None
         return Mechanism(name, self.file, self.units, tuple(joints.values()), tuple(loops),
-                         description, expect, tuple(self.warnings))
+                         description, expect, tuple(self.warnings), tuple(self.idle.values()))
 
     def joints(self, node) -> dict[str, Joint]:
         entries = self.mapping(node, "joints", None)
@@ -342,26 +354,81 @@ class _Reader:
             kind = "revolute"
             if "type" in fields:
                 kind = self.string(fields["type"][1], f"{where}.type")
-                if kind not in ("revolute", "prismatic"):
+                if kind not in JOINT_TYPES:
                     raise self.error(fields["type"][1], f"unknown joint type {kind!r}",
-                                     f"{where}.type", suggest(kind, ("revolute", "prismatic"))
-                                     or "expected 'revolute' or 'prismatic'")
-            limits = ArcSet.full() if kind == "revolute" else IntervalSet.real_line()
-            if "limits" in fields:
-                limits = self.ranges(fields["limits"][1], f"{where}.limits", kind)
-            if "forbidden" in fields:
-                limits = limits - self.ranges(fields["forbidden"][1], f"{where}.forbidden", kind)
-            display = "positive"
-            if "display" in fields:
-                display = self.string(fields["display"][1], f"{where}.display")
-                if display not in DISPLAYS or kind != "revolute":
-                    raise self.error(fields["display"][1], f"unknown display {display!r}"
-                                     if display not in DISPLAYS else
-                                     "display applies to revolute joints only",
-                                     f"{where}.display", "expected 'positive' (0 to 360°) or "
-                                     "'signed' (-180 to 180°)")
+                                     f"{where}.type", suggest(kind, JOINT_TYPES)
+                                     or "expected " + ", ".join(map(repr, JOINT_TYPES)))
+            if kind in compound.MEMBERS:
+                for member in self.compound_joint(name, kind, fields, where, key):
+                    if member.name in entries or member.name in out:
+                        raise self.error(key, f"joint {member.name!r} is declared twice", where,
+                                         f"the {kind} joint {name!r} names its revolutes "
+                                         f"{name}_1, {name}_2, ...: rename one of them")
+                    out[member.name] = member
+                continue
+            for extra in ("cone", "axes"):
+                if extra in fields:
+                    raise self.error(fields[extra][0], f"'{extra}' applies to spherical and "
+                                     "universal joints only", where)
+            limits, display = self.joint_range(fields, where, kind)
             out[name] = Joint(name, kind, limits, key.start_mark.line + 1, display)
         return out
+
+    def joint_range(self, fields, where: str, kind: str) -> tuple[ArcSet | IntervalSet, str]:
+        """A joint's (or a compound joint's axis's) limits less its forbidden ranges, and
+        its display."""
+        limits = ArcSet.full() if kind == "revolute" else IntervalSet.real_line()
+        if "limits" in fields:
+            limits = self.ranges(fields["limits"][1], f"{where}.limits", kind)
+        if "forbidden" in fields:
+            limits = limits - self.ranges(fields["forbidden"][1], f"{where}.forbidden", kind)
+        display = "positive"
+        if "display" in fields:
+            display = self.string(fields["display"][1], f"{where}.display")
+            if display not in DISPLAYS or kind != "revolute":
+                raise self.error(fields["display"][1], f"unknown display {display!r}"
+                                 if display not in DISPLAYS else
+                                 "display applies to revolute joints only",
+                                 f"{where}.display", "expected 'positive' (0 to 360°) or "
+                                 "'signed' (-180 to 180°)")
+        return limits, display
+
+    def compound_joint(self, name: str, kind: str, fields, where: str, key) -> list[Joint]:
+        """The revolutes of a spherical or universal joint (``compound``): each axis's
+        limits, forbidden ranges and display under ``axes``, a ball joint's ``cone`` (the
+        largest angle between its stem and its socket's axis) on its second."""
+        for own in ("limits", "forbidden", "display"):
+            if own in fields:
+                raise self.error(fields[own][0], f"'{own}' of a {kind} joint is given per axis",
+                                 where, f"e.g. axes: [{{{own}: ...}}, {{}}], or cone: 30 for "
+                                 "a ball joint")
+        if "cone" in fields and kind != "spherical":
+            raise self.error(fields["cone"][0], "'cone' applies to spherical joints only", where)
+        names = compound.member_names(name, kind)
+        axes = self.sequence(fields["axes"][1], f"{where}.axes") if "axes" in fields else []
+        if len(axes) > len(names):
+            raise self.error(fields["axes"][1], f"a {kind} joint has {len(names)} axes, "
+                             f"found {len(axes)}", f"{where}.axes")
+        line = key.start_mark.line + 1
+        members = []
+        for k, member in enumerate(names):
+            at = f"{where}.axes[{k}]"
+            given = axes[k] if k < len(axes) else None
+            spec = {} if given is None or (isinstance(given, yaml.ScalarNode)
+                                           and given.tag.endswith("null")) \
+                else self.mapping(given, at, AXIS_KEYS)
+            limits, display = self.joint_range(spec, at, "revolute")
+            if kind == "spherical" and k == 1 and "display" not in spec:
+                display = "signed"  # the stem's angle from the socket's axis, either way
+            if k == 1 and "cone" in fields:
+                cone = self.number(fields["cone"][1], f"{where}.cone", angle=True)
+                if not 0.0 < cone <= math.pi:
+                    raise self.error(fields["cone"][1], "a cone must be more than 0 and at most "
+                                     "180 degrees (pi)", f"{where}.cone")
+                limits = limits & ArcSet.closed(-cone, cone)
+            members.append(Joint(member, "revolute", limits, line, display))
+        self.compounds[name] = kind
+        return members
 
     def loops(self, node, joints: dict[str, Joint]) -> list[Loop]:
         items = self.sequence(node, "loops")
@@ -394,9 +461,10 @@ class _Reader:
         return name, sign
 
     def check_joint(self, node, name: str, where: str, joints, seen: set) -> None:
-        if name not in joints:
+        if name not in joints and name not in self.compounds:
             raise self.error(node, f"undeclared joint {name!r}", where,
-                             suggest(name, joints) or "declare it under 'joints'")
+                             suggest(name, [*joints, *self.compounds])
+                             or "declare it under 'joints'")
         if name in seen:
             raise self.error(node, f"joint {name!r} used twice in one loop", where,
                              "a joint appears at most once in each loop")
@@ -407,7 +475,7 @@ class _Reader:
         if not entries:
             raise self.error(node, "no links", where)
         seen: set[str] = set()
-        factors: list[LoopFactor] = []
+        parsed = []
         for i, entry in enumerate(entries):
             at = f"{where}[{i}]"
             fields = self.mapping(entry, at, ENTRY_KEYS)
@@ -416,6 +484,12 @@ class _Reader:
                 name, sign = self.joint_ref(fields["joint"][1], f"{at}.joint", joints, seen)
             val = {k: self.number(fields[k][1], f"{at}.{k}", angle=k in ("angle", "twist"))
                    for k in ("angle", "offset", "length", "twist") if k in fields}
+            parsed.append((at, fields, name, sign, val))
+        factors: list[LoopFactor] = []
+        for i, (at, fields, name, sign, val) in enumerate(parsed):
+            if name in self.compounds:
+                factors += self.compound_link(parsed[i - 1], at, fields, name, sign, val)
+                continue
             slide = "axis"
             if "slide" in fields:
                 slide = self.string(fields["slide"][1], f"{at}.slide")
@@ -441,6 +515,31 @@ class _Reader:
             ]
         return factors
 
+    def compound_link(self, before, at: str, fields, name: str, sign: int, val
+                      ) -> list[LoopFactor]:
+        """The factors of a link from a spherical or universal joint (``compound``); a
+        ball joint after a rod from another (``before``: the previous link, only an
+        offset) has its first revolute held: the rod's idle spin."""
+        kind = self.compounds[name]
+        if sign < 0:
+            raise self.error(fields["joint"][1], f"a {kind} joint cannot be reversed", at,
+                             f"write {name!r} without '-'")
+        if "slide" in fields:
+            raise self.error(fields["slide"][0], "'slide' only applies to a prismatic joint", at)
+        for k in ("offset", "length"):
+            if k in val:
+                self.record_size(fields[k][1], val[k], f"{at}.{k}")
+        names: list[str | None] = list(compound.member_names(name, kind))
+        _, _, previous, _, rod = before
+        if (kind == "spherical" and self.compounds.get(previous) == "spherical"
+                and rod.get("length", 0.0) == 0.0 and rod.get("twist", 0.0) == 0.0
+                and rod.get("offset", 0.0) != 0.0):
+            self.idle[names[0]] = compound.idle_note(previous, name)
+            names[0] = None
+        return compound.factors(names, val.get("angle", 0.0)) + [
+            LoopFactor("Tx", val.get("offset", 0.0)), LoopFactor("Tz", val.get("length", 0.0)),
+            LoopFactor("Rz", val.get("twist", 0.0))]
+
     def equation(self, node, where: str, joints) -> list[LoopFactor]:
         text = self.string(node, where)
         try:
@@ -460,6 +559,10 @@ class _Reader:
                 self.check_pi(node, text, where)
             if arg.name is not None:
                 self.check_joint(node, arg.name, where, joints, seen)
+                if arg.name in self.compounds:
+                    raise self.error(node, f"{self.compounds[arg.name]} joint {arg.name!r} in an "
+                                     "equation", where, "write it in 'links', or its revolutes "
+                                     f"{arg.name}_1, {arg.name}_2, ... here")
                 joint = joints[arg.name]
                 if f.kind == "Rz":
                     raise self.error(node, f"joint {arg.name!r} inside Rz(...)", where,
@@ -476,8 +579,9 @@ class _Reader:
         entries = self.mapping(node, "joints", None)
         for name in joints:
             if name not in used:
-                raise self.error(entries[name][0], f"joint {name!r} is declared but no loop uses it",
-                                 "joints", "remove it or use it in a loop")
+                declared = name if name in entries else name.rpartition("_")[0]  # a compound's
+                raise self.error(entries[declared][0], f"joint {declared!r} is declared but no "
+                                 "loop uses it", "joints", "remove it or use it in a loop")
 
     def expect(self, node, joints: dict[str, Joint]) -> Expectations:
         fields = self.mapping(node, "expect", EXPECT_KEYS)

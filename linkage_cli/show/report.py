@@ -133,6 +133,7 @@ def solution_table(solution: Solution, units: str) -> Group:
     if solution.assembles:
         lines.append(Text(f"assembles: yes    mobility: {solution.mobility}    "
                           f"witness residual: {solution.residual:.1e}"))
+        lines += [Text(note) for note in mech.notes]
     elif solution.undecided:
         lines.append(Text(f"assembles: undecided ({solution.undecided}); the sets are outer "
                           "enclosures: nothing outside them assembles", style="bold yellow"))
@@ -324,6 +325,7 @@ def solution_json(solution: Solution) -> dict:
                        **_reached_fields(solution, a, s)}
                       for a, s in solution.auxiliary],
         "isolated_configurations": [dict(c) for c in solution.isolated],
+        **({"notes": list(solution.mechanism.notes)} if solution.mechanism.notes else {}),
         "four_bars": [{"loop": fb.loop, "type": fb.kind, "ground": [fb.joints[3], fb.joints[0]],
                        "lengths": list(fb.lengths), "spherical": fb.spherical,
                        "full_turns": full_turns(solution, fb.joints)}
@@ -378,7 +380,8 @@ def undecided_json(file: str, mechanism, message: str) -> dict:
         "undecided": message,
         "mobility": None,
         "joints": [{"name": j.name, "type": j.type, "limits": pieces(j.limits),
-                    "feasible": pieces(j.limits), "full": False, "exact": False}
+                    "feasible": pieces(j.limits), "full": False, "exact": False,
+                    "proved": True}
                    for j in joints],
         "auxiliary": [],
         "isolated_configurations": [],

@@ -266,8 +266,8 @@ def _folds(b, joints, sweeps, unrefined: set[int] | None = None, near: float = 1
                                           else unrefined, near)):
             folds[k] = fold
     out: dict[int, list[np.ndarray]] = {j: [] for j in sweeps}
-    for br, fold in zip(brackets, folds):
-        out[br[0]].append(fold)
+    for br, found in zip(brackets, folds):
+        out[br[0]] += found
     return out
 
 
@@ -289,36 +289,50 @@ def _bisect(b, joints, brackets: list[list], width: float) -> None:
 
 
 def _refined(b, joints, brackets: list[list], unrefined: set[int] | None, near: float
-             ) -> list[np.ndarray | None]:
-    """Each bracket's fold by ``refine_fold`` from whichever solution on the side with
-    more, or middle of two close ones, is nearest a fold (``_fold_distance``), kept when
-    it lies in the bracket or ``near`` beyond it.  Where it does not: None, or with ``unrefined`` given, that
-    start at the bracket's value (its joint added to ``unrefined``)."""
+             ) -> list[list[np.ndarray] | None]:
+    """Each bracket's folds by ``refine_fold``: one from the middle of every pair of
+    close solutions on the side with more (several folds can share a step: the two
+    copies of a configuration of a ball joint, whose angles cover it twice), else from
+    whichever solution there is nearest a fold (``_fold_distance``).  A fold in the
+    bracket or ``near`` beyond it is the bracket's.  One further off is still a fold
+    (verified), kept beside: through deformed loops the count can change well before
+    the fold, where the solutions near it are lost.  Where no fold is the bracket's:
+    None, or with ``unrefined`` given, the start at the bracket's value too (its joint
+    added to ``unrefined``)."""
     sides = [br[2] if br[4] > br[3] else br[1] for br in brackets]
-    out: list[np.ndarray | None] = []
+    out: list[list[np.ndarray] | None] = []
     for br, sols in zip(brackets, cut_many(b, joints, [br[0] for br in brackets], sides)):
         j, lo, hi, far = br[0], br[1], br[2], br[5]
         value = (0.5 * (lo + hi)) % TAU
         start = None
+        own: list[np.ndarray] = []
+        beside: list[np.ndarray] = []
         if len(sols):
-            starts = list(sols) + [
-                np.remainder(a + 0.5 * (np.remainder(c - a + math.pi, TAU) - math.pi), TAU)
-                for i, a in enumerate(sols) for c in sols[i + 1:]
-                if np.max(np.abs(np.remainder(a - c + math.pi, TAU) - math.pi)) < 1e-2]
-            start = min(starts, key=lambda q: _fold_distance(b, joints, j, q))
-            fold = refine_fold(b, joints, j, start)
-            if fold is not None and abs(math.remainder(fold[j] - value, TAU)) <= (
-                    0.5 * (hi - lo) + near):
-                out.append(fold)
-                continue
-        if unrefined is None:
+            pairs = [np.remainder(a + 0.5 * (np.remainder(c - a + math.pi, TAU) - math.pi), TAU)
+                     for i, a in enumerate(sols) for c in sols[i + 1:]
+                     if np.max(np.abs(np.remainder(a - c + math.pi, TAU) - math.pi)) < 1e-2]
+            start = min(list(sols) + pairs, key=lambda q: _fold_distance(b, joints, j, q))
+            for begin in pairs or [start]:
+                fold = refine_fold(b, joints, j, begin)
+                if fold is None or any(_same(fold, f) for f in own + beside):
+                    continue
+                inside = abs(math.remainder(fold[j] - value, TAU)) <= 0.5 * (hi - lo) + near
+                (own if inside else beside).append(fold)
+        if own:
+            out.append(own + beside)
+        elif unrefined is None:
             out.append(None)
-            continue
-        fold = (far[0] if start is None else start).copy()  # none at the side: the grid's
-        fold[j] = value
-        unrefined.add(j)
-        out.append(fold)
+        else:
+            fold = (far[0] if start is None else start).copy()  # none at the side: the grid's
+            fold[j] = value
+            unrefined.add(j)
+            out.append(beside + [fold])
     return out
+
+
+def _same(a: np.ndarray, c: np.ndarray) -> bool:
+    """Two configurations within 1e-7 in every joint."""
+    return bool(np.max(np.abs(np.remainder(a - c + math.pi, TAU) - math.pi)) < 1e-7)
 
 
 def _gaps(points: list[float], domain: ArcSet) -> list[tuple[float, float]]:
