@@ -30,7 +30,7 @@ sys.path.insert(0, str(ROOT))
 from linkage_cli.geometry import ik6r  # noqa: E402
 from linkage_cli.mechanism import spec  # noqa: E402
 from linkage_cli.mechanism.closure import loop_matrix  # noqa: E402
-from linkage_cli.solving import general_loop, mobile_loop  # noqa: E402
+from linkage_cli.solving import general_loop, loop_cuts  # noqa: E402
 from linkage_cli.solving.solver import solve  # noqa: E402
 
 PROTOTYPE = ROOT.parent / "shared" / "prototypes" / "general6r.py"
@@ -55,7 +55,7 @@ def six_r() -> None:
     seven = spec.load(ROOT / "mechanisms" / "spatial-7r-loop.yaml")
     b7, joints = general_loop.loop_form(seven.loops[0])
     values = np.linspace(0.0, 2 * math.pi, 720, endpoint=False)
-    many = best(lambda: mobile_loop.cut_values(b7, joints, 0, values), 1)
+    many = best(lambda: loop_cuts.cut_values(b7, joints, 0, values), 1)
     print(f"6R, 720 poses of the 7R cut, batched: {many / 720 * 1000:6.3f} ms a pose")
     if PROTOTYPE.exists():
         found = importlib.util.spec_from_file_location("general6r", PROTOTYPE)

@@ -32,8 +32,6 @@ STANDARD_TAGS = {
 TOP_KEYS = ("name", "units", "description", "joints", "loops", "expect")
 JOINT_KEYS = ("type", "limits", "forbidden", "display", "cone", "axes")
 JOINT_TYPES = ("revolute", "prismatic", "spherical", "universal")
-#: what each axis of a spherical or universal joint may say (``axes``)
-AXIS_KEYS = ("limits", "forbidden", "display")
 #: the ways a revolute joint's angles may be shown (``Joint.display``)
 DISPLAYS = ("positive", "signed")
 LOOP_KEYS = ("name", "links", "equation")
@@ -359,7 +357,7 @@ class _Reader:
                                      f"{where}.type", suggest(kind, JOINT_TYPES)
                                      or "expected " + ", ".join(map(repr, JOINT_TYPES)))
             if kind in compound.MEMBERS:
-                for member in self.compound_joint(name, kind, fields, where, key):
+                for member in compound.read_joint(self, name, kind, fields, where, key):
                     if member.name in entries or member.name in out:
                         raise self.error(key, f"joint {member.name!r} is declared twice", where,
                                          f"the {kind} joint {name!r} names its revolutes "
@@ -392,43 +390,6 @@ class _Reader:
                                  f"{where}.display", "expected 'positive' (0 to 360°) or "
                                  "'signed' (-180 to 180°)")
         return limits, display
-
-    def compound_joint(self, name: str, kind: str, fields, where: str, key) -> list[Joint]:
-        """The revolutes of a spherical or universal joint (``compound``): each axis's
-        limits, forbidden ranges and display under ``axes``, a ball joint's ``cone`` (the
-        largest angle between its stem and its socket's axis) on its second."""
-        for own in ("limits", "forbidden", "display"):
-            if own in fields:
-                raise self.error(fields[own][0], f"'{own}' of a {kind} joint is given per axis",
-                                 where, f"e.g. axes: [{{{own}: ...}}, {{}}], or cone: 30 for "
-                                 "a ball joint")
-        if "cone" in fields and kind != "spherical":
-            raise self.error(fields["cone"][0], "'cone' applies to spherical joints only", where)
-        names = compound.member_names(name, kind)
-        axes = self.sequence(fields["axes"][1], f"{where}.axes") if "axes" in fields else []
-        if len(axes) > len(names):
-            raise self.error(fields["axes"][1], f"a {kind} joint has {len(names)} axes, "
-                             f"found {len(axes)}", f"{where}.axes")
-        line = key.start_mark.line + 1
-        members = []
-        for k, member in enumerate(names):
-            at = f"{where}.axes[{k}]"
-            given = axes[k] if k < len(axes) else None
-            spec = {} if given is None or (isinstance(given, yaml.ScalarNode)
-                                           and given.tag.endswith("null")) \
-                else self.mapping(given, at, AXIS_KEYS)
-            limits, display = self.joint_range(spec, at, "revolute")
-            if kind == "spherical" and k == 1 and "display" not in spec:
-                display = "signed"  # the stem's angle from the socket's axis, either way
-            if k == 1 and "cone" in fields:
-                cone = self.number(fields["cone"][1], f"{where}.cone", angle=True)
-                if not 0.0 < cone <= math.pi:
-                    raise self.error(fields["cone"][1], "a cone must be more than 0 and at most "
-                                     "180 degrees (pi)", f"{where}.cone")
-                limits = limits & ArcSet.closed(-cone, cone)
-            members.append(Joint(member, "revolute", limits, line, display))
-        self.compounds[name] = kind
-        return members
 
     def loops(self, node, joints: dict[str, Joint]) -> list[Loop]:
         items = self.sequence(node, "loops")
@@ -488,7 +449,7 @@ class _Reader:
         factors: list[LoopFactor] = []
         for i, (at, fields, name, sign, val) in enumerate(parsed):
             if name in self.compounds:
-                factors += self.compound_link(parsed[i - 1], at, fields, name, sign, val)
+                factors += compound.read_link(self, parsed[i - 1], at, fields, name, sign, val)
                 continue
             slide = "axis"
             if "slide" in fields:
@@ -514,31 +475,6 @@ class _Reader:
                 LoopFactor("Rz", twist),
             ]
         return factors
-
-    def compound_link(self, before, at: str, fields, name: str, sign: int, val
-                      ) -> list[LoopFactor]:
-        """The factors of a link from a spherical or universal joint (``compound``); a
-        ball joint after a rod from another (``before``: the previous link, only an
-        offset) has its first revolute held: the rod's idle spin."""
-        kind = self.compounds[name]
-        if sign < 0:
-            raise self.error(fields["joint"][1], f"a {kind} joint cannot be reversed", at,
-                             f"write {name!r} without '-'")
-        if "slide" in fields:
-            raise self.error(fields["slide"][0], "'slide' only applies to a prismatic joint", at)
-        for k in ("offset", "length"):
-            if k in val:
-                self.record_size(fields[k][1], val[k], f"{at}.{k}")
-        names: list[str | None] = list(compound.member_names(name, kind))
-        _, _, previous, _, rod = before
-        if (kind == "spherical" and self.compounds.get(previous) == "spherical"
-                and rod.get("length", 0.0) == 0.0 and rod.get("twist", 0.0) == 0.0
-                and rod.get("offset", 0.0) != 0.0):
-            self.idle[names[0]] = compound.idle_note(previous, name)
-            names[0] = None
-        return compound.factors(names, val.get("angle", 0.0)) + [
-            LoopFactor("Tx", val.get("offset", 0.0)), LoopFactor("Tz", val.get("length", 0.0)),
-            LoopFactor("Rz", val.get("twist", 0.0))]
 
     def equation(self, node, where: str, joints) -> list[LoopFactor]:
         text = self.string(node, where)

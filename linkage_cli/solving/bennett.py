@@ -12,7 +12,7 @@ angle is a Moebius function of the first's half angle: with h(t) = (cos t/2, sin
 so ``F_k: t_1 -> t_k`` is a homeomorphism of the circle, increasing when det M_k > 0.
 (For the usual signs ``tan(t_1/2) tan(t_2/2) = sin((alpha_2 + alpha_1)/2) /
 sin((alpha_2 - alpha_1)/2)``, t_3 = -t_1 and t_4 = -t_2.)  Each M_k is fitted to the
-configurations of the cut at FIT values of t_1 (``mobile_loop.cut_values``, one each),
+configurations of the cut at FIT values of t_1 (``loop_cuts.cut_values``, one each),
 and the relations are kept only when the configurations they give at CHECKS other
 values close the loop's 4x4 product.  Then, exactly (L_k: joint k's limits, in t):
 
@@ -83,7 +83,7 @@ def _apply(m: np.ndarray, t) -> np.ndarray:
 def relations(loop: Loop) -> list[np.ndarray] | None:
     """M_1 = I, M_2, M_3, M_4 of a Bennett linkage (module docstring), or None when the
     loop is not one or the fitted relations do not close it."""
-    from . import mobile_loop
+    from . import loop_cuts
 
     if not is_bennett(loop):
         return None
@@ -91,7 +91,7 @@ def relations(loop: Loop) -> list[np.ndarray] | None:
     signs = np.array([s for _, s, _ in joints], dtype=float)
     consts = np.array([c for _, _, c in joints])
     # the cut fixes q_1 (file units): t_1 = s_1 q_1 + c_1
-    found = mobile_loop.cut_values(b, joints, 0, signs[0] * (FIT - consts[0]))
+    found = loop_cuts.cut_values(b, joints, 0, signs[0] * (FIT - consts[0]))
     if any(len(q) != 1 for q in found):
         return None
     t = np.array([signs * q[0] + consts for q in found])  # (FIT, 4) in t

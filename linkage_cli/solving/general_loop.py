@@ -113,16 +113,16 @@ def mobile_sets(mechanism: Mechanism, loop: Loop, fix: Mapping[str, float]
     """A mobile loop's sets under every limit (``mobile_loop``), verified configurations in
     them and why they are tested, not proved ("" when proved); with a fixed joint, the
     rigid 6R left at its value (its configurations: proved unless deformed)."""
-    from . import mobile_loop
+    from . import loop_cuts, mobile_loop
 
     b, joints = loop_form(loop)
     limits = {j.name: j.limits for j in mechanism.joints}
     names = [name for name, _, _ in joints]
     if fix:
         (first, value), *_ = fix.items()
-        found = mobile_loop.cut_values(b, joints, names.index(first), [value])[0]
+        found = loop_cuts.cut_values(b, joints, names.index(first), [value])[0]
         kept = admitted(mechanism, [dict(zip(names, map(float, q))) for q in found], fix)
         return (joint_sets(mechanism, kept), kept,
-                mobile_loop.DEFORMED if mobile_loop.deformed(b, joints) else "")
+                mobile_loop.DEFORMED if loop_cuts.deformed(b, joints) else "")
     sets, configurations, tested = mobile_loop.sets_of(b, joints, limits)
     return sets, [dict(zip(names, map(float, q))) for q in configurations], tested

@@ -6,7 +6,7 @@ fewer joints (Bennett's 4R, Goldberg's 5R, Bricard's 6R).  Fixing joint j at a v
 leaves the other n - 1 joints to close a known pose: for a 7R a 6R problem
 (``ik6r``); for fewer joints the same 6R problem padded with 7 - n *virtual* joints,
 each ``C Rx(v) C^-1`` for a fixed generic rigid step C, so that v = 0 is the true
-loop: its solutions with every v = 0 are exactly the cut's (``cut_many``).  So "does
+loop: its solutions with every v = 0 are exactly the cut's (``loop_cuts``).  So "does
 the loop close with q_j = v inside every limit?" is decided by one eigenvalue
 problem.  The ends of q_j's set (its values over closing configurations inside
 every limit) are among three kinds of candidate:
@@ -37,6 +37,7 @@ import numpy as np
 
 from ..geometry import ik6r
 from ..geometry.arcs import ATOL, TAU, ArcSet
+from . import loop_cuts
 
 #: values of a joint in its sweep (over the full circle; an arc of limits gets its
 #: share, at least 24)
@@ -53,106 +54,6 @@ NEWTON_BRACKET = 1e-6
 #: and, for a fold Newton does not refine, on down to this; much narrower, the two
 #: solutions that merge at the fold are one to SAME
 FOLD_BRACKET = 1e-9
-
-
-#: a padded cut's solution is the true loop's when every virtual angle is within this
-VIRTUAL = 1e-6
-
-
-def cut_values(b: np.ndarray, joints, j: int, values) -> list[np.ndarray]:
-    """Per value v of joint j (file units), the closing configurations of the loop
-    with q_j = v: arrays (k, n) of every joint's value in [0, 2 pi)."""
-    values = np.atleast_1d(np.asarray(values, dtype=float))
-    return cut_many(b, joints, np.full(len(values), j), values)
-
-
-def _virtual_steps(count: int, scale: float) -> np.ndarray:
-    """The generic rigid steps C_1..C_count of the virtual joints (fixed: seeded),
-    translations of the loop's scale."""
-    rng = np.random.default_rng(20261220)
-    out = np.tile(np.eye(4), (count, 1, 1))
-    for c in out:
-        quaternion = rng.standard_normal(4)
-        w, x, y, z = quaternion / np.linalg.norm(quaternion)
-        c[:3, :3] = [[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]]
-        c[:3, 3] = scale * rng.uniform(-0.5, 0.5, 3)
-    return out
-
-
-def _poses(b: np.ndarray, joints, js: np.ndarray, values: np.ndarray):
-    """The 6R problems of the cuts of joint js[i] at values[i] (``cut_many``): their
-    motions (P, 6, 4, 4), the cuts' own (P, n - 1, 4, 4), the cuts' joints (P, n - 1)
-    and the loop's length scale."""
-    n = len(joints)
-    free = n - 1
-    pad = 6 - free
-    orders = (js[:, None] + 1 + np.arange(free)[None]) % n
-    signs = np.array([s for _, s, _ in joints], dtype=float)
-    consts = np.array([c for _, _, c in joints])
-    theta = signs[js] * values + consts[js]
-    scale = 2.0 * float(np.max(np.abs(b[:, :3, 3])))  # bounds every pose's translations
-    reduced = b[orders].copy()
-    reduced[:, -1] = b[orders[:, -1]] @ ik6r.rx(theta) @ b[js]
-    bs = np.zeros((len(values), 6, 4, 4))
-    bs[:, :free] = reduced
-    if pad:
-        steps = _virtual_steps(pad, scale if scale > 0.0 else 1.0)
-        bs[:, free - 1] = reduced[:, -1] @ steps[0]
-        for i in range(pad):
-            bs[:, free + i] = ik6r.inverse(steps[i]) @ (steps[i + 1] if i + 1 < pad else np.eye(4))
-    return bs, reduced, orders, scale
-
-
-def cut_many(b: np.ndarray, joints, js, values) -> list[np.ndarray]:
-    """``cut_values`` of joint js[i] at values[i] for every i, in one batch of 6R
-    solves.  Fixing joint j leaves ``Rx(t_j+1) B_j+1 ... Rx(t_j+n-1) (B_j+n-1 Rx(t_j)
-    B_j) = I``: n - 1 joints; for n < 7 the 6R is padded as ``(... B_j C_1) Rx(v_1)
-    (C_1^-1 C_2) ... Rx(v_p) C_p^-1`` and its solutions with every |v| <= VIRTUAL,
-    polished on the true loop, are the cut's."""
-    n = len(joints)
-    js, values = np.asarray(js, dtype=int), np.asarray(values, dtype=float)
-    if not len(values):
-        return []
-    bs, reduced, orders, scale = _poses(b, joints, js, values)
-    signs = np.array([s for _, s, _ in joints], dtype=float)
-    consts = np.array([c for _, _, c in joints])
-    found = ik6r.solve_poses(bs, scale=scale if scale > 0.0 else None)
-    angles = [sol.angles for sol in found]
-    if n < 7:  # the padded solutions with every virtual angle 0, on the true cut
-        angles = [a[np.all(np.abs(np.remainder(a[:, n - 1:] + math.pi, TAU) - math.pi)
-                           <= VIRTUAL, axis=1), :n - 1] for a in angles]
-        angles = _polish_cut(reduced, angles, scale)
-    out = []
-    for p, t in enumerate(angles):
-        q = np.zeros((len(t), n))
-        q[:, js[p]] = values[p] % TAU
-        order = orders[p]
-        q[:, order] = np.remainder(signs[order] * (t - consts[order]), TAU)
-        out.append(q)
-    return out
-
-
-def _polish_cut(reduced: np.ndarray, angles: list[np.ndarray], scale: float, steps: int = 3
-                ) -> list[np.ndarray]:
-    """Gauss-Newton on each cut's own closure (``reduced[p]``: its n - 1 motions) from
-    its padded solutions ``angles[p]`` (k, n - 1), all at once; kept where they close to
-    ``ik6r.CLOSES`` of the scale."""
-    counts = [len(a) for a in angles]
-    if not sum(counts):
-        return angles
-    t = np.concatenate(angles)
-    bs = np.repeat(reduced, counts, axis=0)
-    if scale > 0.0:
-        bs[..., :3, 3] /= scale
-    for _ in range(steps):
-        error, jac = ik6r.closure_twists(bs, t)
-        t = t - np.einsum("nij,nj->ni", np.linalg.pinv(jac), error)
-    error, _ = ik6r.closure_twists(bs, t)
-    closes = np.max(np.abs(error), axis=1) <= ik6r.CLOSES
-    bounds = np.cumsum([0, *counts])
-    return [np.remainder(t[lo:hi][closes[lo:hi]], TAU) for lo, hi in zip(bounds, bounds[1:])]
 
 
 def inside(q: np.ndarray, limits: list[ArcSet]) -> np.ndarray:
@@ -279,7 +180,7 @@ def _bisect(b, joints, brackets: list[list], width: float) -> None:
         if not open_:
             return
         middles = [0.5 * (brackets[k][1] + brackets[k][2]) for k in open_]
-        at = cut_many(b, joints, [brackets[k][0] for k in open_], middles)
+        at = loop_cuts.cut_many(b, joints, [brackets[k][0] for k in open_], middles)
         for k, mid, sols in zip(open_, middles, at):
             br = brackets[k]
             if len(sols) == br[3]:
@@ -301,7 +202,7 @@ def _refined(b, joints, brackets: list[list], unrefined: set[int] | None, near: 
     added to ``unrefined``)."""
     sides = [br[2] if br[4] > br[3] else br[1] for br in brackets]
     out: list[list[np.ndarray] | None] = []
-    for br, sols in zip(brackets, cut_many(b, joints, [br[0] for br in brackets], sides)):
+    for br, sols in zip(brackets, loop_cuts.cut_many(b, joints, [br[0] for br in brackets], sides)):
         j, lo, hi, far = br[0], br[1], br[2], br[5]
         value = (0.5 * (lo + hi)) % TAU
         start = None
@@ -355,7 +256,7 @@ def _decide(b, joints, limits, gaps: dict[int, list[tuple[float, float]]]):
     in one batch), the gaps whose tests disagree, and the configurations found."""
     pairs = [(j, lo + f * (hi - lo)) for j, gs in gaps.items() for lo, hi in gs
              for f in (0.25, 0.5, 0.75)]
-    at = iter(cut_many(b, joints, [j for j, _ in pairs], [v for _, v in pairs]))
+    at = iter(loop_cuts.cut_many(b, joints, [j for j, _ in pairs], [v for _, v in pairs]))
     found: dict[int, list] = {j: [] for j in gaps}
     mixed: dict[int, list] = {j: [] for j in gaps}
     feasible = []
@@ -380,12 +281,12 @@ def _finer(b, joints, j, limits, lo, hi, near: float) -> tuple[ArcSet, list[np.n
     sub = ArcSet.closed(lo, hi)
     local = [lim if k != j else sub & lim for k, lim in enumerate(limits)]
     grid = list(np.linspace(lo, hi, FINER))
-    folds = _folds(b, joints, {j: (grid, cut_values(b, joints, j, grid), False)}, near=near)[j]
+    folds = _folds(b, joints, {j: (grid, loop_cuts.cut_values(b, joints, j, grid), False)}, near=near)[j]
     points = sorted({lo, hi} | {float(lo + (q[j] - lo) % TAU) for q in folds
                                 if inside(q[None], local)[0]})
     middles = [0.5 * (a + c) for a, c in zip(points, points[1:])]
     arcs, configs = [], []
-    for (a, c), sols in zip(zip(points, points[1:]), cut_values(b, joints, j, middles)):
+    for (a, c), sols in zip(zip(points, points[1:]), loop_cuts.cut_values(b, joints, j, middles)):
         ok = sols[inside(sols, local)]
         if len(ok):
             arcs.append((a, c))
@@ -422,16 +323,9 @@ def limit_hits(b, joints, limits: list[ArcSet]) -> list[np.ndarray]:
     limit."""
     pairs = [(k, e) for k, lim in enumerate(limits) for e in lim.endpoints()]
     out = []
-    for sols in cut_many(b, joints, [k for k, _ in pairs], [e for _, e in pairs]):
+    for sols in loop_cuts.cut_many(b, joints, [k for k, _ in pairs], [e for _, e in pairs]):
         out += list(sols[inside(sols, limits)])
     return out
-
-
-def deformed(b, joints) -> bool:
-    """Whether the loop's cuts are solved through deformed loops (``ik6r``: every pair
-    of neighbouring axes meets, as in a molecular ring)."""
-    bs, _, _, scale = _poses(b, joints, np.array([0]), np.array([1.0]))
-    return ik6r.solve_poses(bs, scale=scale if scale > 0.0 else None)[0].deformed
 
 
 #: why a mobile loop's sets are tested, not proved (``sets_of``)
@@ -454,12 +348,12 @@ def sets_of(b, joints, limits: Mapping[str, ArcSet]
     be refined, located to FOLD_BRACKET) is returned with them."""
     names = [name for name, _, _ in joints]
     arcsets = [limits[q] for q in names]
-    bent = deformed(b, joints)
+    bent = loop_cuts.deformed(b, joints)
     near = ik6r.DEFORM if bent else 1e-7
     hits = limit_hits(b, joints, arcsets)
     grids = {j: _sweep_points(arcsets[j]) for j in range(len(names))}
     pairs = [(j, v) for j, grid in grids.items() for v in grid]
-    at = iter(cut_many(b, joints, [j for j, _ in pairs], [v for _, v in pairs]))
+    at = iter(loop_cuts.cut_many(b, joints, [j for j, _ in pairs], [v for _, v in pairs]))
     sweeps = {j: (grid, [next(at) for _ in grid], arcsets[j].is_full())
               for j, grid in grids.items()}
     met = [c for _, found, _ in sweeps.values() for sols in found
