@@ -35,7 +35,16 @@ def document(name: str) -> dict:
     return doc
 
 
-@pytest.mark.parametrize("name", EXAMPLES)
+#: examples whose sets come from seconds of sweeps (general 7R loops and the loops that
+#: move like them): their snapshots run with ``-m slow``; in the default suite their
+#: sets are checked against oracles (tests/test_mobile_loop.py, test_overconstrained.py,
+#: test_compound.py) and their expect blocks by ``linkage check mechanisms/`` in .ci/run
+SWEPT = {"spatial-7r-loop.yaml", "cycloheptane.yaml", "bricard-line-symmetric.yaml",
+         "rssr.yaml", "rsur.yaml"}
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.slow) if n in SWEPT else n
+                                  for n in EXAMPLES])
 def test_the_shipped_example_solves_to_its_snapshot(name):
     recorded = json.loads((SNAPSHOTS / name.replace(".yaml", ".json")).read_text())
     assert document(name) == recorded
