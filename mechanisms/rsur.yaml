@@ -25,4 +25,4 @@ expect:
   joints:
     rocker: {reaches: 100}
     cross_2: {reaches: 90}
-    crank: {reaches: 200}
+    crank: {reaches: 300}

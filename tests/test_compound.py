@@ -8,20 +8,14 @@ import numpy as np
 import pytest
 
 from linkage_cli.mechanism.closure import loop_matrix
-from linkage_cli.mechanism.errors import MechanismFileError
 from linkage_cli.mechanism.spec import loads
 
 from .examples import EXAMPLES
 from .oracles.matrices import transform
+from .test_spec import error_of
 
 RSSR = (EXAMPLES / "rssr.yaml").read_text()
 RSUR = (EXAMPLES / "rsur.yaml").read_text()
-
-
-def error_of(text, file="m.yaml"):
-    with pytest.raises(MechanismFileError) as info:
-        loads(text, file)
-    return str(info.value)
 
 
 def test_a_ball_joint_is_three_revolutes_and_its_cone_limits_the_second():
