@@ -37,6 +37,7 @@ from .motion import (  # noqa: E402
     polygon,
     spatial_points,
 )
+from .report import shown_angle  # noqa: E402
 
 LINK_COLOURS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"]
 GROUND = "#555555"
@@ -45,7 +46,9 @@ GROUND_HATCH = patheffects.withTickedStroke(angle=135, spacing=6, length=0.6, li
 
 
 def _value_text(mechanism: Mechanism, name: str, value: float) -> str:
+    """A joint's value as its ``display`` shows it (``report.shown_angle``)."""
     joint = mechanism.joint(name)
+    value = shown_angle(value, joint)
     if joint.revolute and mechanism.units == "deg":
         return f"{name} = {math.degrees(value):.1f}°"
     return f"{name} = {value:.3f}"

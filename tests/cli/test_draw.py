@@ -372,3 +372,14 @@ def test_a_blitted_gif_frame_is_the_frame_drawn_whole(tmp_path, name, joint):
         differs = np.abs(whole - blitted).max(axis=2)[band:] > 40
         assert differs.mean() < 0.005, (k, differs.mean())
         assert blitted[:band].min() < 100  # the title is there
+
+
+def test_labels_show_angles_as_the_joints_display_says():
+    """cycloheptane's torsions are ``display: signed``: 300° is labelled -60°; a joint
+    shown positive keeps 300°."""
+    from linkage_cli.show.draw import _value_text
+
+    signed = spec.load(EXAMPLES / "cycloheptane.yaml")
+    assert _value_text(signed, "w1", math.radians(300)) == "w1 = -60.0°"
+    positive = spec.load(EXAMPLES / "spatial-7r-loop.yaml")
+    assert _value_text(positive, "q1", math.radians(300)) == "q1 = 300.0°"
