@@ -123,10 +123,15 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
     start = time.perf_counter()
     if any(not loop.spherical and not is_planar(loop) for loop in mechanism.loops):
         from .general_loop import general_loop
+        from .slider_loop import slider_loop
 
         loop = general_loop(mechanism)
         if loop is not None:
             return replace(_solve_whole(mechanism, loop, fix, precision),
+                           seconds=time.perf_counter() - start)
+        loop = slider_loop(mechanism)
+        if loop is not None:
+            return replace(_solve_slider(mechanism, loop, fix, precision),
                            seconds=time.perf_counter() - start)
     problem = _reduce(mechanism, fix, precision, fix_width)
     found = _propagate_and_cut(problem)
@@ -237,6 +242,32 @@ def _solve_bennett(mechanism: Mechanism, loop: Loop, relations, fix: dict[str, f
     return Solution(mechanism, witness is not None, mobility, results, witness,
                     residuals(mechanism, witness)[0] if witness else None, precision, 0.0,
                     fix, blocked)
+
+
+def _solve_slider(mechanism: Mechanism, loop: Loop, fix: dict[str, float],
+                  precision: float) -> Solution:
+    """Five revolute joints and a slider in one spatial loop (``slider_loop``): rigid,
+    its closing configurations found with the slider as the cut (tested, not proved)."""
+    from . import slider_loop
+
+    budget.stage(f"scanning the slider of loop '{loop.name}' (line {loop.line})")
+    found = slider_loop.configurations(mechanism, loop)
+    if any(closure_rank(mechanism, c) < 6 for c in found):
+        raise UnsupportedMechanism(
+            f"{mechanism.file}: loop '{loop.name}' (line {loop.line}) has five revolute "
+            "joints and a slider and moves (its closure loses rank at a closing "
+            "configuration); such a loop is solved when it is rigid only")
+    kept = [c for c in found if all(abs(c[q] - v) <= 1e-9 if not mechanism.joint(q).revolute
+                                    else abs(math.remainder(c[q] - v, TAU)) <= 1e-9
+                                    for q, v in fix.items())]
+    tested = slider_loop.TESTED
+    if not kept:
+        return _not_found(mechanism, fix, precision, tested)
+    results = tuple(JointResult(j, type(j.limits)([(c[j.name], c[j.name]) for c in kept]),
+                                False, True) for j in mechanism.joints)
+    witness = min(kept, key=lambda c: residuals(mechanism, c)[1])
+    return Solution(mechanism, True, 0, results, witness, residuals(mechanism, witness)[0],
+                    precision, 0.0, fix, None, isolated=tuple(kept), tested=tested)
 
 
 def _not_found(mechanism: Mechanism, fix: dict[str, float], precision: float,
