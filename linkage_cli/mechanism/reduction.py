@@ -89,7 +89,8 @@ def _check_indicatrix_loop(mechanism: Mechanism, loop: Loop) -> None:
         raise UnsupportedMechanism(
             f"{where} is spatial with {len(names)} prismatic joint(s) ({', '.join(names)}): the "
             "exact method needs revolute joints only (triangulation) or at least three prismatic "
-            "joints with non-coplanar directions (the paper's §9.1)")
+            "joints with non-coplanar directions (the paper's §9.1); a mechanism that is one "
+            "loop of five revolute joints and one slider is solved with the slider as the cut")
     limited = [q for q in names if mechanism.joint(q).limited]
     if limited and stroke_bounds(loop) is None:
         raise UnsupportedMechanism(
