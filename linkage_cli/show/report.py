@@ -11,7 +11,7 @@ from rich.text import Text
 
 from ..geometry.arcs import TAU, ArcSet, IntervalSet
 from ..mechanism.model import Joint
-from ..solving.solver import JointResult, Solution
+from ..solving.solution import JointResult, Solution
 
 
 def to_units(value: float, joint: Joint, units: str) -> float:

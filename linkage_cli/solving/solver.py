@@ -10,77 +10,28 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 from ..geometry.arcs import TAU, ArcSet, IntervalSet
 from ..geometry.equation import Equation
-from ..geometry.grashof import FourBar, four_bar
+from ..geometry.grashof import four_bar
 from ..mechanism.closure import (
     WITNESS_RESIDUAL,
     closure_rank,
     residuals,
 )
 from ..mechanism.errors import UnsupportedMechanism
-from ..mechanism.model import Joint, Loop, Mechanism
+from ..mechanism.model import Loop, Mechanism
 from ..mechanism.prismatic import complete as prismatic_complete
 from ..mechanism.prismatic import prismatic_joints, stroke_bounds
 from ..mechanism.reduction import is_planar, mechanism_equations
 from . import budget, graph
+from .solution import JointResult, Solution
 from .strokes import binding_strokes, prismatic_values, stroke_witness, within_limits, within_strokes
 
 if TYPE_CHECKING:
     from .cycle_sets import BesideUnion
-
-
-@dataclass(frozen=True)
-class JointResult:
-    joint: Joint
-    feasible: ArcSet | IntervalSet
-    #: the set is exact; false: an outer enclosure (nothing reachable left out), unless
-    #: ``tested``
-    exact: bool = True
-    #: found by tests that can miss a narrow piece (``Solution.tested`` says which):
-    #: neither exact nor an enclosure; only its verified configurations are proved
-    tested: bool = False
-
-
-@dataclass(frozen=True)
-class Solution:
-    mechanism: Mechanism
-    assembles: bool
-    mobility: int | None
-    joints: tuple[JointResult, ...]
-    witness: dict[str, float] | None
-    residual: float | None
-    precision: float
-    seconds: float
-    fixed: dict[str, float]
-    #: when a --fix value is why it does not assemble: (joint, its unfixed feasible set),
-    #: or ("", None) when only the combination of fixed values is impossible
-    blocked_by: tuple[str, ArcSet | None] | None = None
-    #: the planar four-bar loops, with their Grashof type
-    four_bars: tuple[FourBar, ...] = ()
-    #: angles the solver introduced (triangulated spatial loops): name -> set
-    auxiliary: tuple[tuple[str, ArcSet], ...] = ()
-    #: verified rigid configurations (mobility 0) found inside a family (``conformations``)
-    isolated: tuple[dict[str, float], ...] = ()
-    #: the equations share variables in a cycle: the sets are enclosures found by splitting
-    cyclic: bool = False
-    #: of an enclosure (``cyclic``): per variable, per arc of its set, the lowest and
-    #: highest values verified configurations reach in it, or None (``reach``)
-    reached: dict[str, list[tuple[float, float] | None]] = field(default_factory=dict)
-    #: the verified configurations (joints and auxiliary angles) at those values
-    reached_at: dict[str, list[tuple[dict[str, float], dict[str, float]] | None]] = field(
-        default_factory=dict)
-    #: how far the fixed values were widened to close (``solve``: rounding at a flat
-    #: configuration), or 0
-    fix_widened_by: float = 0.0
-    #: why neither a witness nor a proof of impossibility was found (exit 3), or ""; the
-    #: sets are then outer enclosures (nothing feasible left out), not a proof of anything
-    undecided: str = ""
-    #: what the ``tested`` sets come from, and why that is no proof (general loops), or ""
-    tested: str = ""
 
 
 def solve(mechanism: Mechanism, fix: Mapping[str, float] | None = None,
@@ -122,16 +73,17 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
     stages in order, each taking and returning data."""
     start = time.perf_counter()
     if any(not loop.spherical and not is_planar(loop) for loop in mechanism.loops):
+        from . import whole_loop
         from .general_loop import general_loop
         from .slider_loop import slider_loop
 
         loop = general_loop(mechanism)
         if loop is not None:
-            return replace(_solve_whole(mechanism, loop, fix, precision),
+            return replace(whole_loop.solve_whole(mechanism, loop, fix, precision),
                            seconds=time.perf_counter() - start)
         loop = slider_loop(mechanism)
         if loop is not None:
-            return replace(_solve_slider(mechanism, loop, fix, precision),
+            return replace(whole_loop.solve_slider(mechanism, loop, fix, precision),
                            seconds=time.perf_counter() - start)
     problem = _reduce(mechanism, fix, precision, fix_width)
     found = _propagate_and_cut(problem)
@@ -149,135 +101,6 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
                         cyclic=not found.exact, undecided=undecided)
     solution = _report(problem, found, values, res)
     return replace(solution, blocked_by=blocked_by, seconds=time.perf_counter() - start)
-
-
-def _solve_whole(mechanism: Mechanism, loop: Loop, fix: dict[str, float],
-                 precision: float) -> Solution:
-    """A spatial loop triangulation cannot reduce (``general_loop``).  Six revolute
-    joints are solved whole, every closing configuration an isolated one (mobility 0),
-    the sets exact unless the loop had to be deformed (then tested, not proved), unless
-    the loop moves; a loop that moves (Bricard's 6R), a general 7R, and the 4R and 5R
-    loops that close at all (overconstrained: Bennett's, Goldberg's) go to
-    ``_solve_mobile``."""
-    from . import general_loop, mobile_loop
-
-    if len(loop.joints) == 4:
-        from . import bennett
-
-        relations = bennett.relations(loop)
-        if relations is not None:
-            return _solve_bennett(mechanism, loop, relations, fix, precision)
-    if len(loop.joints) != 6:
-        return _solve_mobile(mechanism, loop, fix, precision)
-    budget.stage(f"solving loop '{loop.name}' (line {loop.line}) whole: six revolute joints")
-    inside, deformed, moves = general_loop.rigid_values(mechanism, loop)
-    if moves:
-        return _solve_mobile(mechanism, loop, fix, precision)
-    kept = general_loop.admitted(mechanism, inside, fix)
-    tested = mobile_loop.DEFORMED if deformed else ""
-    if not kept and tested:
-        return _not_found(mechanism, fix, precision, tested)
-    sets = general_loop.joint_sets(mechanism, kept)
-    results = tuple(JointResult(j, sets[j.name], not tested, bool(tested))
-                    for j in mechanism.joints)
-    witness = kept[0] if kept else None
-    blocked = None
-    if witness is None and fix:  # the unfixed sets, from the same configurations
-        free = general_loop.joint_sets(mechanism, inside)
-        name = next((q for q, v in fix.items() if not free[q].contains(v, 1e-9)), "")
-        blocked = (name, free[name] if name else None)
-    return Solution(mechanism, witness is not None, 0 if witness else None, results, witness,
-                    residuals(mechanism, witness)[0] if witness else None, precision, 0.0,
-                    fix, blocked, isolated=tuple(kept), tested=tested)
-
-
-def _solve_mobile(mechanism: Mechanism, loop: Loop, fix: dict[str, float],
-                  precision: float) -> Solution:
-    """A loop of four to seven revolute joints with one degree of freedom
-    (``mobile_loop``): every set under every limit (tested, not proved); with a joint
-    fixed, the rigid loop left.  A loop found to move with more is refused."""
-    from . import general_loop
-
-    limited = sum(1 for q in loop.joints if mechanism.joint(q).limited)
-    budget.stage(f"sweeping the joints of loop '{loop.name}' (line {loop.line}): "
-                 f"{len(loop.joints)} joints, {limited} limited")
-    sets, configurations, tested = general_loop.mobile_sets(mechanism, loop, fix)
-    if not configurations and tested:
-        return _not_found(mechanism, fix, precision, tested)
-    witness = configurations[0] if configurations else None
-    mobility = None
-    if witness is not None:
-        free = [j.name for j in mechanism.joints if j.name not in fix]
-        mobility = max(len(free) - closure_rank(mechanism, witness, free), 0)
-        if mobility > 1 and not fix:  # (fixed, a witness at a fold loses rank: no sign)
-            raise UnsupportedMechanism(
-                f"{mechanism.file}: loop '{loop.name}' (line {loop.line}) moves with "
-                f"{mobility} degrees of freedom; a general loop is solved with one degree "
-                "of freedom at most")
-    results = tuple(JointResult(j, sets[j.name], not tested, bool(tested))
-                    for j in mechanism.joints)
-    return Solution(mechanism, witness is not None, mobility, results, witness,
-                    residuals(mechanism, witness)[0] if witness else None, precision, 0.0,
-                    fix, None, isolated=tuple(configurations) if fix else (), tested=tested)
-
-
-def _solve_bennett(mechanism: Mechanism, loop: Loop, relations, fix: dict[str, float],
-                   precision: float) -> Solution:
-    """A Bennett linkage (``bennett``): every set exact, in closed form."""
-    from . import bennett
-
-    sets = bennett.sets(mechanism, loop, relations, fix)
-    first = loop.joints[0]
-    witness = bennett.witness(mechanism, loop, relations, sets[first])
-    results = tuple(JointResult(j, sets[j.name] if witness else type(j.limits).empty())
-                    for j in mechanism.joints)
-    mobility = blocked = None
-    if witness is not None:
-        free = [j.name for j in mechanism.joints if j.name not in fix]
-        mobility = max(len(free) - closure_rank(mechanism, witness, free), 0)
-    elif fix:  # the unfixed sets say which fixed value is why
-        free_sets = bennett.sets(mechanism, loop, relations, {})
-        name = next((q for q, v in fix.items() if not free_sets[q].contains(v, 1e-9)), "")
-        blocked = (name, free_sets[name] if name else None)
-    return Solution(mechanism, witness is not None, mobility, results, witness,
-                    residuals(mechanism, witness)[0] if witness else None, precision, 0.0,
-                    fix, blocked)
-
-
-def _solve_slider(mechanism: Mechanism, loop: Loop, fix: dict[str, float],
-                  precision: float) -> Solution:
-    """Five revolute joints and a slider in one spatial loop (``slider_loop``): rigid,
-    its closing configurations found with the slider as the cut (tested, not proved)."""
-    from . import slider_loop
-
-    budget.stage(f"scanning the slider of loop '{loop.name}' (line {loop.line})")
-    found = slider_loop.configurations(mechanism, loop)
-    if any(closure_rank(mechanism, c) < 6 for c in found):
-        raise UnsupportedMechanism(
-            f"{mechanism.file}: loop '{loop.name}' (line {loop.line}) has five revolute "
-            "joints and a slider and moves (its closure loses rank at a closing "
-            "configuration); such a loop is solved when it is rigid only")
-    kept = [c for c in found if all(abs(c[q] - v) <= 1e-9 if not mechanism.joint(q).revolute
-                                    else abs(math.remainder(c[q] - v, TAU)) <= 1e-9
-                                    for q, v in fix.items())]
-    tested = slider_loop.TESTED
-    if not kept:
-        return _not_found(mechanism, fix, precision, tested)
-    results = tuple(JointResult(j, type(j.limits)([(c[j.name], c[j.name]) for c in kept]),
-                                False, True) for j in mechanism.joints)
-    witness = min(kept, key=lambda c: residuals(mechanism, c)[1])
-    return Solution(mechanism, True, 0, results, witness, residuals(mechanism, witness)[0],
-                    precision, 0.0, fix, None, isolated=tuple(kept), tested=tested)
-
-
-def _not_found(mechanism: Mechanism, fix: dict[str, float], precision: float,
-               tested: str) -> Solution:
-    """Undecided (exit 3): tests that can miss a narrow piece found no configuration,
-    which proves nothing; each joint's limits (its fixed value) stand as its enclosure."""
-    results = tuple(JointResult(j, type(j.limits).point(fix[j.name]) if j.name in fix
-                                else j.limits, False) for j in mechanism.joints)
-    return Solution(mechanism, False, None, results, None, None, precision, 0.0, fix,
-                    undecided=f"no closing configuration was found by {tested}")
 
 
 @dataclass
