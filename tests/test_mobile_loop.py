@@ -1,4 +1,4 @@
-"""Loops of seven revolute joints (``solving.seven_r``) against a least-squares
+"""Loops of seven revolute joints (``solving.mobile_loop``) against a least-squares
 projection with restarts written in the tests (``oracles.mechanism.solutions``: the
 oracles' own matrices, the limits as penalties)."""
 
