@@ -5,8 +5,9 @@
       the reference prototype's ``Chain6R.solve`` on the same pose when
       ``../shared/prototypes/general6r.py`` is at hand (target: under 10 ms);
 (ii)  whole solves, in one process: the 6R, the 7R with every joint limited
-      (mechanisms/spatial-7r-loop.yaml), cycloheptane, the line-symmetric Bricard and
-      the Bennett linkage (target: each under 300 ms);
+      (mechanisms/spatial-7r-loop.yaml), cycloheptane, the line-symmetric Bricard, the
+      Bennett linkage, the RSSR and RSUR four-bars and five revolutes with a slider
+      (target: each under 300 ms);
 (iii) a least-squares scan of the 7R's first joint (a 10-degree grid, four random
       starts per value): what a user would otherwise run, and what it finds.
 
@@ -89,7 +90,7 @@ def _links(mech):
 
 def whole() -> None:
     for name in ("spatial-6r-loop", "spatial-7r-loop", "cycloheptane", "bricard-line-symmetric",
-                 "bennett"):
+                 "bennett", "rssr", "rsur", "spatial-5r-slider"):
         mech = spec.load(ROOT / "mechanisms" / f"{name}.yaml")
         spent = best(lambda mech=mech: solve(mech), 1)
         print(f"linkage solve {name:22s} {spent * 1000:8.0f} ms  (target 300 ms: "
