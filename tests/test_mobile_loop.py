@@ -254,3 +254,17 @@ def test_an_rsur_written_as_revolutes_against_least_squares(q):
     solution = solve(mech)
     assert solution.assembles and solution.mobility == 1
     check_joint(mech, solution, q, starts=10, rng=np.random.default_rng(0))
+
+
+def test_an_end_reaches_out_only_to_verified_values_close_beyond_it():
+    """``_reach_out`` moves an end out to a value at most ``near`` beyond it, along a
+    chain of such values, and leaves a value further off alone (the cross-check then
+    sweeps round it)."""
+    from linkage_cli.geometry.arcs import ArcSet
+    from linkage_cli.solving.mobile_loop import _reach_out
+
+    s = ArcSet([(1.0, 2.0)])
+    out = _reach_out(s, np.array([2.0 + 4e-4, 2.0 + 8e-4, 0.9995, 3.0]), near=5e-4)
+    ((lo, hi),) = out.arcs
+    assert lo == pytest.approx(0.9995) and hi == pytest.approx(2.0 + 8e-4)
+    assert _reach_out(s, np.array([2.01]), near=5e-4) == s
