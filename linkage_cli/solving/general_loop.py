@@ -48,8 +48,9 @@ def general_loop(mechanism: Mechanism) -> Loop | None:
 
 
 def loop_form(loop: Loop) -> tuple[np.ndarray, list[tuple[str, int, float]]]:
-    """(B_1..B_n, per joint (name, sign s_k, constant c_k)) of a loop of revolute
-    joints (module docstring)."""
+    """(B_1..B_n, per joint (name, sign s_k, constant c_k)) of a loop (module
+    docstring): B_k is the product of the constant factors after joint k (a slider's own
+    translation, like a revolute's rotation, is left out of it)."""
     factors = list(loop.factors)
     first = next(i for i, f in enumerate(factors) if f.joint)
     factors = factors[first:] + factors[:first]

@@ -48,23 +48,30 @@ def _poses(b: np.ndarray, joints, js: np.ndarray, values: np.ndarray):
     motions (P, 6, 4, 4), the cuts' own (P, n - 1, 4, 4), the cuts' joints (P, n - 1)
     and the loop's length scale."""
     n = len(joints)
-    free = n - 1
-    pad = 6 - free
-    orders = (js[:, None] + 1 + np.arange(free)[None]) % n
+    orders = (js[:, None] + 1 + np.arange(n - 1)[None]) % n
     signs = np.array([s for _, s, _ in joints], dtype=float)
     consts = np.array([c for _, _, c in joints])
     theta = signs[js] * values + consts[js]
     scale = 2.0 * float(np.max(np.abs(b[:, :3, 3])))  # bounds every pose's translations
     reduced = b[orders].copy()
     reduced[:, -1] = b[orders[:, -1]] @ ik6r.rx(theta) @ b[js]
-    bs = np.zeros((len(values), 6, 4, 4))
+    return padded(reduced, scale), reduced, orders, scale
+
+
+def padded(reduced: np.ndarray, scale: float) -> np.ndarray:
+    """The 6R problems (P, 6, 4, 4) of cuts with m free joints (``reduced``: their
+    motions, (P, m, 4, 4)): for m < 6 padded as ``(... B_m C_1) Rx(v_1) (C_1^-1 C_2) ...
+    Rx(v_p) C_p^-1`` with ``_virtual_steps`` of ``scale``; for m = 6 the cuts themselves."""
+    free = reduced.shape[1]
+    pad = 6 - free
+    bs = np.zeros((len(reduced), 6, 4, 4))
     bs[:, :free] = reduced
     if pad:
         steps = _virtual_steps(pad, scale if scale > 0.0 else 1.0)
         bs[:, free - 1] = reduced[:, -1] @ steps[0]
         for i in range(pad):
             bs[:, free + i] = ik6r.inverse(steps[i]) @ (steps[i + 1] if i + 1 < pad else np.eye(4))
-    return bs, reduced, orders, scale
+    return bs
 
 
 def cut_many(b: np.ndarray, joints, js, values) -> list[np.ndarray]:

@@ -21,9 +21,9 @@ import numpy as np
 
 from ..geometry import ik6r
 from ..geometry.arcs import TAU, IntervalSet
-from ..mechanism.closure import factor_matrix, loop_matrices, residuals
+from ..mechanism.closure import loop_matrices, residuals
 from ..mechanism.model import Loop, Mechanism
-from . import loop_cuts
+from . import general_loop, loop_cuts
 
 #: values of the slider in its scan
 SCAN = 240
@@ -49,25 +49,6 @@ def slider_loop(mechanism: Mechanism) -> Loop | None:
     return loop if len(kinds) == 6 and kinds.count("prismatic") == 1 else None
 
 
-def _form(loop: Loop):
-    """(B_1..B_6, per joint (name, sign, constant), the slider's index, its factor) of
-    the loop written from its first joint on: ``X_k(s_k q_k + c_k) B_k`` with X_k the
-    slider's translation for it, Rx for the others."""
-    factors = list(loop.factors)
-    first = next(i for i, f in enumerate(factors) if f.joint)
-    factors = factors[first:] + factors[:first]
-    joints, constants, slider, kind = [], [], 0, "Tx"
-    for f in factors:
-        if f.joint:
-            if f.kind != "Rx":
-                slider, kind = len(joints), f.kind
-            joints.append((f.joint, f.sign, f.const))
-            constants.append(np.eye(4))
-        else:
-            constants[-1] = constants[-1] @ factor_matrix(f, {})
-    return np.array(constants), joints, slider, kind
-
-
 def _reach(b: np.ndarray, slider: int) -> float:
     """The sum of the other links' translations: the slider's |s + c| cannot exceed it."""
     return float(sum(np.linalg.norm(m[:3, 3]) for k, m in enumerate(b) if k != slider))
@@ -75,13 +56,13 @@ def _reach(b: np.ndarray, slider: int) -> float:
 
 def configurations(mechanism: Mechanism, loop: Loop) -> list[dict[str, float]]:
     """Every closing configuration found (module docstring), verified."""
-    b, joints, slider, kind = _form(loop)
+    b, joints = general_loop.loop_form(loop)  # the slider's Tx or Tz kept out of its B
+    slider = next(k for k, (q, _, _) in enumerate(joints) if not mechanism.joint(q).revolute)
     name, sign, const = joints[slider]
-    limits = mechanism.joint(name).limits
-    reach = _reach(b, slider)
-    span = IntervalSet.closed(sign * (-reach - const), sign * (reach - const)) if sign > 0 \
-        else IntervalSet.closed(sign * (reach - const), sign * (-reach - const))
-    domain = span & limits
+    kind = next(f.kind for f in loop.factors if f.joint == name)
+    reach = _reach(b, slider)  # |sign * q + const| <= reach
+    domain = IntervalSet.closed(*sorted((sign * (-reach - const), sign * (reach - const))))
+    domain = domain & mechanism.joint(name).limits
     found: list[dict[str, float]] = []
     for lo, hi in domain:
         values = np.linspace(lo, hi, SCAN) if hi > lo else np.array([lo])
@@ -113,13 +94,8 @@ def _near_misses(b, joints, slider, kind, values) -> list[dict[str, float]]:
     poses = np.array(poses)
     scale = 2.0 * (float(np.max(np.abs(b[:, :3, 3]))) + float(np.max(np.abs(values)))
                    + abs(const))
-    (step,) = loop_cuts._virtual_steps(1, scale)
-    bs = np.zeros((len(values), 6, 4, 4))
-    bs[:, :5] = poses
-    bs[:, 4] = poses[:, -1] @ step
-    bs[:, 5] = ik6r.inverse(step)
     out = []
-    for value, sol in zip(values, ik6r.solve_poses(bs, scale=scale)):
+    for value, sol in zip(values, ik6r.solve_poses(loop_cuts.padded(poses, scale), scale=scale)):
         for row in sol.angles:
             if abs(math.remainder(row[5], TAU)) <= START:
                 config = {joints[k][0]: float(joints[k][1] * (t - joints[k][2])) % TAU
