@@ -23,7 +23,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from ..geometry import ik6r
-from ..geometry.arcs import TAU, ArcSet
+from ..geometry.arcs import TAU, ArcSet, IntervalSet
 from ..mechanism.closure import closure_rank, factor_matrix, residuals
 from ..mechanism.errors import UnsupportedMechanism
 from ..mechanism.model import Loop, Mechanism
@@ -97,16 +97,33 @@ def rigid_values(mechanism: Mechanism, loop: Loop
 
 def admitted(mechanism: Mechanism, found: list[dict[str, float]], fix: Mapping[str, float]
              ) -> list[dict[str, float]]:
-    """The configurations inside every limit and at every fixed value (within FIXED)."""
-    limits = {j.name: j.limits for j in mechanism.joints}
-    return [v for v in found if all(limits[q].contains(x) for q, x in v.items())
-            and all(abs(math.remainder(v[q] - x, TAU)) <= FIXED for q, x in fix.items())]
+    """The configurations inside every limit and at every fixed value (within FIXED: on
+    the circle for a revolute joint, on the line for a slider)."""
+    joints = {j.name: j for j in mechanism.joints}
+
+    def at(q: str, value: float, wanted: float) -> bool:
+        gap = math.remainder(value - wanted, TAU) if joints[q].revolute else value - wanted
+        return abs(gap) <= FIXED
+
+    return [v for v in found if all(joints[q].limits.contains(x) for q, x in v.items())
+            and all(at(q, v[q], x) for q, x in fix.items())]
 
 
-def joint_sets(mechanism: Mechanism, kept: list[dict[str, float]]) -> dict[str, ArcSet]:
-    """Each joint's values over the kept configurations (empty when there is none)."""
-    return {j.name: ArcSet.points([v[j.name] for v in kept]) if kept else ArcSet.empty()
+def joint_sets(mechanism: Mechanism, kept: list[dict[str, float]]
+               ) -> dict[str, ArcSet | IntervalSet]:
+    """Each joint's values over the kept configurations (empty when there is none): arcs
+    of a revolute joint, intervals of a slider, of one value each."""
+    return {j.name: type(j.limits)([(v[j.name], v[j.name]) for v in kept])
             for j in mechanism.joints}
+
+
+def blocked_by(fix: Mapping[str, float], free: Mapping[str, ArcSet | IntervalSet]
+               ) -> tuple[str, ArcSet | IntervalSet | None]:
+    """Why nothing closes at the fixed values: the first fixed joint whose unfixed set
+    ``free`` misses its value, with that set, or ("", None) when only their combination
+    is impossible (``Solution.blocked_by``)."""
+    name = next((q for q, v in fix.items() if not free[q].contains(v, FIXED)), "")
+    return name, free[name] if name else None
 
 
 def mobile_sets(mechanism: Mechanism, loop: Loop, fix: Mapping[str, float]

@@ -10,25 +10,22 @@ sweeps or scans are tested, not proved, and finding nothing is undecided.
 
 from __future__ import annotations
 
-import math
-
-from ..geometry.arcs import TAU
 from ..mechanism.closure import closure_rank, residuals
 from ..mechanism.errors import UnsupportedMechanism
 from ..mechanism.model import Loop, Mechanism
-from . import budget
+from . import budget, general_loop
 from .solution import JointResult, Solution
 
 
 def solve_whole(mechanism: Mechanism, loop: Loop, fix: dict[str, float],
-                 precision: float) -> Solution:
+                precision: float) -> Solution:
     """A spatial loop triangulation cannot reduce (``general_loop``).  Six revolute
     joints are solved whole, every closing configuration an isolated one (mobility 0),
     the sets exact unless the loop had to be deformed (then tested, not proved), unless
     the loop moves; a loop that moves (Bricard's 6R), a general 7R, and the 4R and 5R
     loops that close at all (overconstrained: Bennett's, Goldberg's) go to
-    ``_solve_mobile``."""
-    from . import general_loop, mobile_loop
+    ``solve_mobile`` (Bennett's to ``solve_bennett``)."""
+    from . import mobile_loop
 
     if len(loop.joints) == 4:
         from . import bennett
@@ -52,21 +49,17 @@ def solve_whole(mechanism: Mechanism, loop: Loop, fix: dict[str, float],
     witness = kept[0] if kept else None
     blocked = None
     if witness is None and fix:  # the unfixed sets, from the same configurations
-        free = general_loop.joint_sets(mechanism, inside)
-        name = next((q for q, v in fix.items() if not free[q].contains(v, 1e-9)), "")
-        blocked = (name, free[name] if name else None)
+        blocked = general_loop.blocked_by(fix, general_loop.joint_sets(mechanism, inside))
     return Solution(mechanism, witness is not None, 0 if witness else None, results, witness,
                     residuals(mechanism, witness)[0] if witness else None, precision, 0.0,
                     fix, blocked, isolated=tuple(kept), tested=tested)
 
 
 def solve_mobile(mechanism: Mechanism, loop: Loop, fix: dict[str, float],
-                  precision: float) -> Solution:
+                 precision: float) -> Solution:
     """A loop of four to seven revolute joints with one degree of freedom
     (``mobile_loop``): every set under every limit (tested, not proved); with a joint
     fixed, the rigid loop left.  A loop found to move with more is refused."""
-    from . import general_loop
-
     limited = sum(1 for q in loop.joints if mechanism.joint(q).limited)
     budget.stage(f"sweeping the joints of loop '{loop.name}' (line {loop.line}): "
                  f"{len(loop.joints)} joints, {limited} limited")
@@ -76,8 +69,7 @@ def solve_mobile(mechanism: Mechanism, loop: Loop, fix: dict[str, float],
     witness = configurations[0] if configurations else None
     mobility = None
     if witness is not None:
-        free = [j.name for j in mechanism.joints if j.name not in fix]
-        mobility = max(len(free) - closure_rank(mechanism, witness, free), 0)
+        mobility = _mobility_at(mechanism, witness, fix)
         if mobility > 1 and not fix:  # (fixed, a witness at a fold loses rank: no sign)
             raise UnsupportedMechanism(
                 f"{mechanism.file}: loop '{loop.name}' (line {loop.line}) moves with "
@@ -91,7 +83,7 @@ def solve_mobile(mechanism: Mechanism, loop: Loop, fix: dict[str, float],
 
 
 def solve_bennett(mechanism: Mechanism, loop: Loop, relations, fix: dict[str, float],
-                   precision: float) -> Solution:
+                  precision: float) -> Solution:
     """A Bennett linkage (``bennett``): every set exact, in closed form."""
     from . import bennett
 
@@ -102,19 +94,16 @@ def solve_bennett(mechanism: Mechanism, loop: Loop, relations, fix: dict[str, fl
                     for j in mechanism.joints)
     mobility = blocked = None
     if witness is not None:
-        free = [j.name for j in mechanism.joints if j.name not in fix]
-        mobility = max(len(free) - closure_rank(mechanism, witness, free), 0)
+        mobility = _mobility_at(mechanism, witness, fix)
     elif fix:  # the unfixed sets say which fixed value is why
-        free_sets = bennett.sets(mechanism, loop, relations, {})
-        name = next((q for q, v in fix.items() if not free_sets[q].contains(v, 1e-9)), "")
-        blocked = (name, free_sets[name] if name else None)
+        blocked = general_loop.blocked_by(fix, bennett.sets(mechanism, loop, relations, {}))
     return Solution(mechanism, witness is not None, mobility, results, witness,
                     residuals(mechanism, witness)[0] if witness else None, precision, 0.0,
                     fix, blocked)
 
 
 def solve_slider(mechanism: Mechanism, loop: Loop, fix: dict[str, float],
-                  precision: float) -> Solution:
+                 precision: float) -> Solution:
     """Five revolute joints and a slider in one spatial loop (``slider_loop``): rigid,
     its closing configurations found with the slider as the cut (tested, not proved)."""
     from . import slider_loop
@@ -126,17 +115,21 @@ def solve_slider(mechanism: Mechanism, loop: Loop, fix: dict[str, float],
             f"{mechanism.file}: loop '{loop.name}' (line {loop.line}) has five revolute "
             "joints and a slider and moves (its closure loses rank at a closing "
             "configuration); such a loop is solved when it is rigid only")
-    kept = [c for c in found if all(abs(c[q] - v) <= 1e-9 if not mechanism.joint(q).revolute
-                                    else abs(math.remainder(c[q] - v, TAU)) <= 1e-9
-                                    for q, v in fix.items())]
+    kept = general_loop.admitted(mechanism, found, fix)
     tested = slider_loop.TESTED
     if not kept:
         return _not_found(mechanism, fix, precision, tested)
-    results = tuple(JointResult(j, type(j.limits)([(c[j.name], c[j.name]) for c in kept]),
-                                False, True) for j in mechanism.joints)
+    sets = general_loop.joint_sets(mechanism, kept)
+    results = tuple(JointResult(j, sets[j.name], False, True) for j in mechanism.joints)
     witness = min(kept, key=lambda c: residuals(mechanism, c)[1])
     return Solution(mechanism, True, 0, results, witness, residuals(mechanism, witness)[0],
                     precision, 0.0, fix, None, isolated=tuple(kept), tested=tested)
+
+
+def _mobility_at(mechanism: Mechanism, witness: dict[str, float], fix) -> int:
+    """The free joints less the rank of the closure Jacobian over them at the witness."""
+    free = [j.name for j in mechanism.joints if j.name not in fix]
+    return max(len(free) - closure_rank(mechanism, witness, free), 0)
 
 
 def _not_found(mechanism: Mechanism, fix: dict[str, float], precision: float,
