@@ -155,25 +155,28 @@ def judge(item: JointExpectation, result, solution, units: str) -> tuple[bool, s
     shown = format_set(feasible, joint, units)
     if result.exact or not solution.assembles:  # an exact set, or proved empty
         return _holds(item, feasible), shown
-    if result.tested:
-        return _judge_tested(item, result, solution, units, f"tested set {shown}")
-    shown = f"enclosure {shown}"
+    tested = result.tested  # else an outer enclosure
+    shown = f"{'tested set' if tested else 'enclosure'} {shown}"
+    verified = _verified_values(solution, joint.name)
+    if tested and solution.witness and joint.name in solution.witness:
+        verified.append(solution.witness[joint.name])
     if item.kind == "within":
-        if covers(item.value, feasible):
+        if not tested and covers(item.value, feasible):
             return True, shown
-        outside = [v for v in _verified_values(solution, joint.name)
-                   if not item.value.contains(v, SET_ATOL)]
+        outside = [v for v in verified if not item.value.contains(v, SET_ATOL)]
         if outside:
             return False, f"{shown}; a verified configuration has {format_angle(outside[0], joint, units)}"
-        return False, UNDECIDED + f"the {shown} reaches outside, and no verified configuration does"
-    if item.kind == "reaches":
+        if not tested:
+            return False, UNDECIDED + f"the {shown} reaches outside, and no verified configuration does"
+    elif item.kind == "reaches":
         value = float(item.value)
-        if not feasible.contains(value, SET_ATOL):
+        if not tested and not feasible.contains(value, SET_ATOL):
             return False, shown
-        if any(_angle_gap(v, value, joint.revolute) <= SET_ATOL
-               for v in _verified_values(solution, joint.name)):
+        if any(_angle_gap(v, value, joint.revolute) <= SET_ATOL for v in verified):
             return True, f"a verified configuration at {format_angle(value, joint, units)}; {shown}"
         return _reaches_by_fixing(solution, joint, value, units, shown)
+    if tested:
+        return False, UNDECIDED + f"the {shown} comes from {solution.tested}"
     if item.kind == "full" and not item.value:
         return (True, shown) if not feasible.is_full() else (
             False, UNDECIDED + "the enclosure is the full circle, and it is an outer bound only")
@@ -182,28 +185,6 @@ def judge(item: JointExpectation, result, solution, units: str) -> tuple[bool, s
         return False, shown
     return False, UNDECIDED + (f"the asked values lie inside the {shown}, but the enclosure does "
                                "not certify that a continuous motion reaches all of them")
-
-
-def _judge_tested(item: JointExpectation, result, solution, units: str, shown: str
-                  ) -> tuple[bool, str]:
-    """``judge`` on a tested set: only verified configurations (and, for ``reaches``,
-    the solve with the joint fixed) prove anything."""
-    from .report import format_angle
-
-    joint = result.joint
-    verified = _verified_values(solution, joint.name)
-    if solution.witness and joint.name in solution.witness:
-        verified.append(solution.witness[joint.name])
-    if item.kind == "within":
-        outside = [v for v in verified if not item.value.contains(v, SET_ATOL)]
-        if outside:
-            return False, f"{shown}; a verified configuration has {format_angle(outside[0], joint, units)}"
-    if item.kind == "reaches":
-        value = float(item.value)
-        if any(_angle_gap(v, value, joint.revolute) <= SET_ATOL for v in verified):
-            return True, f"a verified configuration at {format_angle(value, joint, units)}; {shown}"
-        return _reaches_by_fixing(solution, joint, value, units, shown)
-    return False, UNDECIDED + f"the {shown} comes from {solution.tested}"
 
 
 def _verified_values(solution, name: str) -> list[float]:
