@@ -338,9 +338,9 @@ DEFORMED = ("solves of slightly deformed loops (neighbouring axes all meet), whi
 
 def sets_of(b, joints, limits: Mapping[str, ArcSet]
             ) -> tuple[dict[str, ArcSet], list, str]:
-    """Every joint's set under every limit, verified configurations in them, and
-    whether each set is exact (the module docstring; every joint's sweeps, bisections
-    and tests in shared batches).  Then every feasible configuration met on the way is
+    """Every joint's set under every limit, verified configurations in them, and what
+    the sets come from (the module docstring; every joint's sweeps, bisections and tests
+    in shared batches).  Then every feasible configuration met on the way is
     checked against every set: a value a set misses (a piece of the curve narrower than
     a sweep step of that joint, seen by another joint's sweep) is swept finer round it.
     The sets are tested, not proved complete, and what they come from (``SWEPT``, with
@@ -372,7 +372,8 @@ def sets_of(b, joints, limits: Mapping[str, ArcSet]
             whole[j] = True
             gaps[j] = [(1.0, 1.0 + TAU)]
     found, mixed, feasible = _decide(b, joints, arcsets, gaps)
-    met += feasible
+    met = np.array(met + feasible).reshape(-1, len(names))
+    reach = ik6r.DEFORM if bent else NEAR
     sets, configurations, disagreed = {}, [], []
     for j, name in enumerate(names):
         if whole.get(j):
@@ -386,9 +387,9 @@ def sets_of(b, joints, limits: Mapping[str, ArcSet]
             result, configurations = result.union(sub), configurations + configs
         step = TAU / SWEEP
         fold_met = [c for c in folds[j] if inside(c[None], arcsets)[0]]
-        everything = np.array(met + fold_met).reshape(-1, len(names))
+        everything = np.concatenate([met, np.array(fold_met).reshape(-1, len(names))])
         missed = everything[~_in_set(everything[:, j], result)]
-        result = _reach_out(result, missed[:, j], ik6r.DEFORM if bent else NEAR)
+        result = _reach_out(result, missed[:, j], reach)
         missed = missed[~_in_set(missed[:, j], result)]
         for _ in range(MAX_NARROW):  # feasible, yet outside the set: a narrow piece
             if not len(missed):
