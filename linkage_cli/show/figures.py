@@ -26,12 +26,13 @@ def _equations(mechanism: Mechanism):
     """The mechanism's rotation equations (``reduction``), or UnsupportedMechanism
     saying why a loop solved whole has none to plot."""
     from ..solving.general_loop import general_loop
+    from ..solving.slider_loop import slider_loop
 
-    loop = general_loop(mechanism)
+    loop = general_loop(mechanism) or slider_loop(mechanism)
     if loop is not None:
         raise UnsupportedMechanism(
             f"{mechanism.file}: loop '{loop.name}' (line {loop.line}) is solved whole, as an "
-            "inverse-kinematics problem of its revolute joints: it has no rotation equations, "
+            "inverse-kinematics problem of its joints: it has no rotation equations, "
             "so there is no Succ plot or M map of it")
     return mechanism_equations(mechanism)
 

@@ -23,6 +23,7 @@ from ..geometry import ik6r
 from ..geometry.arcs import TAU, IntervalSet
 from ..mechanism.closure import loop_matrices, residuals
 from ..mechanism.model import Loop, Mechanism
+from ..mechanism.reduction import is_planar
 from . import general_loop, loop_cuts
 
 #: values of the slider in its scan
@@ -45,6 +46,8 @@ def slider_loop(mechanism: Mechanism) -> Loop | None:
     if len(mechanism.loops) != 1:
         return None
     (loop,) = mechanism.loops
+    if loop.spherical or is_planar(loop):
+        return None  # planar sliders are the planar equations'
     kinds = [mechanism.joint(q).type for q in loop.joints]
     return loop if len(kinds) == 6 and kinds.count("prismatic") == 1 else None
 
