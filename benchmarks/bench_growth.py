@@ -18,11 +18,17 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.families import four_bar_chain, four_bar_ring, limited_loop  # noqa: E402
+from benchmarks.families import (  # noqa: E402
+    four_bar_chain,
+    four_bar_ring,
+    limited_loop,
+    limited_planar_loop,
+)
 
 FAMILIES = {
-    "spherical loop, every joint limited": (limited_loop, [6, 8, 10, 12, 14, 20]),
-    "chain of spherical four-bars": (four_bar_chain, [2, 4, 6, 8, 10, 12]),
+    "spherical loop, every joint limited": (limited_loop, [6, 8, 10, 12, 14, 20, 30, 40]),
+    "planar loop, every joint limited": (limited_planar_loop, [6, 8, 10, 12, 20]),
+    "chain of spherical four-bars": (four_bar_chain, [2, 4, 8, 12, 20, 50]),
     "ring of spherical four-bars": (four_bar_ring, [2, 3, 4, 6, 12]),
 }
 

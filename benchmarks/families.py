@@ -4,6 +4,8 @@
   [20, 100] degrees, every joint limited to +-40 degrees about a closing
   configuration (the solver's witness of the same loop without limits, verified
   by its loop product), so every one assembles;
+- ``limited_planar_loop(n, seed)``: the same for a planar loop, random lengths in
+  [1, 3];
 - ``four_bar_chain(n)``: n copies of the shipped spherical four-bar, each loop's
   rocker the next one's crank, no limits;
 - ``four_bar_ring(n)``: the same closed into a ring (the last rocker is the first
@@ -20,24 +22,38 @@ import random
 from linkage_cli.mechanism import spec
 from linkage_cli.solving.solver import solve
 
-#: half the width of each joint's limits about the closing configuration (degrees)
+#: half the width of each joint's limits about the closing configuration (degrees), unless
+#: a generator is given another
 HALF_RANGE = 40.0
 
 
-def _loop_text(name: str, twists: list[float], limits: dict[str, tuple[float, float]]) -> str:
+def _loop_text(name: str, twists: list[float], limits: dict[str, tuple[float, float]],
+               side: str = "twist") -> str:
     names = [f"q{k}" for k in range(len(twists))]
     joints = "\n".join(f"  {q}: {{limits: [{limits[q][0]!r}, {limits[q][1]!r}]}}" if q in limits
                        else f"  {q}: {{}}" for q in names)
-    links = "\n".join(f"      - {{joint: {q}, twist: {t!r}}}" for q, t in zip(names, twists))
+    links = "\n".join(f"      - {{joint: {q}, {side}: {t!r}}}" for q, t in zip(names, twists))
     return f"name: {name}\nunits: deg\njoints:\n{joints}\nloops:\n  - name: L\n    links:\n{links}\n"
 
 
-def limited_loop(n: int, seed: int = 0) -> str:
-    """One spherical loop of n joints, every joint limited about a closing configuration."""
+def limited_loop(n: int, seed: int = 0, half: float = HALF_RANGE) -> str:
+    """One spherical loop of n joints, every joint limited to +-half degrees about a
+    closing configuration."""
+    return _limited(n, seed, "twist", 20.0, 100.0, "spherical", half)
+
+
+def limited_planar_loop(n: int, seed: int = 0, half: float = HALF_RANGE) -> str:
+    """One planar loop of n joints, every joint limited to +-half degrees about a closing
+    configuration."""
+    return _limited(n, seed, "length", 1.0, 3.0, "planar", half)
+
+
+def _limited(n: int, seed: int, side: str, low: float, high: float, kind: str,
+             half: float) -> str:
     rng = random.Random(seed)
     for _ in range(100):
-        twists = [rng.uniform(20.0, 100.0) for _ in range(n)]
-        free = solve(spec.loads(_loop_text("free", twists, {})))
+        sides = [rng.uniform(low, high) for _ in range(n)]
+        free = solve(spec.loads(_loop_text("free", sides, {}, side)))
         if free.witness is not None:
             break
     else:
@@ -45,9 +61,9 @@ def limited_loop(n: int, seed: int = 0) -> str:
     limits = {}
     for q, value in free.witness.items():
         centre = math.degrees(value)
-        limits[q] = (centre - HALF_RANGE, centre + HALF_RANGE)
-    return _loop_text(f"{n}-joint spherical loop, every joint limited (seed {seed})", twists,
-                      limits)
+        limits[q] = (centre - half, centre + half)
+    return _loop_text(f"{n}-joint {kind} loop, every joint limited (seed {seed})", sides,
+                      limits, side)
 
 
 def four_bar_chain(n: int) -> str:

@@ -13,7 +13,7 @@ import time
 import numpy as np
 import pytest
 
-from benchmarks.families import four_bar_chain, limited_loop
+from benchmarks.families import four_bar_chain, four_bar_ring, limited_loop
 from linkage_cli.mechanism import spec
 from linkage_cli.solving.solver import solve
 
@@ -31,24 +31,37 @@ def _run(*args: str) -> tuple[subprocess.CompletedProcess, float, int]:
     return done, seconds, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024
 
 
-def test_a_twenty_joint_limited_loop_stops_within_its_budget_and_ceiling(tmp_path):
+def test_a_twenty_joint_limited_loop_is_solved_within_its_budget_and_ceiling(tmp_path):
+    """Its 2^20 strata are not enumerated: every set is bracketed and proved exact
+    (``many_limits``), well within the budget and the memory ceiling."""
     path = tmp_path / "loop20.yaml"
     path.write_text(limited_loop(20, 1))
-    done, seconds, peak = _run("solve", str(path), "--budget", "4", "--memory", "1")
-    assert done.returncode in (0, 3), done.stderr
+    done, seconds, peak = _run("solve", str(path), "--budget", "4", "--memory", "1", "--json")
+    assert done.returncode == 0, done.stderr
     assert seconds < 4 + 4  # the budget, and the interpreter's start and exit
     assert peak < 2**30
-    if done.returncode == 3:
-        assert (f"undecided: {path}: the work budget of 4 s was spent while propagating loop 'L' "
-                "(line 25): 20 joints, 20 limited") in done.stderr or (
-                f"undecided: {path}: the memory ceiling of 1 GB was reached while propagating "
-                "loop 'L' (line 25): 20 joints, 20 limited") in done.stderr
-        assert "Traceback" not in done.stderr
+    doc = json.loads(done.stdout)
+    assert doc["assembles"] and all(j["exact"] for j in doc["joints"])
+    mechanism = spec.load(path)
+    assert closure_residual(mechanism, doc["witness"]) < 1e-9
+
+
+def test_a_ring_of_four_bars_past_its_budget_stops_naming_the_stage(tmp_path):
+    """A ring of 12 four-bars (2^12 isolated configurations) stops cleanly, undecided,
+    within its budget and memory ceiling."""
+    path = tmp_path / "ring.yaml"
+    path.write_text(four_bar_ring(12))
+    done, seconds, peak = _run("solve", str(path), "--budget", "2", "--memory", "1")
+    assert done.returncode == 3, done.stderr
+    assert seconds < 2 + 4
+    assert peak < 2**30
+    assert f"undecided: {path}: the work budget of 2 s was spent while " in done.stderr
+    assert "Traceback" not in done.stderr
 
 
 def test_a_spent_budget_in_json_gives_no_answer_and_the_limits(tmp_path):
-    path = tmp_path / "loop14.yaml"
-    path.write_text(limited_loop(14, 2))
+    path = tmp_path / "ring.yaml"
+    path.write_text(four_bar_ring(12))
     done, _, _ = _run("solve", str(path), "--budget", "0.5", "--json")
     assert done.returncode == 3
     doc = json.loads(done.stdout)
@@ -60,7 +73,7 @@ def test_a_spent_budget_in_json_gives_no_answer_and_the_limits(tmp_path):
 
 
 def test_check_fails_a_file_past_its_budget_alone(tmp_path):
-    (tmp_path / "heavy.yaml").write_text(limited_loop(14, 2))
+    (tmp_path / "heavy.yaml").write_text(four_bar_ring(12))
     (tmp_path / "chain.yaml").write_text(four_bar_chain(2))
     done, _, _ = _run("check", str(tmp_path), "--budget", "0.5", "--jobs", "2")
     assert done.returncode == 1

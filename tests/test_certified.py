@@ -16,6 +16,7 @@ from linkage_cli.geometry.arcs import IntervalSet
 from linkage_cli.mechanism import spec
 from linkage_cli.mechanism.errors import MechanismFileError
 from linkage_cli.show import check
+from linkage_cli.solving import graph
 from linkage_cli.solving.solver import solve
 
 from .examples import EXAMPLES
@@ -46,7 +47,10 @@ def test_a_chain_of_eleven_four_bars_assembles_with_a_verified_witness():
     assert closure_residual(mech, solution.witness) < 1e-12  # the oracles' own matrices
     assert solution.joints[0].feasible.is_full()  # s0 is a crank: it turns fully
     last = next(r.feasible for r in solution.joints if r.joint.name == "s11")
-    assert len(last) > 1000  # really fragmented; none of it dropped for being thin
+    # really fragmented (2^11 arcs): merged into a flagged outer enclosure, not dropped
+    # (tests/test_growth.py checks such enclosures against least squares)
+    assert len(last) == graph.CHAIN_MAX_ARCS and solution.merged["s11"] > 0
+    assert not any(r.exact for r in solution.joints)
 
 
 def test_no_witness_and_no_proof_is_undecided_exit_3(monkeypatch, tmp_path):

@@ -165,6 +165,13 @@ def solution_table(solution: Solution, units: str) -> Group:
             f"not exact: the fixed value is at a flat configuration, where the closed forms "
             f"are known to rounding only; solved with it widened by {solution.fix_widened_by:g} "
             "(radians, or a slider's unit): the other sets hold every configuration within that"))
+    elif solution.assembles and solution.bracketed:
+        vague = ", ".join(r.joint.name for r in solution.joints if not r.exact)
+        lines.append(Text(f"not exact: {vague}: {solution.bracketed}. Those sets are outer "
+                          "enclosures: nothing reachable is left out", style="yellow"))
+        lines.append(Text(tightness_line(solution, units)))
+    elif solution.assembles and solution.merged:
+        lines.append(Text(merged_line(solution, units), style="yellow"))
     elif solution.assembles and solution.tested:
         vague = ", ".join(r.joint.name for r in solution.joints if r.tested)
         lines.append(Text(f"not proved: {vague}: their sets come from {solution.tested}. The "
@@ -177,6 +184,20 @@ def solution_table(solution: Solution, units: str) -> Group:
                           "fixed relative to each other and span space)"))
     lines.append(Text(f"solved in {solution.seconds * 1000:.1f} ms", style="dim"))
     return Group(*lines)
+
+
+def merged_line(solution: Solution, units: str) -> str:
+    """Why a chain's sets are enclosures: the joints whose sets fragmented, and how many
+    gaps were bridged in each."""
+    from ..solving.graph import CHAIN_MAX_ARCS
+
+    named = [(r.joint, solution.merged[r.joint.name]) for r in solution.joints
+             if r.joint.name in solution.merged]
+    which = ", ".join(f"{j.name} ({n} gaps)" for j, n in named) or "angles the solver introduced"
+    return (f"not exact: the sets fragment (each loop of the chain splits them), so gaps "
+            f"narrower than the precision ({solution.precision:g} rad) and the narrowest beyond "
+            f"{CHAIN_MAX_ARCS} arcs were bridged: {which}. Every set is an outer enclosure: "
+            "nothing reachable is left out, but a bridged gap is unreachable")
 
 
 #: an enclosure's end this close to a verified value is reported as tight
@@ -308,6 +329,7 @@ def solution_json(solution: Solution) -> dict:
             "full": bool(solution.assembles and r.feasible.is_full()),
             "exact": r.exact,
             "proved": not r.tested,
+            **({"merged": solution.merged[j.name]} if j.name in solution.merged else {}),
             **_reached_fields(solution, j.name, r.feasible),
         })
     return {

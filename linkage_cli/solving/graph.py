@@ -77,7 +77,8 @@ def propagate(equations: Sequence[Equation], domains: Mapping[str, ArcSet],
               precision: float = 1e-9, max_rounds: int = 200,
               only: set[str] | None = None,
               own_limits: Mapping[str, ArcSet] | None = None,
-              known: Mapping[str, ArcSet] | None = None) -> Domains | None:
+              known: Mapping[str, ArcSet] | None = None,
+              merged: dict[str, int] | None = None) -> Domains | None:
     """Narrow every domain (or those in ``only``) to a fixed point of the
     per-equation exact projections.
 
@@ -96,6 +97,15 @@ def propagate(equations: Sequence[Equation], domains: Mapping[str, ArcSet],
     In a graph with a cycle a domain split into more than MAX_ARCS arcs is
     coarsened, and kept only if that still shrinks it by COARSE_PROGRESS
     (``_coarsened``: around isolated solutions the arcs multiply every round).
+
+    ``merged``: given, a graph without a cycle may coarsen too, and records it there.  A
+    chain's sets can fragment for real (a chain of N four-bars: 2^N arcs, thinner than
+    any precision after a few loops), so a domain is merged across its gaps narrower
+    than ``precision`` and then across its smallest ones down to CHAIN_MAX_ARCS arcs;
+    ``merged[q]`` is how many gaps the last such merge of q's domain bridged.  The
+    domains are then outer enclosures, not exact: nothing feasible is lost, but a
+    bridged gap is unreachable.  Without ``merged`` a chain's domains stay exact
+    (callers that decide a pinned cut rely on that).
 
     Returns None when some domain becomes empty (no solution within the domains).
     """
@@ -121,6 +131,10 @@ def propagate(equations: Sequence[Equation], domains: Mapping[str, ArcSet],
                 new = _coarsened(new, MAX_ARCS)
                 if new.measure() > (1 - COARSE_PROGRESS) * current[q].measure():
                     continue  # fragmenting for too little: left to splitting (``refine``)
+            elif not cyclic and merged is not None and _fragmented(new, precision):
+                pieces = len(new)
+                new = _coarsened(new, CHAIN_MAX_ARCS, precision)
+                merged[q] = pieces - len(new)
             if _changed(current[q], new, precision):
                 for other, eq2 in enumerate(equations):
                     if other != e and q in eq2.variables and other not in queue:
@@ -161,20 +175,36 @@ CYCLE_PROGRESS = 1e-3
 MAX_ARCS = 16
 #: how much a coarsened domain must shrink for propagation to go on with it
 COARSE_PROGRESS = 0.1
+#: in a graph without a cycle, with ``propagate(merged=...)``: at most this many arcs per
+#: domain.  A chain of four-bars' sets double per loop; at 32 arcs a chain of 50 costs
+#: about 1 s (2 s at 64 arcs, ``benchmarks/bench_growth.py``), and the answer is still
+#: a list of ranges a user can read
+CHAIN_MAX_ARCS = 32
 
 
-def _coarsened(domain, most: int):
-    """The domain with its arcs merged across its smallest gaps, down to ``most`` arcs.
+def _fragmented(domain, gap: float) -> bool:
+    """More than CHAIN_MAX_ARCS arcs, or two closer than ``gap``."""
+    if len(domain) > CHAIN_MAX_ARCS:
+        return True
+    pieces = list(domain)
+    return any(b[0] - a[1] < gap for a, b in zip(pieces, pieces[1:]))
+
+
+def _coarsened(domain, most: int, gap: float = 0.0):
+    """The domain with its arcs merged across its gaps narrower than ``gap`` and
+    across its smallest others, down to ``most`` arcs.
 
     Around isolated solutions of a rigid cycle (a joint of a six-bar fixed) each
     round of propagation can split every arc into several; the work per round
     then grows geometrically while the measure shrinks only linearly.  A coarser
     domain is a superset, so nothing is lost: ``refine`` separates the rest.
-    Only graphs with a cycle are coarsened (their sets are enclosures anyway);
-    a chain's propagation is exact and ends after a double pass."""
+    A chain's sets are coarsened only where its caller asks (``propagate(merged=...)``),
+    and are then enclosures."""
     pieces = list(domain)
-    order = sorted(range(len(pieces) - 1), key=lambda i: pieces[i + 1][0] - pieces[i][1])
-    bridged = set(order[: len(pieces) - most])
+    width = [pieces[i + 1][0] - pieces[i][1] for i in range(len(pieces) - 1)]
+    order = sorted(range(len(pieces) - 1), key=width.__getitem__)
+    narrow = sum(1 for w in width if w < gap)
+    bridged = set(order[: max(len(pieces) - most, narrow)])
     merged = [list(pieces[0])]
     for i in range(1, len(pieces)):
         if i - 1 in bridged:

@@ -57,3 +57,10 @@ class Solution:
     undecided: str = ""
     #: what the ``tested`` sets come from, and why that is no proof (general loops), or ""
     tested: str = ""
+    #: a chain's sets that fragmented (``graph.propagate(merged=...)``): per variable, how
+    #: many gaps were bridged; every set is then an outer enclosure (``exact`` false)
+    merged: dict[str, int] = field(default_factory=dict)
+    #: why the sets not proved exact are the outer ends of brackets (``many_limits``: one
+    #: loop with too many limited joints for its strata), or ""; ``reached`` then gives
+    #: the verified (inner) ends per arc
+    bracketed: str = ""

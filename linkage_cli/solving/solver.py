@@ -98,7 +98,7 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
         return Solution(mechanism, False, None, results, None, None, precision,
                         time.perf_counter() - start, fix, blocked_by,
                         auxiliary=tuple((a, sets[a]) for a in problem.reduced.auxiliary),
-                        cyclic=not found.exact, undecided=undecided)
+                        cyclic=not found.exact and not found.merged, undecided=undecided)
     solution = _report(problem, found, values, res)
     return replace(solution, blocked_by=blocked_by, seconds=time.perf_counter() - start)
 
@@ -156,6 +156,8 @@ class _Found:
     trace: list[dict[str, ArcSet]]  # domains at cut values that close (``cycles.refine``)
     blocks: list  # the union's blocks of the cut, with their propagated domains
     cut_loops: set  # §9.1 loops whose stroke limits cut moving rotations
+    merged: dict[str, int]  # a chain's fragmented sets: gaps bridged per variable
+    bracket: object | None = None  # many_limits.Bracket: one equation's sets, bracketed
 
 
 def _propagate_and_cut(problem: _Problem) -> _Found:
@@ -167,10 +169,15 @@ def _propagate_and_cut(problem: _Problem) -> _Found:
     (``refine_rigid``: refine takes their own limits, and they only cut its result)."""
     mechanism, equations, domains = problem.mechanism, problem.equations, problem.domains
     precision, cut, steps = problem.precision, problem.cut, problem.steps
+    bracketed = _bracketed(problem)
+    if bracketed is not None:
+        return bracketed
     budget.stage(_propagating(mechanism, domains))
+    merged: dict[str, int] = {}
     sets = graph.propagate(equations, domains,
                            precision if problem.acyclic else graph.CYCLE_PROGRESS,
-                           only=graph.shared_variables(equations) if steps is not None else None)
+                           only=graph.shared_variables(equations) if steps is not None else None,
+                           merged=merged if problem.acyclic else None)
     trace: list[dict[str, ArcSet]] = []
     blocks: list = []
     beside = certified = None
@@ -191,8 +198,28 @@ def _propagate_and_cut(problem: _Problem) -> _Found:
     if sets is not None:
         domains.update({q: sets[q] for loop, _ in problem.reduced.indicatrix_loops
                         if binding_strokes(loop, domains) for q in loop.joints})
-    return _Found(sets, problem.acyclic or certified is not None, certified, beside, trace,
-                  blocks, cut_loops)
+    return _Found(sets, (problem.acyclic and not merged) or certified is not None, certified,
+                  beside, trace, blocks, cut_loops, merged)
+
+
+def _bracketed(problem: _Problem) -> _Found | None:
+    """One equation with many limits (``many_limits``): its sets bracketed, used when
+    every one is proved, or when there are too many limits for the strata (the
+    unproved sets are then outer enclosures); None: the strata decide."""
+    from . import many_limits
+
+    reduced, domains = problem.reduced, problem.domains
+    if (len(problem.equations) != 1 or reduced.indicatrix_loops or reduced.auxiliary
+            or not many_limits.applies(problem.equations[0], domains)):
+        return None
+    eq = problem.equations[0]
+    found = many_limits.bracket(eq, domains)
+    if found is None or (len(found.proved) < len(eq.variables)
+                         and many_limits.binding(eq, domains) <= many_limits.MOST_STRATA):
+        return None
+    sets = {**domains, **found.outer}
+    return _Found(sets, len(found.proved) == len(eq.variables), None, None, [], [], set(), {},
+                  found)
 
 
 def _witness(problem: _Problem, found: _Found) -> tuple[dict[str, float] | None, float, str]:
@@ -203,7 +230,9 @@ def _witness(problem: _Problem, found: _Found) -> tuple[dict[str, float] | None,
     sets, reduced = found.sets, problem.reduced
     budget.stage("searching a closing configuration")
     values = None
-    if sets is not None and problem.acyclic:
+    if found.bracket is not None:
+        values = dict(found.bracket.configurations[0])
+    elif sets is not None and problem.acyclic:
         values = graph.tree_witness(equations, sets, domains)
     if values is None and sets is not None:
         from . import cycle_sets, cycles
@@ -259,7 +288,10 @@ def _report(problem: _Problem, found: _Found, values: dict[str, float] | None,
             sets.update({q: sets[q] & bounds[q] for q in bounds})
         if not spans or loop in found.cut_loops:
             inexact.update(loop.joints)
-    results = tuple(JointResult(j, sets[j.name], found.exact and j.name not in inexact)
+    proved = found.bracket.proved if found.bracket is not None else None
+    results = tuple(JointResult(j, sets[j.name], (found.exact or (proved is not None
+                                                                 and j.name in proved))
+                                and j.name not in inexact)
                     for j in mechanism.joints)
     res = res if assembles else None
     mobility = _mobility(mechanism, values, sets, problem.fix) if assembles else None
@@ -273,6 +305,8 @@ def _report(problem: _Problem, found: _Found, values: dict[str, float] | None,
         from . import cycle_sets, reach
         isolated = tuple(beside.isolated if beside is not None else cycle_sets.isolated_in(
             mechanism, equations, sets, cut, precision) if cut is not None else ())
+    if found.bracket is not None and assembles and not found.exact:
+        reached = _reached_inside(sets, found.bracket.inner)
     if certified is not None and assembles:
         reached_at = {q: list(pairs) for q, pairs in certified.ends.items()}
         reached = {q: [(lo + math.remainder(pair[0][q] - lo, TAU),
@@ -294,9 +328,40 @@ def _report(problem: _Problem, found: _Found, values: dict[str, float] | None,
             mechanism, equations, sets, domains, reached, reached_at, precision)
         results = tuple(JointResult(r.joint, sets[r.joint.name], r.exact) for r in results)
         auxiliary = tuple((a, sets[a]) for a, _ in auxiliary)
+    bracketed = ""
+    if found.bracket is not None and not found.exact:
+        bracketed = (f"too many limited joints ({graph_limits(problem)}) for the exact strata "
+                     "of one loop; each set is bracketed between verified values and relaxed "
+                     "limits")
     return Solution(mechanism, assembles, mobility, results, values, res, precision, 0.0,
-                    problem.fix, None, four_bars, auxiliary, isolated, not found.exact, reached,
-                    reached_at)
+                    problem.fix, None, four_bars, auxiliary, isolated,
+                    not found.exact and not found.merged and not bracketed, reached,
+                    reached_at, merged=found.merged if assembles else {},
+                    bracketed=bracketed if assembles else "")
+
+
+def graph_limits(problem: _Problem) -> int:
+    """How many joints of the (one) equation are limited to arcs."""
+    from . import many_limits
+
+    return many_limits.binding(problem.equations[0], problem.domains)
+
+
+def _reached_inside(sets, inner) -> dict[str, list[tuple[float, float] | None]]:
+    """Per variable, per arc of its set, the lowest and highest values of its inner set
+    (proved reachable) in that arc, unwrapped into the arc; None where it holds none."""
+    out = {}
+    for q, pieces in inner.items():
+        ends = []
+        for lo, hi in sets[q].arcs:
+            inside = [(a, b) for a, b in (pieces & ArcSet.closed(lo, hi)).arcs]
+            if not inside:
+                ends.append(None)
+                continue
+            values = [lo + ((v - lo) % TAU) for arc in inside for v in arc]
+            ends.append((min(values), max(values)))
+        out[q] = ends
+    return out
 
 
 def _propagating(mechanism: Mechanism, domains) -> str:

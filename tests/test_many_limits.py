@@ -1,0 +1,118 @@
+"""Loops with many limited joints, bracketed without strata (``many_limits``): the outer
+set never misses a reachable value, the inner set never holds an unreachable one, and a
+set is called exact only where the two meet.
+
+Oracles: the strata enumeration of ``propagation`` (another algorithm, exponential, so on
+8 and 9 joints), least squares with restarts (``tests/oracles``) beyond, and every
+witness multiplied out by the oracles' own matrices."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from benchmarks.families import limited_loop, limited_planar_loop
+from linkage_cli.geometry.arcs import ArcSet
+from linkage_cli.mechanism import spec
+from linkage_cli.mechanism.reduction import mechanism_equations
+from linkage_cli.show.report import solution_json
+from linkage_cli.solving import many_limits
+from linkage_cli.solving.propagation import solve_some
+from linkage_cli.solving.solver import solve
+
+from .oracles.mechanism import closure_residual, extremum, solutions
+
+
+def _equation(text: str):
+    mechanism = spec.loads(text)
+    return mechanism, mechanism_equations(mechanism).equations[0], {
+        j.name: j.limits for j in mechanism.joints}
+
+
+def _inside(small: ArcSet, big: ArcSet) -> bool:
+    return small.difference(big).measure() <= 1e-9
+
+
+@settings(max_examples=8, deadline=None, derandomize=True)
+@given(st.sampled_from([8, 9]), st.integers(0, 10_000), st.sampled_from([5.0, 20.0, 40.0, 80.0]),
+       st.booleans())
+def test_a_bracket_holds_the_exact_projection(n, seed, half, planar):
+    """inner <= exact <= outer for every joint, exact = outer where proved."""
+    make = limited_planar_loop if planar else limited_loop
+    _, eq, limits = _equation(make(n, seed, half))
+    found = many_limits.bracket(eq, limits)
+    assert found is not None
+    exact = solve_some(eq, limits, list(eq.variables))
+    for q in eq.variables:
+        assert _inside(exact[q], found.outer[q]), (q, "outer misses a reachable value")
+        assert _inside(found.inner[q], exact[q]), (q, "inner holds an unreachable value")
+        if q in found.proved:
+            assert _inside(found.outer[q], exact[q]), q
+    for c in found.configurations:
+        assert eq.residual(c) < 1e-12
+        assert all(limits[q].contains(c[q]) for q in eq.variables)
+
+
+@pytest.mark.parametrize("n, seed", [(14, 0), (20, 1)])
+def test_large_limited_loops_are_proved_and_hold_least_squares_configurations(n, seed):
+    """Past the strata: proved exact, the witness closes by the oracle's matrices, and
+    every configuration least squares closes within the limits lies in the sets."""
+    mechanism = spec.loads(limited_loop(n, seed))
+    solution = solve(mechanism)
+    assert solution.assembles and all(r.exact for r in solution.joints)
+    assert closure_residual(mechanism, solution.witness) < 1e-9
+    sets = {r.joint.name: r.feasible for r in solution.joints}
+    found = solutions(mechanism, np.random.default_rng(n), starts=6)
+    for config in found:
+        for q, v in config.items():
+            assert sets[q].contains(v, 1e-7), (q, v)
+
+
+def test_an_unproved_bracket_is_an_enclosure_with_its_verified_ends():
+    """A planar loop of 12 limited joints where an inner set stops short: that set is an
+    outer enclosure (exact false), the JSON gives its verified ends, each end has a
+    configuration within the limits that the oracle's matrices close (the solve with the
+    joint fixed there), and SLSQP pushing the joint either way from the witness stays
+    inside the enclosure."""
+    mechanism = spec.loads(limited_planar_loop(12, 0))
+    solution = solve(mechanism)
+    assert solution.assembles and solution.bracketed
+    assert closure_residual(mechanism, solution.witness) < 1e-9
+    loose = [r for r in solution.joints if not r.exact]
+    assert loose
+    by_name = {j["name"]: j for j in solution_json(solution)["joints"]}
+    for r in loose:
+        q = r.joint.name
+        entry = by_name[q]
+        assert entry["exact"] is False and entry["reached"]
+        for value in entry["reached"][0]:
+            at = solve(mechanism, {q: value}).witness
+            assert at is not None and math.isclose(at[q], value % (2 * math.pi), abs_tol=1e-12)
+            assert closure_residual(mechanism, at) < 1e-9, (q, value)
+            assert all(j.limits.contains(at[j.name]) for j in mechanism.joints)
+        for sign in (1.0, -1.0):
+            value, residual = extremum(mechanism, solution.witness, q, sign)
+            if residual < 1e-8:
+                assert r.feasible.contains(value % (2 * math.pi), 1e-7), (q, sign, value)
+
+
+def test_a_fixed_joint_is_pinned_before_bracketing():
+    mechanism = spec.loads(limited_loop(16, 3))
+    free = solve(mechanism)
+    value = free.witness["q5"]
+    solution = solve(mechanism, {"q5": value})
+    assert solution.assembles
+    assert math.isclose(solution.witness["q5"], value, abs_tol=1e-12)
+    assert closure_residual(mechanism, solution.witness) < 1e-9
+    assert next(r for r in solution.joints if r.joint.name == "q5").feasible.is_finite_points()
+
+
+def test_few_limits_are_left_to_the_strata():
+    _, eq, limits = _equation(limited_loop(6, 0))
+    assert not many_limits.applies(eq, limits)
+    _, eq, limits = _equation(limited_loop(8, 0))
+    assert many_limits.applies(eq, limits)
