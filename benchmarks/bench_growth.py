@@ -9,6 +9,7 @@ Run:  python benchmarks/bench_growth.py [budget seconds] [memory GB]
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -34,20 +35,25 @@ FAMILIES = {
 
 
 def measure(text: str, seconds: float, memory: float) -> tuple[float, float, str]:
-    """(wall seconds, peak resident MB, outcome) of one solve in a fresh process (its own
-    peak: ``os.wait4``'s resource usage of that child)."""
+    """(wall seconds, peak resident MB, outcome and how many sets are exact) of one solve in
+    a fresh process (its own peak: ``os.wait4``'s resource usage of that child)."""
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / "mechanism.yaml"
         path.write_text(text)
         start = time.perf_counter()
         child = subprocess.Popen([sys.executable, "-c", "from linkage_cli.cli import main; main()",
                                   "solve", str(path), "--budget", str(seconds), "--memory",
-                                  str(memory)], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+                                  str(memory), "--json"], stdout=subprocess.PIPE,
+                                 stderr=subprocess.PIPE)
+        stdout = child.stdout.read().decode() if child.stdout else ""  # stderr: a line or two
         stderr = child.stderr.read().decode() if child.stderr else ""
         _, status, usage = os.wait4(child.pid, 0)
         wall = time.perf_counter() - start
     code = os.waitstatus_to_exitcode(status)
     outcome = {0: "assembles", 1: "no"}.get(code, f"exit {code}")
+    if code in (0, 1):
+        joints = json.loads(stdout)["joints"]
+        outcome += f", {sum(j['exact'] for j in joints)} of {len(joints)} sets exact"
     if code == 3:
         outcome = "stopped: " + ("memory" if "memory ceiling" in stderr else "seconds")
     return wall, usage.ru_maxrss / 1024, outcome

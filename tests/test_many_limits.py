@@ -20,7 +20,7 @@ from linkage_cli.geometry.arcs import ArcSet
 from linkage_cli.mechanism import spec
 from linkage_cli.mechanism.reduction import mechanism_equations
 from linkage_cli.show.report import solution_json
-from linkage_cli.solving import many_limits
+from linkage_cli.solving import many_limits, solver
 from linkage_cli.solving.propagation import solve_some
 from linkage_cli.solving.solver import solve
 
@@ -111,8 +111,11 @@ def test_a_fixed_joint_is_pinned_before_bracketing():
     assert next(r for r in solution.joints if r.joint.name == "q5").feasible.is_finite_points()
 
 
-def test_few_limits_are_left_to_the_strata():
-    _, eq, limits = _equation(limited_loop(6, 0))
-    assert not many_limits.applies(eq, limits)
-    _, eq, limits = _equation(limited_loop(8, 0))
-    assert many_limits.applies(eq, limits)
+def test_few_limits_are_left_to_the_strata(monkeypatch):
+    """Below BRACKET_FROM limits the bracket is not tried (nor its module imported)."""
+    calls = []
+    monkeypatch.setattr(many_limits, "bracket", lambda *a: calls.append(a))
+    assert solve(spec.loads(limited_loop(solver.BRACKET_FROM - 1, 0))).assembles
+    assert not calls
+    solve(spec.loads(limited_loop(solver.BRACKET_FROM, 0)))
+    assert len(calls) == 1

@@ -70,6 +70,13 @@ def slide_limit(eq: Equation, k: int, limits: Limits) -> IntervalSet:
     return lim.scale(sign).shift(slide.const)
 
 
+def arc_limited(eq: Equation, limits: Limits) -> int:
+    """How many of the equation's variables are limited to arcs (neither the full circle
+    nor fixed values): the limits whose strata a projection would enumerate."""
+    return sum(1 for q in eq.variables
+               if not limits[q].is_full() and not limits[q].is_finite_points())
+
+
 def rigid_feasible(eq: Equation, limits: Limits) -> bool:
     """Whether an equation without vertices closes within the limits (a slide left
     in it must then have length 0)."""

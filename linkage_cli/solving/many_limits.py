@@ -23,7 +23,8 @@ elsewhere ``O_k`` is an outer enclosure whose arcs hold the verified values of
 ``I_k``.  The cost is polynomial: per variable, ATTEMPTS small projections and at
 most n - 1 two-limit ones.  On the 20-joint loop of ``benchmarks/families.py`` every
 set is proved in about 0.3 s, where the strata would take hours; on 10 joints in
-0.06 s instead of 0.6 s, which is why it is tried first from PROVE_FIRST limits on.
+0.06 s instead of 0.6 s, which is why the solver tries it first from 8 limits on
+(``solver.BRACKET_FROM``).
 """
 
 from __future__ import annotations
@@ -37,17 +38,11 @@ from ..geometry.arcs import ATOL, ArcSet
 from ..geometry.equation import Equation
 from . import budget
 from .feasibility import sampled_solutions
+from .limits import arc_limited
 from .polish import ACCEPT, polish
 from .propagation import project, solve_some
 from .witness import witness
 
-#: from this many binding limits on, an equation's projections are bracketed first
-#: (``solver``): proved here, they cost a fraction of the strata
-PROVE_FIRST = 8
-#: past this many binding limits the strata are not enumerated at all: an unproved
-#: bracket is answered as an outer enclosure (12 limits took 6 s and 330 MB, 14 over
-#: 30 s and 1.5 GB)
-MOST_STRATA = 10
 #: vertices freed beside the projected one: three leave the pinned equation one degree
 #: of freedom, as the projection needs
 FREED = 3
@@ -68,18 +63,9 @@ class Bracket:
     configurations: tuple[dict[str, float], ...]
 
 
-def applies(eq: Equation, limits: Mapping[str, ArcSet]) -> bool:
-    """Whether to bracket ``eq``: no slides, a variable per vertex, and at least
-    PROVE_FIRST limits that are arcs (not fixed values) on its variables."""
-    if eq.has_slides or any(len(v.terms) != 1 for v in eq.vertices):
-        return False
-    return binding(eq, limits) >= PROVE_FIRST
-
-
-def binding(eq: Equation, limits: Mapping[str, ArcSet]) -> int:
-    """How many of the equation's variables are limited to arcs (not full, not values)."""
-    return sum(1 for q in eq.variables
-               if not limits[q].is_full() and not limits[q].is_finite_points())
+def applies(eq: Equation) -> bool:
+    """Whether ``eq`` can be bracketed: no slides, and a variable per vertex."""
+    return not eq.has_slides and all(len(v.terms) == 1 for v in eq.vertices)
 
 
 def bracket(eq: Equation, limits: Mapping[str, ArcSet]) -> Bracket | None:
@@ -90,7 +76,7 @@ def bracket(eq: Equation, limits: Mapping[str, ArcSet]) -> Bracket | None:
     free_eq = eq.pin(fixed) if fixed else eq
     names = list(free_eq.variables)
     lim = {q: limits[q] for q in names}
-    budget.stage(f"bracketing an equation of {len(names)} vertices, {binding(eq, limits)} "
+    budget.stage(f"bracketing an equation of {len(names)} vertices, {arc_limited(eq, limits)} "
                  "limited: verified configurations")
     starts = _starts(free_eq, lim)
     if not starts:

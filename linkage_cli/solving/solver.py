@@ -27,6 +27,7 @@ from ..mechanism.prismatic import complete as prismatic_complete
 from ..mechanism.prismatic import prismatic_joints, stroke_bounds
 from ..mechanism.reduction import is_planar, mechanism_equations
 from . import budget, graph
+from .limits import arc_limited
 from .solution import JointResult, Solution
 from .strokes import binding_strokes, prismatic_values, stroke_witness, within_limits, within_strokes
 
@@ -202,20 +203,29 @@ def _propagate_and_cut(problem: _Problem) -> _Found:
                   beside, trace, blocks, cut_loops, merged)
 
 
+#: from this many limits on (arcs, ``limits.arc_limited``), the projections of a single
+#: equation are bracketed first (``many_limits``, imported only then): proved there, they
+#: cost a fraction of the strata (10 limits: 0.06 s instead of 0.6 s)
+BRACKET_FROM = 8
+#: past this many limits the strata are not enumerated at all: an unproved bracket is
+#: answered as outer enclosures (12 limits took 6 s and 330 MB, 14 over 30 s and 1.5 GB)
+MOST_STRATA = 10
+
+
 def _bracketed(problem: _Problem) -> _Found | None:
     """One equation with many limits (``many_limits``): its sets bracketed, used when
     every one is proved, or when there are too many limits for the strata (the
     unproved sets are then outer enclosures); None: the strata decide."""
+    reduced, domains, equations = problem.reduced, problem.domains, problem.equations
+    if (len(equations) != 1 or reduced.indicatrix_loops or reduced.auxiliary
+            or arc_limited(equations[0], domains) < BRACKET_FROM):
+        return None
     from . import many_limits
 
-    reduced, domains = problem.reduced, problem.domains
-    if (len(problem.equations) != 1 or reduced.indicatrix_loops or reduced.auxiliary
-            or not many_limits.applies(problem.equations[0], domains)):
-        return None
-    eq = problem.equations[0]
-    found = many_limits.bracket(eq, domains)
+    eq = equations[0]
+    found = many_limits.bracket(eq, domains) if many_limits.applies(eq) else None
     if found is None or (len(found.proved) < len(eq.variables)
-                         and many_limits.binding(eq, domains) <= many_limits.MOST_STRATA):
+                         and arc_limited(eq, domains) <= MOST_STRATA):
         return None
     sets = {**domains, **found.outer}
     return _Found(sets, len(found.proved) == len(eq.variables), None, None, [], [], set(), {},
@@ -330,21 +340,14 @@ def _report(problem: _Problem, found: _Found, values: dict[str, float] | None,
         auxiliary = tuple((a, sets[a]) for a, _ in auxiliary)
     bracketed = ""
     if found.bracket is not None and not found.exact:
-        bracketed = (f"too many limited joints ({graph_limits(problem)}) for the exact strata "
-                     "of one loop; each set is bracketed between verified values and relaxed "
-                     "limits")
+        bracketed = (f"too many limited joints ({arc_limited(equations[0], domains)}) for the "
+                     "exact strata of one loop; each set is bracketed between verified values "
+                     "and relaxed limits")
     return Solution(mechanism, assembles, mobility, results, values, res, precision, 0.0,
                     problem.fix, None, four_bars, auxiliary, isolated,
                     not found.exact and not found.merged and not bracketed, reached,
                     reached_at, merged=found.merged if assembles else {},
                     bracketed=bracketed if assembles else "")
-
-
-def graph_limits(problem: _Problem) -> int:
-    """How many joints of the (one) equation are limited to arcs."""
-    from . import many_limits
-
-    return many_limits.binding(problem.equations[0], problem.domains)
 
 
 def _reached_inside(sets, inner) -> dict[str, list[tuple[float, float] | None]]:
