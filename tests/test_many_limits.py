@@ -119,3 +119,14 @@ def test_few_limits_are_left_to_the_strata(monkeypatch):
     assert not calls
     solve(spec.loads(limited_loop(solver.BRACKET_FROM, 0)))
     assert len(calls) == 1
+
+
+def test_a_fix_outside_its_limits_in_a_big_loop_is_named_not_undecided():
+    """The bracket proves the pinned loop empty (its fixed joint's domain is), and the
+    joint to blame is found without the strata (which would not end within a budget)."""
+    mechanism = spec.loads(limited_loop(16, 3))
+    (lo, hi), = mechanism.joints[5].limits.arcs
+    solution = solve(mechanism, {"q5": hi + 0.3})
+    assert not solution.assembles and not solution.undecided
+    assert solution.blocked_by is not None and solution.blocked_by[0] == "q5"
+    assert _inside(mechanism.joints[5].limits, solution.blocked_by[1])

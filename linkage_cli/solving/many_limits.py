@@ -69,8 +69,12 @@ def applies(eq: Equation) -> bool:
 
 
 def bracket(eq: Equation, limits: Mapping[str, ArcSet]) -> Bracket | None:
-    """Every variable's projection bracketed (module docstring); None when no verified
-    configuration within the limits was found to start from (nothing is proved)."""
+    """Every variable's projection bracketed (module docstring).  When no verified
+    configuration within the limits is found to start from, the outer sets alone: if
+    one is empty the equation has no solution within the limits (a proof: every set
+    empty, ``configurations`` empty); else None (nothing is proved)."""
+    if any(limits[q].is_empty() for q in eq.variables):
+        return _nothing(eq.variables)
     fixed = {q: limits[q].arcs[0][0] for q in eq.variables
              if limits[q].is_finite_points() and len(limits[q]) == 1}
     free_eq = eq.pin(fixed) if fixed else eq
@@ -79,9 +83,9 @@ def bracket(eq: Equation, limits: Mapping[str, ArcSet]) -> Bracket | None:
     budget.stage(f"bracketing an equation of {len(names)} vertices, {arc_limited(eq, limits)} "
                  "limited: verified configurations")
     starts = _starts(free_eq, lim)
-    if not starts:
-        return None
     outer = {q: lim[q] & project(free_eq, {}, q) for q in names}
+    if not starts:
+        return _empty(free_eq, outer, eq.variables)
     inner: dict[str, ArcSet] = {}
     met: list[dict[str, float]] = list(starts)
     for done, k in enumerate(names):
@@ -97,6 +101,23 @@ def bracket(eq: Equation, limits: Mapping[str, ArcSet]) -> Bracket | None:
     point = {q: ArcSet.point(v) for q, v in fixed.items()}
     configs = tuple({**fixed, **c} for c in met)
     return Bracket({**outer, **point}, proved | frozenset(fixed), {**inner, **point}, configs)
+
+
+def _empty(eq: Equation, outer: dict[str, ArcSet], variables) -> Bracket | None:
+    """The proof that ``eq`` has no solution within the limits, when an outer set (cut by
+    the two-limit projections) is empty; else None."""
+    for q in eq.variables:
+        if not outer[q].is_empty():
+            outer[q] = _tightened(eq, outer, q)
+        if outer[q].is_empty():
+            return _nothing(variables)
+    return None
+
+
+def _nothing(variables) -> Bracket:
+    """The bracket of an equation proved to have no solution within the limits."""
+    nothing = {v: ArcSet.empty() for v in variables}
+    return Bracket(nothing, frozenset(variables), nothing, ())
 
 
 def _covers(inner: ArcSet, outer: ArcSet) -> bool:

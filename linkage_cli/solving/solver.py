@@ -227,6 +227,8 @@ def _bracketed(problem: _Problem) -> _Found | None:
     if found is None or (len(found.proved) < len(eq.variables)
                          and arc_limited(eq, domains) <= MOST_STRATA):
         return None
+    if not found.configurations:  # proved: no solution within the limits
+        return _Found(None, True, None, None, [], [], set(), {})
     sets = {**domains, **found.outer}
     return _Found(sets, len(found.proved) == len(eq.variables), None, None, [], [], set(), {},
                   found)
@@ -385,18 +387,31 @@ def _why_fix_fails(mechanism: Mechanism, fix: Mapping[str, float], equations, un
     one whose value is in its set (an isolated value of a rigid cycle, known only to
     rounding: no configuration closes at a value given to a few digits)."""
     domains = {**unfixed, **{j.name: j.limits for j in mechanism.joints}}
-    free = graph.propagate(equations, domains, precision)
+    free = _enclosed(equations, domains, precision)
     if free is not None and not graph.is_acyclic(equations):  # the set, not a first enclosure
         from . import cycles
         free = cycles.refine(equations, free, precision, own_limits=domains)
     for name, value in fix.items():
         alone = {**domains, name: domains[name] & type(domains[name]).point(value)}
-        if graph.propagate(equations, alone, precision) is None:
+        if _enclosed(equations, alone, precision) is None:
             return name, free[name] if free is not None else type(domains[name]).empty()
     for name, value in fix.items():  # at an isolated value known to rounding only
         if free is not None and free[name].contains(value, graph.ISOLATED):
             return name, free[name]
     return "", None
+
+
+def _enclosed(equations, domains, precision: float):
+    """``graph.propagate``'s sets (None: proved empty); for one equation with many limits,
+    its bracket's outer sets instead (``many_limits``: the strata would not end)."""
+    if len(equations) == 1 and arc_limited(equations[0], domains) >= BRACKET_FROM:
+        from . import many_limits
+
+        found = many_limits.bracket(equations[0], domains) if many_limits.applies(
+            equations[0]) else None
+        if found is not None:
+            return {**domains, **found.outer} if found.configurations else None
+    return graph.propagate(equations, domains, precision)
 
 
 def _mobility(mechanism: Mechanism, values: Mapping[str, float], sets, fix) -> int:
