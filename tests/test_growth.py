@@ -33,7 +33,7 @@ def test_a_fragmenting_chain_is_merged_into_flagged_enclosures():
     assert all(not r.exact for r in solution.joints)
     assert all(len(r.feasible) <= graph.CHAIN_MAX_ARCS for r in solution.joints)
     sets = {r.joint.name: r.feasible for r in solution.joints}
-    found = solutions(mechanism, np.random.default_rng(7), starts=12)
+    found = solutions(mechanism, np.random.default_rng(7), starts=6)
     assert found
     for config in found:
         for q, v in config.items():

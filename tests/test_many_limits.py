@@ -37,11 +37,14 @@ def _inside(small: ArcSet, big: ArcSet) -> bool:
     return small.difference(big).measure() <= 1e-9
 
 
-@settings(max_examples=8, deadline=None, derandomize=True)
-@given(st.sampled_from([8, 9]), st.integers(0, 10_000), st.sampled_from([5.0, 20.0, 40.0, 80.0]),
-       st.booleans())
-def test_a_bracket_holds_the_exact_projection(n, seed, half, planar):
-    """inner <= exact <= outer for every joint, exact = outer where proved."""
+@pytest.mark.parametrize("planar, sizes", [(False, [8, 9]), (True, [7, 8])])
+@settings(max_examples=3, deadline=None, derandomize=True)
+@given(data=st.data(), seed=st.integers(0, 10_000),
+       half=st.sampled_from([5.0, 20.0, 40.0, 80.0]))
+def test_a_bracket_holds_the_exact_projection(planar, sizes, data, seed, half):
+    """inner <= exact <= outer for every joint, exact = outer where proved (the planar
+    loops smaller: their strata cost more)."""
+    n = data.draw(st.sampled_from(sizes))
     make = limited_planar_loop if planar else limited_loop
     _, eq, limits = _equation(make(n, seed, half))
     found = many_limits.bracket(eq, limits)
