@@ -443,11 +443,14 @@ def _images(branches: _Branches, piece: _Piece, cell: float):
     """Each variable's set, the union of its images over runs and of the bridges
     between run ends that meet (``_bridges``), and per arc the configurations at its two
     ends."""
-    xs, branch, run = np.array(piece.xs), np.array(piece.branch), np.array(piece.run)
+    xs = np.array(piece.xs, dtype=float)
+    branch, run = np.array(piece.branch, dtype=int), np.array(piece.run, dtype=int)
     values, margin, gap = branches.picked(branch, xs)
     order = np.lexsort((xs, run))
     order = order[branches.alive(margin, gap)[order]]  # every point a configuration
     names = list(values)
+    if not len(order):  # no configuration: every set empty (``_certify`` proves it, or not)
+        return {q: ArcSet.empty() for q in names}, {q: [] for q in names}
     arcs: dict[str, list[tuple[float, float]]] = {q: [] for q in names}
     extremes: dict[str, list[tuple[float, int, float, int]]] = {q: [] for q in names}
     bounds = np.flatnonzero(np.diff(run[order])) + 1
@@ -498,12 +501,14 @@ def _arc_ends(s: ArcSet, extremes, values):
     out = []
     if s.is_empty() or not extremes:
         return out
-    for lo, hi in s.arcs:
-        near = []
-        for end, slot in ((lo, 0), (hi, 2)):
-            index = min(extremes, key=lambda e: abs(math.remainder(e[slot] - end, TAU)))[slot + 1]
-            near.append({q: float(v[index]) for q, v in values.items()})
-        out.append((near[0], near[1]))
+    table = np.array([(e[0], e[1], e[2], e[3]) for e in extremes], dtype=float)
+    nearest = []
+    for ends, slot in ((np.array([lo for lo, _ in s.arcs]), 0),
+                       (np.array([hi for _, hi in s.arcs]), 2)):
+        gaps = np.abs(_wrap(table[None, :, slot] - ends[:, None]))
+        nearest.append(table[np.argmin(gaps, axis=1), slot + 1].astype(int))
+    for low, high in zip(*nearest):
+        out.append(tuple({q: float(v[index]) for q, v in values.items()} for index in (low, high)))
     return out
 
 
@@ -535,12 +540,21 @@ def _certify(steps, cut: str, arcs, cell: float, sets: Mapping[str, ArcSet],
 
 
 def _inside(lo: np.ndarray, hi: np.ndarray, s: ArcSet) -> np.ndarray:
-    """Which circular intervals [lo, hi] lie inside one arc of s."""
+    """Which circular intervals [lo, hi] lie inside one arc of s.  Only two arcs can
+    hold one: the arc starting at or before lo (s's arcs are sorted by their starts; the
+    last may wrap through 0, and holds what lies before the first's start) and the next
+    (lo a rounding below its start), found by one search for all intervals: a ring of N
+    four-bars has 2^N arcs per set and as many boxes per cell."""
     if s.is_full():
         return np.ones(len(lo), dtype=bool)
-    inside = np.zeros(len(lo), dtype=bool)
+    if s.is_empty():
+        return np.zeros(len(lo), dtype=bool)
+    arcs = np.array(s.arcs)
     width = hi - lo
-    for a, b in s.arcs:
+    before = np.searchsorted(arcs[:, 0], np.remainder(lo, TAU), side="right") - 1
+    inside = np.zeros(len(lo), dtype=bool)
+    for k in (before % len(arcs), (before + 1) % len(arcs)):
+        a, b = arcs[k, 0], arcs[k, 1]
         d = np.remainder(lo - a, TAU)
         inside |= (d + width <= b - a) | ((d >= TAU - 1e-15) & (width <= b - a))
     return inside

@@ -52,21 +52,29 @@ def refine_rigid(mechanism: Mechanism, equations, shared, own, cut: str, steps,
     """The sets where the single cut leaves the equations rigid (``steps``), from
     ``shared`` (the shared variables' propagation): ``(sets, beside, certified)``.
 
-    The cut is scanned (``cycles.scan``: its set's enclosure).  With ``certify``, the
-    exact sets over it are sought first (``_certified``): when found they are the sets
-    (None where one is empty: proved), and nothing else is computed.  Otherwise
-    ``cycles.refine``'s enclosure: the union over blocks of the cut, and a
-    ``BesideUnion`` computed while it runs, in a second process where there is one
-    (``forked.meanwhile``): the private variables' projections under the shared
-    domains (``graph.private_projections``: they cut the union's sets), the isolated
-    configurations of the scanned domains so cut (each verified: they need no tighter
-    domains) and reach's configurations in closed form.  (None, None, None) when the
-    sets are empty."""
+    With ``certify``, the exact sets over the cut are sought first (``_certified``) over
+    the propagation's enclosure of the cut, before any scan: the certification covers
+    whatever it is given, and the scan cost more than it saved (a ring of six four-bars:
+    8.5 s with it, 2.2 s without; the paper's six-bar and Fig. 8 faster too).  When
+    found they are the sets (None where one is empty: proved), and nothing else is
+    computed.  Otherwise the cut is scanned (``cycles.scan``: its set's enclosure) and
+    the exact sets sought again over that, then ``cycles.refine``'s enclosure: the union
+    over blocks of the cut, and a ``BesideUnion`` computed while it runs, in a second
+    process where there is one (``forked.meanwhile``): the private variables'
+    projections under the shared domains (``graph.private_projections``: they cut the
+    union's sets), the isolated configurations of the scanned domains so cut (each
+    verified: they need no tighter domains) and reach's configurations in closed form.
+    (None, None, None) when the sets are empty."""
+    if certify:
+        budget.stage(f"computing exact sets over the cut {cut}")
+        certified = _certified(mechanism, steps, cut, shared, own)
+        if certified is not None:
+            empty = any(s.is_empty() for s in certified.sets.values())
+            return (None if empty else {**shared, **certified.sets}), None, certified
     scanned = cycles.scan(equations, shared, cut, precision, own=own, trace=trace, steps=steps)
     if scanned is None:
         return None, None, None
     if certify:
-        budget.stage(f"computing exact sets over the cut {cut}")
         certified = _certified(mechanism, steps, cut, scanned, own)
         if certified is not None:
             empty = any(s.is_empty() for s in certified.sets.values())

@@ -225,10 +225,10 @@ def branch_values(steps: Sequence[Step], cut: str, xs) -> BranchValues:
     n = len(xs)
     values = {cut: xs}
     margin, bad, gap = np.full(n, np.inf), np.zeros(n, dtype=bool), None
-    rows = n
+    rows, count = n, 1  # count: the branches so far
     for step in steps:
         found, m, g, b = step_configurations(step, values, rows)
-        copies = len(m) // max(rows, 1)
+        copies = 1 if g is not None else 2  # a two-gon's one configuration, a triangle's two
         values = {q: np.tile(v, copies) for q, v in values.items()}
         values.update(found)
         margin = np.minimum(np.tile(margin, copies), m)
@@ -238,6 +238,7 @@ def branch_values(steps: Sequence[Step], cut: str, xs) -> BranchValues:
         elif gap is not None:
             gap = np.tile(gap, copies)
         rows *= copies
-    shape = (-1, n)
+        count *= copies
+    shape = (count, n)
     return BranchValues({q: v.reshape(shape) for q, v in values.items()}, margin.reshape(shape),
                  gap.reshape(shape) if gap is not None else None, bad.reshape(shape))
