@@ -47,10 +47,10 @@ def test_a_twenty_joint_limited_loop_is_solved_within_its_budget_and_ceiling(tmp
 
 
 def test_a_ring_of_four_bars_past_its_budget_stops_naming_the_stage(tmp_path):
-    """A ring of 12 four-bars (2^12 isolated configurations) stops cleanly, undecided,
-    within its budget and memory ceiling."""
+    """A ring of 7 four-bars (2^7 isolated configurations, exact sets in about 7 s) stops
+    cleanly, undecided, within its budget and memory ceiling."""
     path = tmp_path / "ring.yaml"
-    path.write_text(four_bar_ring(12))
+    path.write_text(four_bar_ring(7))
     done, seconds, peak = _run("solve", str(path), "--budget", "2", "--memory", "1")
     assert done.returncode == 3, done.stderr
     assert seconds < 2 + 4
@@ -61,7 +61,7 @@ def test_a_ring_of_four_bars_past_its_budget_stops_naming_the_stage(tmp_path):
 
 def test_a_spent_budget_in_json_gives_no_answer_and_the_limits(tmp_path):
     path = tmp_path / "ring.yaml"
-    path.write_text(four_bar_ring(12))
+    path.write_text(four_bar_ring(7))
     done, _, _ = _run("solve", str(path), "--budget", "0.5", "--json")
     assert done.returncode == 3
     doc = json.loads(done.stdout)
@@ -73,7 +73,7 @@ def test_a_spent_budget_in_json_gives_no_answer_and_the_limits(tmp_path):
 
 
 def test_check_fails_a_file_past_its_budget_alone(tmp_path):
-    (tmp_path / "heavy.yaml").write_text(four_bar_ring(12))
+    (tmp_path / "heavy.yaml").write_text(four_bar_ring(7))
     (tmp_path / "chain.yaml").write_text(four_bar_chain(2))
     done, _, _ = _run("check", str(tmp_path), "--budget", "0.5", "--jobs", "2")
     assert done.returncode == 1

@@ -10,7 +10,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from benchmarks.families import four_bar_chain
+from benchmarks.families import four_bar_chain, four_bar_ring
 from linkage_cli.geometry.arcs import ArcSet
 from linkage_cli.mechanism import spec
 from linkage_cli.show.report import solution_json
@@ -92,3 +92,31 @@ def test_merged_sets_reach_the_json_and_the_report():
     text = console.export_text()
     assert "not exact: the sets fragment" in text and "outer enclosure" in text
     json.dumps(solution_json(solution))
+
+
+def test_a_ring_with_too_many_branches_gives_enclosures_and_a_verified_configuration():
+    """A ring of 9 four-bars is rigid in up to 2^9 isolated configurations over 256
+    branches of its cut: past ``many_branches.MOST_BRANCHES`` the sets are the
+    propagation's enclosures (exact false, said under the table), and the witness, one
+    root of a branch's closure, closes by the oracle's own matrices.  Least squares
+    finds no configuration outside the enclosures."""
+    from linkage_cli.solving import many_branches
+
+    mechanism = spec.loads(four_bar_ring(9))
+    solution = solve(mechanism)
+    assert solution.assembles and solution.mobility == 0
+    assert "256 branches" in solution.enclosed and not solution.cyclic
+    assert 256 > many_branches.MOST_BRANCHES
+    assert closure_residual(mechanism, solution.witness) < 1e-9
+    assert not any(r.exact for r in solution.joints)
+    sets = {r.joint.name: r.feasible for r in solution.joints}
+    for config in solutions(mechanism, np.random.default_rng(9), starts=4):
+        for q, v in config.items():
+            assert sets[q].contains(v, 1e-7), (q, v)
+
+
+def test_a_ring_within_the_branches_stays_exact():
+    """Six four-bars in a ring: 32 branches, 2^6 isolated values per joint, exact."""
+    solution = solve(spec.loads(four_bar_ring(6)))
+    assert solution.assembles and not solution.enclosed
+    assert all(r.exact and len(r.feasible) == 64 for r in solution.joints)

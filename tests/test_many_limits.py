@@ -83,7 +83,7 @@ def test_an_unproved_bracket_is_an_enclosure_with_its_verified_ends():
     inside the enclosure."""
     mechanism = spec.loads(limited_planar_loop(12, 0))
     solution = solve(mechanism)
-    assert solution.assembles and solution.bracketed
+    assert solution.assembles and solution.enclosed
     assert closure_residual(mechanism, solution.witness) < 1e-9
     loose = [r for r in solution.joints if not r.exact]
     assert loose

@@ -165,11 +165,12 @@ def solution_table(solution: Solution, units: str) -> Group:
             f"not exact: the fixed value is at a flat configuration, where the closed forms "
             f"are known to rounding only; solved with it widened by {solution.fix_widened_by:g} "
             "(radians, or a slider's unit): the other sets hold every configuration within that"))
-    elif solution.assembles and solution.bracketed:
+    elif solution.assembles and solution.enclosed:
         vague = ", ".join(r.joint.name for r in solution.joints if not r.exact)
-        lines.append(Text(f"not exact: {vague}: {solution.bracketed}. Those sets are outer "
+        lines.append(Text(f"not exact: {vague}: {solution.enclosed}. Those sets are outer "
                           "enclosures: nothing reachable is left out", style="yellow"))
-        lines.append(Text(tightness_line(solution, units)))
+        if solution.reached:
+            lines.append(Text(tightness_line(solution, units)))
     elif solution.assembles and solution.merged:
         lines.append(Text(merged_line(solution, units), style="yellow"))
     elif solution.assembles and solution.tested:

@@ -60,7 +60,8 @@ class Solution:
     #: a chain's sets that fragmented (``graph.propagate(merged=...)``): per variable, how
     #: many gaps were bridged; every set is then an outer enclosure (``exact`` false)
     merged: dict[str, int] = field(default_factory=dict)
-    #: why the sets not proved exact are the outer ends of brackets (``many_limits``: one
-    #: loop with too many limited joints for its strata), or ""; ``reached`` then gives
-    #: the verified (inner) ends per arc
-    bracketed: str = ""
+    #: why the sets not exact are outer enclosures, where the reason is neither a cycle's
+    #: refinement (``cyclic``) nor a chain's merging (``merged``): one loop with too many
+    #: limited joints for its strata (``many_limits``: ``reached`` gives the verified
+    #: inner ends per arc), a rigid cut with too many branches (``many_branches``); or ""
+    enclosed: str = ""

@@ -159,6 +159,7 @@ class _Found:
     cut_loops: set  # §9.1 loops whose stroke limits cut moving rotations
     merged: dict[str, int]  # a chain's fragmented sets: gaps bridged per variable
     bracket: object | None = None  # many_limits.Bracket: one equation's sets, bracketed
+    coarse: bool = False  # a rigid cut with too many branches: the propagation's enclosures
 
 
 def _propagate_and_cut(problem: _Problem) -> _Found:
@@ -182,6 +183,8 @@ def _propagate_and_cut(problem: _Problem) -> _Found:
     trace: list[dict[str, ArcSet]] = []
     blocks: list = []
     beside = certified = None
+    if sets is not None and steps is not None and _too_many_branches(steps):
+        return _coarse(problem, sets)
     if sets is not None and not problem.acyclic:
         from . import cycle_sets, cycles
         budget.stage(f"scanning the cut {problem.cuts[0] if problem.cuts else ''} of the "
@@ -201,6 +204,21 @@ def _propagate_and_cut(problem: _Problem) -> _Found:
                         if binding_strokes(loop, domains) for q in loop.joints})
     return _Found(sets, (problem.acyclic and not merged) or certified is not None, certified,
                   beside, trace, blocks, cut_loops, merged)
+
+
+def _too_many_branches(steps) -> bool:
+    from . import many_branches
+
+    return many_branches.too_many(steps)
+
+
+def _coarse(problem: _Problem, shared) -> _Found:
+    """A rigid cut with too many branches (``many_branches``): the shared variables'
+    propagation and the private ones' projections under it, outer enclosures."""
+    private = graph.private_projections(problem.equations, shared)
+    if private is None:  # proved: no solution within the domains
+        return _Found(None, True, None, None, [], [], set(), {})
+    return _Found({**shared, **private}, False, None, None, [], [], set(), {}, coarse=True)
 
 
 #: from this many limits on (arcs, ``limits.arc_limited``), the projections of a single
@@ -244,6 +262,11 @@ def _witness(problem: _Problem, found: _Found) -> tuple[dict[str, float] | None,
     values = None
     if found.bracket is not None:
         values = dict(found.bracket.configurations[0])
+    elif found.coarse:
+        from . import many_branches
+
+        values = many_branches.configuration(problem.steps, problem.cut, sets[problem.cut],
+                                             domains)
     elif sets is not None and problem.acyclic:
         values = graph.tree_witness(equations, sets, domains)
     if values is None and sets is not None:
@@ -311,7 +334,7 @@ def _report(problem: _Problem, found: _Found, values: dict[str, float] | None,
                       if hi - lo == 1 and (fb := four_bar(loop.name, equations[lo],
                                                           loop.spherical)) is not None)
     auxiliary = tuple((a, sets[a]) for a in reduced.auxiliary)
-    if problem.acyclic or not assembles:
+    if problem.acyclic or not assembles or found.coarse:
         isolated, reached, reached_at = (), {}, {}
     else:
         from . import cycle_sets, reach
@@ -325,7 +348,7 @@ def _report(problem: _Problem, found: _Found, values: dict[str, float] | None,
                         hi + math.remainder(pair[1][q] - hi, TAU))
                        for (lo, hi), pair in zip(sets[q].arcs, pairs)]
                    for q, pairs in reached_at.items()}
-    elif assembles and not problem.acyclic:
+    elif assembles and not problem.acyclic and not found.coarse:
         budget.stage("verifying the ends of the enclosures")
         verified = [configuration, *isolated] if res < reach.RESIDUAL else list(isolated)
         reached, reached_at = cycle_sets.reached_ends(mechanism, equations, sets, domains,
@@ -340,16 +363,22 @@ def _report(problem: _Problem, found: _Found, values: dict[str, float] | None,
             mechanism, equations, sets, domains, reached, reached_at, precision)
         results = tuple(JointResult(r.joint, sets[r.joint.name], r.exact) for r in results)
         auxiliary = tuple((a, sets[a]) for a, _ in auxiliary)
-    bracketed = ""
+    enclosed = ""
     if found.bracket is not None and not found.exact:
-        bracketed = (f"too many limited joints ({arc_limited(equations[0], domains)}) for the "
-                     "exact strata of one loop; each set is bracketed between verified values "
-                     "and relaxed limits")
+        enclosed = (f"too many limited joints ({arc_limited(equations[0], domains)}) for the "
+                    "exact strata of one loop; each set is bracketed between verified values "
+                    "and relaxed limits")
+    elif found.coarse:
+        from .many_branches import branch_count
+
+        enclosed = (f"fixing {cut} leaves the loops rigid in {branch_count(steps)} branches "
+                    "(each triangle of the cut closes two ways), too many to follow one by "
+                    "one; the sets are the propagation's enclosures")
     return Solution(mechanism, assembles, mobility, results, values, res, precision, 0.0,
                     problem.fix, None, four_bars, auxiliary, isolated,
-                    not found.exact and not found.merged and not bracketed, reached,
+                    not found.exact and not found.merged and not enclosed, reached,
                     reached_at, merged=found.merged if assembles else {},
-                    bracketed=bracketed if assembles else "")
+                    enclosed=enclosed if assembles else "")
 
 
 def _reached_inside(sets, inner) -> dict[str, list[tuple[float, float] | None]]:

@@ -248,7 +248,7 @@ def test_a_worker_that_dies_or_overruns_is_replaced_and_its_file_fails_alone(des
     from benchmarks.families import four_bar_ring
     from linkage_cli.show import check as batch
 
-    (designs / "slow.yaml").write_text(four_bar_ring(12))  # over 30 s
+    (designs / "slow.yaml").write_text(four_bar_ring(7))  # about 7 s
     real = batch.check_file
 
     def dies_on_bad(path, *args):

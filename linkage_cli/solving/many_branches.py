@@ -1,0 +1,118 @@
+"""A rigid cut with too many branches for exact sets: enclosures and one configuration.
+
+Where fixing the cut leaves every equation rigid, each triangle closes two ways, so
+the configurations over the cut form 2^T branches (T triangles; ``rigid_cut``).  The
+exact sets (``branches``) follow every branch: a ring of N four-bars has 2^(N-1), and
+as a rigid ring it closes in up to 2^N isolated configurations, each certified.  Its
+cost grows with them (a ring of 8: 25 s; of 12: hours).  Past MOST_BRANCHES the sets
+are instead the propagation's outer enclosures (the shared variables' fixed point and
+the private variables' projections under it, each arc-set kept to a few arcs), and
+the witness is one configuration found on a branch: where the last equation of the
+order is a two-gon (rigid: isolated configurations), the first sign change of its gap
+along the cut, bisected; else the middle of the cut's arcs (``rigid_cut.points``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+
+from ..geometry.arcs import TAU, ArcSet
+from . import rigid_cut
+
+#: past this many branches over the cut the exact sets are not sought: a ring of seven
+#: four-bars has 64 (exact sets in 7 s, 160 MB), of eight 128 (25 s, 570 MB), and each
+#: more loop costs about 4 times more
+MOST_BRANCHES = 64
+#: samples of the cut per turn where a two-gon's gap is searched for a sign change
+SAMPLES = 720
+#: cut values whose branches are computed at once (rows: branches times this)
+CHUNK = 24
+#: bisection steps on a sign change of the gap (a cell of 2*pi/720 to below 1e-15)
+BISECTIONS = 56
+
+
+def branch_count(steps: Sequence[rigid_cut.Step]) -> int:
+    """How many branches the equations make over the cut: two per rigid triangle."""
+    return 2 ** sum(1 for s in steps if s.equation.n - len(s.inputs) == 3)
+
+
+def too_many(steps: Sequence[rigid_cut.Step]) -> bool:
+    return branch_count(steps) > MOST_BRANCHES
+
+
+def configuration(steps: Sequence[rigid_cut.Step], cut: str, domain: ArcSet,
+                  limits: Mapping[str, ArcSet]) -> dict[str, float] | None:
+    """One configuration over the cut's ``domain`` within the limits (module docstring),
+    or None where none is found; the caller verifies it."""
+    xs = _grid(domain)
+    if not len(xs):
+        return None
+    if not any(s.equation.n - len(s.inputs) == 2 for s in steps):
+        found = rigid_cut.points(steps, cut, xs[::max(1, len(xs) // 64)], limits)
+        configs = [c for i in range(len(found.degenerate)) for c in found.at(i) or []]
+        return configs[0] if configs else None
+    for start in range(0, len(xs) - 1, CHUNK):
+        part = xs[start:start + CHUNK + 1]
+        at = rigid_cut.branch_values(steps, cut, part)
+        alive = (at.margin >= 0.0) & ~at.bad & _within_all(at.values, limits)
+        sign = np.sign(at.gap)
+        change = alive[:, :-1] & alive[:, 1:] & (sign[:, :-1] * sign[:, 1:] <= 0)
+        change &= (part[1:] - part[:-1] <= TAU / SAMPLES * 1.5)[None, :]  # the same arc
+        for branch, k in np.argwhere(change)[:8].tolist():
+            found = _bisected(steps, cut, branch, float(part[k]), float(part[k + 1]))
+            if found is not None and all(lim.contains(found[q]) for q, lim in limits.items()
+                                         if q in found):
+                return found
+    return None
+
+
+def _grid(domain: ArcSet) -> np.ndarray:
+    """Samples of every arc of the domain, both ends included, at most TAU/SAMPLES apart."""
+    pieces = []
+    for lo, hi in domain.arcs:
+        count = max(1, int(np.ceil((hi - lo) / (TAU / SAMPLES))))
+        pieces.append(np.linspace(lo, hi, count + 1))
+    return np.concatenate(pieces) if pieces else np.array([])
+
+
+def _within_all(values: Mapping[str, np.ndarray], limits: Mapping[str, ArcSet]) -> np.ndarray:
+    """Per (branch, cut value), whether every variable lies within its limits."""
+    inside = None
+    for q, v in values.items():
+        lim = limits.get(q)
+        if lim is None or lim.is_full():
+            continue
+        ok = np.zeros(v.shape, dtype=bool)
+        for lo, hi in lim.arcs:
+            ok |= np.remainder(v - lo, TAU) <= hi - lo
+        inside = ok if inside is None else inside & ok
+    shape = next(iter(values.values())).shape
+    return np.ones(shape, dtype=bool) if inside is None else inside
+
+
+def _bisected(steps, cut: str, branch: int, a: float, b: float) -> dict[str, float] | None:
+    """The branch's configuration where its two-gon's gap changes sign between a and b,
+    by bisection; None where the branch stops closing on the way."""
+    ga = _gap(steps, cut, branch, a)
+    for _ in range(BISECTIONS):
+        mid = 0.5 * (a + b)
+        g = _gap(steps, cut, branch, mid)
+        if g is None or ga is None:
+            return None
+        if (g <= 0.0) == (ga <= 0.0):
+            a, ga = mid, g
+        else:
+            b = mid
+    at = rigid_cut.branch_values(steps, cut, [0.5 * (a + b)])
+    if at.margin[branch, 0] < 0.0 or at.bad[branch, 0]:
+        return None
+    return {q: float(v[branch, 0]) for q, v in at.values.items()}
+
+
+def _gap(steps, cut: str, branch: int, x: float) -> float | None:
+    at = rigid_cut.branch_values(steps, cut, [x])
+    if at.margin[branch, 0] < 0.0 or at.bad[branch, 0]:
+        return None
+    return float(at.gap[branch, 0])
