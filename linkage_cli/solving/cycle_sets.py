@@ -58,7 +58,8 @@ def refine_rigid(mechanism: Mechanism, equations, shared, own, cut: str, steps,
     8.5 s with it, 2.2 s without; the paper's six-bar and Fig. 8 faster too).  When
     found they are the sets (None where one is empty: proved), and nothing else is
     computed.  Otherwise the cut is scanned (``cycles.scan``: its set's enclosure) and
-    the exact sets sought again over that, then ``cycles.refine``'s enclosure: the union
+    the exact sets sought again over that where it is much narrower (RETRY_SHRINK),
+    then ``cycles.refine``'s enclosure: the union
     over blocks of the cut, and a ``BesideUnion`` computed while it runs, in a second
     process where there is one (``forked.meanwhile``): the private variables'
     projections under the shared domains (``graph.private_projections``: they cut the
@@ -74,7 +75,7 @@ def refine_rigid(mechanism: Mechanism, equations, shared, own, cut: str, steps,
     scanned = cycles.scan(equations, shared, cut, precision, own=own, trace=trace, steps=steps)
     if scanned is None:
         return None, None, None
-    if certify:
+    if certify and scanned[cut].measure() < RETRY_SHRINK * shared[cut].measure():
         certified = _certified(mechanism, steps, cut, scanned, own)
         if certified is not None:
             empty = any(s.is_empty() for s in certified.sets.values())
@@ -99,6 +100,12 @@ def refine_rigid(mechanism: Mechanism, equations, shared, own, cut: str, steps,
     if private is None:
         return None, None, None
     return {**sets, **{q: sets[q] & p for q, p in private.items()}}, beside, None
+
+
+#: the exact sets are sought again over the scanned cut only where the scan shrank it to
+#: less than this fraction: over about the same cut a failed certification fails again
+#: (random two-loop cycles: 4.4 s each time)
+RETRY_SHRINK = 0.5
 
 
 def isolated_in(mechanism: Mechanism, equations, sets, cut: str, precision: float):
