@@ -30,7 +30,7 @@ FAMILIES = {
     "spherical loop, every joint limited": (limited_loop, [6, 8, 10, 12, 14, 20, 30, 40]),
     "planar loop, every joint limited": (limited_planar_loop, [6, 8, 10, 12, 20]),
     "chain of spherical four-bars": (four_bar_chain, [2, 4, 8, 12, 20, 50]),
-    "ring of spherical four-bars": (four_bar_ring, [2, 3, 4, 6, 12]),
+    "ring of spherical four-bars": (four_bar_ring, [2, 3, 4, 6, 7, 8, 12, 20]),
 }
 
 
@@ -52,8 +52,11 @@ def measure(text: str, seconds: float, memory: float) -> tuple[float, float, str
     code = os.waitstatus_to_exitcode(status)
     outcome = {0: "assembles", 1: "no"}.get(code, f"exit {code}")
     if code in (0, 1):
-        joints = json.loads(stdout)["joints"]
+        doc = json.loads(stdout)
+        joints = doc["joints"]
         outcome += f", {sum(j['exact'] for j in joints)} of {len(joints)} sets exact"
+        if doc["residual"] is not None:  # the witness's loop products, multiplied out
+            outcome += f", witness residual {doc['residual']:.0e}"
     if code == 3:
         outcome = "stopped: " + ("memory" if "memory ceiling" in stderr else "seconds")
     return wall, usage.ru_maxrss / 1024, outcome

@@ -23,6 +23,7 @@ from linkage_cli.mechanism.errors import UnsupportedMechanism
 from linkage_cli.mechanism.reduction import loop_equation
 from linkage_cli.solving.solver import solve
 
+from .conftest import examples
 from .examples import solved
 from .oracles.mechanism import closure_residual, solutions
 from .test_graph import assert_every_arc_has_a_witness
@@ -170,7 +171,7 @@ def planar_loops(draw):
             + "}\nloops:\n  - links: [" + ", ".join(links) + "]\n")
 
 
-@settings(max_examples=16, derandomize=True, deadline=None)
+@settings(max_examples=examples(8), derandomize=True, deadline=None)
 @given(planar_loops())
 def test_random_planar_loops_agree_with_least_squares(text):
     mech = spec.loads(text)

@@ -12,6 +12,7 @@ from linkage_cli.solving.limits import vertex_limit
 from linkage_cli.solving.propagation import Candidate, _without, project, solve_all
 from linkage_cli.solving.witness import witness
 
+from .conftest import examples
 from .oracles.spherical import (
     RawFactor,
     in_arcs,
@@ -132,7 +133,7 @@ def test_unassemblable_equation_has_no_witness():
     assert all(s.is_empty() for s in solve_all(eq, {}).values())
 
 
-@settings(max_examples=40, derandomize=True, deadline=None)
+@settings(max_examples=examples(20), derandomize=True, deadline=None)
 @given(st.data())
 def test_random_equations_with_random_limits(data):
     raw = data.draw(raw_equations(min_vars=3, max_vars=7))

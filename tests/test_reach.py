@@ -14,6 +14,7 @@ from linkage_cli.show.report import tightness
 from linkage_cli.solving.reach import JOIN, TRIES, approach, join_slivers, nearest_ends, place
 from linkage_cli.solving.solver import solve
 
+from .conftest import examples
 from .examples import solved
 from .oracles.mechanism import solutions
 
@@ -153,7 +154,7 @@ def two_loops(twists, limit=None, limits=None):
         f"loops:\n  - name: one\n    links: [{first}]\n  - name: two\n    links: [{second}]\n")
 
 
-@settings(max_examples=15, derandomize=True, deadline=None)
+@settings(max_examples=examples(8), derandomize=True, deadline=None)
 @given(st.lists(st.floats(25, 80), min_size=9, max_size=9),
        st.tuples(st.floats(0, 180), st.floats(20, 180)))
 def test_random_cycles_reach_their_ends_with_closing_configurations(twists, limit):
@@ -333,7 +334,7 @@ def test_an_arc_between_the_traced_trajectories_gets_a_witness_of_its_own():
                for _ in range(10))
 
 
-@settings(max_examples=10, derandomize=True, deadline=None)
+@settings(max_examples=examples(6), derandomize=True, deadline=None)
 @given(st.lists(st.floats(25, 80), min_size=9, max_size=9), st.sampled_from("abcdefg"))
 def test_random_cycles_assemble_with_a_joint_fixed_at_a_witness_value(twists, joint):
     """A joint fixed at its value in a verified configuration leaves a rigid cycle

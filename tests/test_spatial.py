@@ -20,6 +20,7 @@ from linkage_cli.solving.conformations import _distinct_offsets
 from linkage_cli.solving.cycle_sets import closing_each
 from linkage_cli.solving.solver import solve
 
+from .conftest import examples
 from .examples import solved
 from .oracles.mechanism import closure_residual, solutions
 from .test_graph import assert_every_arc_has_a_witness, verified_configurations_at
@@ -273,7 +274,7 @@ def seven_r_loops(draw):
             f"  - links: [{', '.join(links)}]\n")
 
 
-@settings(max_examples=8, derandomize=True, deadline=None)
+@settings(max_examples=examples(4), derandomize=True, deadline=None)
 @given(seven_r_loops())
 def test_triangulation_of_random_loops_keeps_and_adds_no_configuration(text):
     """Every configuration least squares finds on the 4x4 loop extends to the three

@@ -12,6 +12,7 @@ from linkage_cli.solving import strata
 from linkage_cli.solving.feasibility import binding_slots, each_stratum, pinned_strata, slot_boxes
 from linkage_cli.solving.limits import slot_key, slots
 
+from .conftest import examples
 from .oracles.strategies import limits_for, raw_equations, to_arcsets, to_equation
 
 
@@ -48,7 +49,7 @@ def assert_holds_every_stratum(eq, limits):
     return walked
 
 
-@settings(max_examples=100, derandomize=True, deadline=None)
+@settings(max_examples=examples(50), derandomize=True, deadline=None)
 @given(st.data())
 def test_the_batch_holds_every_stratum_of_random_equations(data):
     raw = data.draw(raw_equations(min_vars=4, max_vars=8))
