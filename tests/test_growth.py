@@ -7,6 +7,7 @@ import json
 import math
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -94,23 +95,25 @@ def test_merged_sets_reach_the_json_and_the_report():
     json.dumps(solution_json(solution))
 
 
-def test_a_ring_with_too_many_branches_gives_enclosures_and_a_verified_configuration():
-    """A ring of 9 four-bars is rigid in up to 2^9 isolated configurations over 256
+@pytest.mark.parametrize("n", [9, 14])
+def test_a_ring_with_too_many_branches_gives_enclosures_and_a_verified_configuration(n):
+    """A ring of n four-bars is rigid in up to 2^n isolated configurations over 2^(n-1)
     branches of its cut: past ``many_branches.MOST_BRANCHES`` the sets are the
     propagation's enclosures (exact false, said under the table), and the witness, one
-    root of a branch's closure, closes by the oracle's own matrices.  Least squares
-    finds no configuration outside the enclosures."""
+    root of a branch's closure (searched on every branch at once for 9, on branches
+    drawn at random for 14), closes by the oracle's own matrices.  Least squares finds
+    no configuration outside the enclosures."""
     from linkage_cli.solving import many_branches
 
-    mechanism = spec.loads(four_bar_ring(9))
+    mechanism = spec.loads(four_bar_ring(n))
     solution = solve(mechanism)
     assert solution.assembles and solution.mobility == 0
-    assert "256 branches" in solution.enclosed and not solution.cyclic
-    assert 256 > many_branches.MOST_BRANCHES
+    assert f"{2 ** (n - 1)} branches" in solution.enclosed and not solution.cyclic
+    assert 2 ** (n - 1) > many_branches.MOST_BRANCHES
     assert closure_residual(mechanism, solution.witness) < 1e-9
     assert not any(r.exact for r in solution.joints)
     sets = {r.joint.name: r.feasible for r in solution.joints}
-    for config in solutions(mechanism, np.random.default_rng(9), starts=4):
+    for config in solutions(mechanism, np.random.default_rng(n), starts=4):
         for q, v in config.items():
             assert sets[q].contains(v, 1e-7), (q, v)
 

@@ -10,6 +10,9 @@ the private variables' projections under it, each arc-set kept to a few arcs), a
 the witness is one configuration found on a branch: where the last equation of the
 order is a two-gon (rigid: isolated configurations), the first sign change of its gap
 along the cut, bisected; else the middle of the cut's arcs (``rigid_cut.points``).
+Every branch is searched at once while they are at most ALL_BRANCHES; past that (a
+ring of 20 four-bars has half a million) PATHS branches drawn at random (seeded) are
+followed one at a time, so that the memory stays bounded.
 """
 
 from __future__ import annotations
@@ -31,6 +34,11 @@ SAMPLES = 720
 CHUNK = 24
 #: bisection steps on a sign change of the gap (a cell of 2*pi/720 to below 1e-15)
 BISECTIONS = 56
+#: up to this many branches the gap is searched on every branch at once (rows: branches
+#: times CHUNK cut values)
+ALL_BRANCHES = 4096
+#: past ALL_BRANCHES, this many branches drawn at random are searched
+PATHS = 64
 
 
 def branch_count(steps: Sequence[rigid_cut.Step]) -> int:
@@ -53,19 +61,46 @@ def configuration(steps: Sequence[rigid_cut.Step], cut: str, domain: ArcSet,
         found = rigid_cut.points(steps, cut, xs[::max(1, len(xs) // 64)], limits)
         configs = [c for i in range(len(found.degenerate)) for c in found.at(i) or []]
         return configs[0] if configs else None
-    for start in range(0, len(xs) - 1, CHUNK):
-        part = xs[start:start + CHUNK + 1]
-        at = rigid_cut.branch_values(steps, cut, part)
-        alive = (at.margin >= 0.0) & ~at.bad & _within_all(at.values, limits)
-        sign = np.sign(at.gap)
-        change = alive[:, :-1] & alive[:, 1:] & (sign[:, :-1] * sign[:, 1:] <= 0)
-        change &= (part[1:] - part[:-1] <= TAU / SAMPLES * 1.5)[None, :]  # the same arc
-        for branch, k in np.argwhere(change)[:8].tolist():
-            found = _bisected(steps, cut, branch, float(part[k]), float(part[k + 1]))
-            if found is not None and all(lim.contains(found[q]) for q, lim in limits.items()
-                                         if q in found):
-                return found
+    if branch_count(steps) <= ALL_BRANCHES:
+        paths = [None]  # every branch at once
+    else:
+        rng = np.random.default_rng(0)
+        paths = [tuple(int(b) for b in rng.integers(0, 2, len(steps))) for _ in range(PATHS)]
+    for path in paths:
+        for start in range(0, len(xs) - 1, CHUNK):
+            part = xs[start:start + CHUNK + 1]
+            at = _values(steps, cut, part, path)
+            alive = (at.margin >= 0.0) & ~at.bad & _within_all(at.values, limits)
+            sign = np.sign(at.gap)
+            change = alive[:, :-1] & alive[:, 1:] & (sign[:, :-1] * sign[:, 1:] <= 0)
+            change &= (part[1:] - part[:-1] <= TAU / SAMPLES * 1.5)[None, :]  # one arc
+            for branch, k in np.argwhere(change)[:8].tolist():
+                found = _bisected(steps, cut, branch, float(part[k]), float(part[k + 1]), path)
+                if found is not None and all(lim.contains(found[q]) for q, lim in limits.items()
+                                             if q in found):
+                    return found
     return None
+
+
+def _values(steps, cut: str, xs, path: tuple[int, ...] | None) -> rigid_cut.BranchValues:
+    """Every branch at the cut values (``path`` None), or the one branch taking copy
+    ``path[i]`` of step i's triangle (0: ``+|v|``, 1: ``-|v|``; ignored at a two-gon)."""
+    if path is None:
+        return rigid_cut.branch_values(steps, cut, xs)
+    xs = np.asarray(xs, dtype=float)
+    n = len(xs)
+    values = {cut: xs}
+    margin, bad, gap = np.full(n, np.inf), np.zeros(n, dtype=bool), None
+    for step, copy in zip(steps, path):
+        found, m, g, b = rigid_cut.step_configurations(step, values, n)
+        pick = slice(0, n) if g is not None else slice(copy * n, (copy + 1) * n)
+        values = {**values, **{q: v[pick] for q, v in found.items()}}
+        margin = np.minimum(margin, m[pick])
+        bad |= b
+        if g is not None:
+            gap = g
+    return rigid_cut.BranchValues({q: v[None, :] for q, v in values.items()}, margin[None, :],
+                                  gap[None, :] if gap is not None else None, bad[None, :])
 
 
 def _grid(domain: ArcSet) -> np.ndarray:
@@ -92,27 +127,28 @@ def _within_all(values: Mapping[str, np.ndarray], limits: Mapping[str, ArcSet]) 
     return np.ones(shape, dtype=bool) if inside is None else inside
 
 
-def _bisected(steps, cut: str, branch: int, a: float, b: float) -> dict[str, float] | None:
+def _bisected(steps, cut: str, branch: int, a: float, b: float,
+              path: tuple[int, ...] | None) -> dict[str, float] | None:
     """The branch's configuration where its two-gon's gap changes sign between a and b,
     by bisection; None where the branch stops closing on the way."""
-    ga = _gap(steps, cut, branch, a)
+    ga = _gap(steps, cut, branch, a, path)
     for _ in range(BISECTIONS):
         mid = 0.5 * (a + b)
-        g = _gap(steps, cut, branch, mid)
+        g = _gap(steps, cut, branch, mid, path)
         if g is None or ga is None:
             return None
         if (g <= 0.0) == (ga <= 0.0):
             a, ga = mid, g
         else:
             b = mid
-    at = rigid_cut.branch_values(steps, cut, [0.5 * (a + b)])
+    at = _values(steps, cut, [0.5 * (a + b)], path)
     if at.margin[branch, 0] < 0.0 or at.bad[branch, 0]:
         return None
     return {q: float(v[branch, 0]) for q, v in at.values.items()}
 
 
-def _gap(steps, cut: str, branch: int, x: float) -> float | None:
-    at = rigid_cut.branch_values(steps, cut, [x])
+def _gap(steps, cut: str, branch: int, x: float, path) -> float | None:
+    at = _values(steps, cut, [x], path)
     if at.margin[branch, 0] < 0.0 or at.bad[branch, 0]:
         return None
     return float(at.gap[branch, 0])
