@@ -133,3 +133,12 @@ def test_a_fix_outside_its_limits_in_a_big_loop_is_named_not_undecided():
     assert not solution.assembles and not solution.undecided
     assert solution.blocked_by is not None and solution.blocked_by[0] == "q5"
     assert _inside(mechanism.joints[5].limits, solution.blocked_by[1])
+
+
+def test_an_isolated_value_of_the_outer_set_is_not_covered_by_rounding():
+    """Exactness needs the inner set to hold every piece of the outer one: an isolated
+    value (measure 0) outside it keeps the set unproved."""
+    inner = ArcSet([(0.0, 1.0)])
+    assert not many_limits._covers(inner, ArcSet([(0.0, 1.0), (2.0, 2.0)]))
+    assert many_limits._covers(inner, ArcSet([(0.0, 1.0 + 1e-10)]))
+    assert not many_limits._covers(inner, ArcSet([(0.0, 1.1)]))

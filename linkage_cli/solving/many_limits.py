@@ -64,8 +64,9 @@ class Bracket:
 
 
 def applies(eq: Equation) -> bool:
-    """Whether ``eq`` can be bracketed: no slides, and a variable per vertex."""
-    return not eq.has_slides and all(len(v.terms) == 1 for v in eq.vertices)
+    """Whether ``eq`` can be bracketed: no slides, and a variable of its own per vertex."""
+    return (not eq.has_slides and all(len(v.terms) == 1 for v in eq.vertices)
+            and len(set(eq.variables)) == eq.n)
 
 
 def bracket(eq: Equation, limits: Mapping[str, ArcSet]) -> Bracket | None:
@@ -121,7 +122,10 @@ def _nothing(variables) -> Bracket:
 
 
 def _covers(inner: ArcSet, outer: ArcSet) -> bool:
-    return outer.difference(inner).measure() <= ATOL
+    """Whether the inner set holds the outer one: what the outer has beyond it is at most
+    slivers of ATOL against it (rounding at a shared end), never an isolated value."""
+    return all(hi - lo <= ATOL and inner.contains(lo, 2 * ATOL) and inner.contains(hi, 2 * ATOL)
+               for lo, hi in outer.difference(inner).arcs)
 
 
 def _starts(eq: Equation, limits: Mapping[str, ArcSet]) -> list[dict[str, float]]:
