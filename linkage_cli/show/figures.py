@@ -11,8 +11,9 @@ from ..mechanism.model import Mechanism
 from ..mechanism.reduction import loop_equation, mechanism_equations
 from ..mechanism.spec import suggest
 from ..solving import graph
+from ..solving.limits import arc_limited
 from ..solving.propagation import project
-from ..solving.solver import solve
+from ..solving.solver import MOST_STRATA, solve
 from .mappings import cycle_cut, equation_mapping, succ_mapping
 from .plots import plot_map, plot_succ
 
@@ -79,6 +80,13 @@ def map_plot(mechanism: Mechanism, a: str, b: str, path: Path, samples: int = 36
     _equations(mechanism)
     eq = loop_equation(loop)
     limits = {q: lim for q, lim in _limits(mechanism).items() if q in eq.variables}
+    others = arc_limited(eq, {**limits, a: ArcSet.full()})
+    if others > MOST_STRATA:
+        raise UnsupportedMechanism(
+            f"{mechanism.file}: loop '{loop.name}' (line {loop.line}) has {others} limited joints "
+            f"besides {a}: its map under every limit would take, at each of the {samples} "
+            f"values of {a}, an exact projection over 2^{others} combinations of limits met; "
+            "`linkage solve` gives every joint's set")
     solution = solution or solve(mechanism)  # the bars: the sets solve prints, every limit
     sets = {r.joint.name: r.feasible for r in solution.joints}
     s_a, s_b = sets[a], sets[b]

@@ -138,3 +138,18 @@ def test_plot_succ_refuses_a_cut_that_is_not_shared():
     result = run("plot-succ", FIG8, "--var", "v1")
     assert result.exit_code == 2
     assert "--var v1 is not a joint shared by the loops (shared: t12, t23, t31)" in result.output
+
+
+def test_a_map_of_a_loop_with_too_many_limits_is_refused_with_its_line(tmp_path):
+    """Each of its samples would enumerate 2^19 strata: refused at once (exit 2), naming
+    the loop, its line and what solve still gives; nothing written, no traceback."""
+    from benchmarks.families import limited_loop
+
+    path = tmp_path / "loop20.yaml"
+    path.write_text(limited_loop(20, 0))
+    out = tmp_path / "map.png"
+    result = CliRunner().invoke(main, ["plot-map", str(path), "--from", "q0", "--to", "q1",
+                                       "-o", str(out)])
+    assert result.exit_code == 2
+    assert "loop 'L' (line 25) has 19 limited joints besides q0" in result.output
+    assert "Traceback" not in result.output and not out.exists()
