@@ -142,3 +142,32 @@ def test_an_isolated_value_of_the_outer_set_is_not_covered_by_rounding():
     assert not many_limits._covers(inner, ArcSet([(0.0, 1.0), (2.0, 2.0)]))
     assert many_limits._covers(inner, ArcSet([(0.0, 1.0 + 1e-10)]))
     assert not many_limits._covers(inner, ArcSet([(0.0, 1.1)]))
+
+
+def test_check_decides_covers_and_reaches_inside_an_unproved_brackets_inner_set(tmp_path):
+    """On a bracket's enclosure, values inside its inner set are proved reachable:
+    ``covers`` and ``reaches`` there pass; ``covers`` reaching past the inner set into
+    the enclosure stays undecided; ``within`` the enclosure passes."""
+    from linkage_cli.show import check
+
+    text = limited_planar_loop(12, 0)
+    solution = solve(spec.loads(text))
+    loose = next(r for r in solution.joints if not r.exact)
+    q = loose.joint.name
+    inner = solution.reachable[q]
+    (lo, hi), = inner.arcs
+    (out_lo, out_hi), = loose.feasible.arcs
+    assert out_lo < lo  # the inner set stops short of the enclosure's low end
+    deg = math.degrees
+    claims = {f"covers: [{deg(lo) + 0.01}, {deg(hi) - 0.01}]": True,
+              f"reaches: {deg(0.5 * (lo + hi))}": True,
+              f"covers: [{deg(out_lo) + 1e-4}, {deg(hi) - 0.01}]": None,
+              f"within: [{deg(out_lo) - 0.1}, {deg(out_hi) + 0.1}]": True}
+    for claim, expected in claims.items():
+        path = tmp_path / "claim.yaml"
+        path.write_text(text + f"expect:\n  joints:\n    {q}: {{{claim}}}\n")
+        (result,) = check.check_file(str(path)).assertions
+        if expected is None:
+            assert not result.passed and "cannot be decided" in result.measured, claim
+        else:
+            assert result.passed is expected, (claim, result.measured)

@@ -141,7 +141,9 @@ def judge(item: JointExpectation, result, solution, units: str) -> tuple[bool, s
     with the joint fixed at v (a verified configuration, or a proof that none
     exists); ``covers`` and ``full: true`` fail when part of the asked set lies outside
     the enclosure, and are otherwise undecided: values between two verified ones are
-    reachable only along a continuous path, which an enclosure does not certify.
+    reachable only along a continuous path, which an enclosure does not certify.  Values
+    proved reachable beside it (``Solution.reachable``: a bracket's inner set) decide
+    ``reaches`` and ``covers`` inside them.
 
     A tested set (``result.tested``: neither exact nor an enclosure) proves only its
     verified values: ``within`` fails when one lies outside, ``reaches v`` is decided by
@@ -158,6 +160,7 @@ def judge(item: JointExpectation, result, solution, units: str) -> tuple[bool, s
     tested = result.tested  # else an outer enclosure
     shown = f"{'tested set' if tested else 'enclosure'} {shown}"
     verified = _verified_values(solution, joint.name)
+    reachable = solution.reachable.get(joint.name)
     if tested and solution.witness and joint.name in solution.witness:
         verified.append(solution.witness[joint.name])
     if item.kind == "within":
@@ -174,6 +177,8 @@ def judge(item: JointExpectation, result, solution, units: str) -> tuple[bool, s
             return False, shown
         if any(_angle_gap(v, value, joint.revolute) <= SET_ATOL for v in verified):
             return True, f"a verified configuration at {format_angle(value, joint, units)}; {shown}"
+        if reachable is not None and reachable.contains(value, SET_ATOL):
+            return True, f"proved reachable (inner set {format_set(reachable, joint, units)}); {shown}"
         return _reaches_by_fixing(solution, joint, value, units, shown)
     if tested:
         return False, UNDECIDED + f"the {shown} comes from {solution.tested}"
@@ -183,6 +188,9 @@ def judge(item: JointExpectation, result, solution, units: str) -> tuple[bool, s
     wanted = type(feasible).full() if item.kind == "full" else item.value
     if not covers(feasible, wanted):
         return False, shown
+    if reachable is not None and covers(reachable, wanted):
+        inner = format_set(reachable, joint, units)
+        return True, f"every asked value proved reachable (inner set {inner}); {shown}"
     return False, UNDECIDED + (f"the asked values lie inside the {shown}, but the enclosure does "
                                "not certify that a continuous motion reaches all of them")
 

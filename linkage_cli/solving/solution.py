@@ -65,3 +65,6 @@ class Solution:
     #: limited joints for its strata (``many_limits``: ``reached`` gives the verified
     #: inner ends per arc), a rigid cut with too many branches (``many_branches``); or ""
     enclosed: str = ""
+    #: per variable whose set is an enclosure, values proved reachable (each extends to a
+    #: configuration within every limit): a bracket's inner set (``many_limits``)
+    reachable: dict[str, ArcSet] = field(default_factory=dict)

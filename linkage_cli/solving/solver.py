@@ -378,7 +378,9 @@ def _report(problem: _Problem, found: _Found, values: dict[str, float] | None,
                     problem.fix, None, four_bars, auxiliary, isolated,
                     not found.exact and not found.merged and not enclosed, reached,
                     reached_at, merged=found.merged if assembles else {},
-                    enclosed=enclosed if assembles else "")
+                    enclosed=enclosed if assembles else "",
+                    reachable={r.joint.name: found.bracket.inner[r.joint.name] for r in results
+                               if not r.exact} if found.bracket is not None and assembles else {})
 
 
 def _reached_inside(sets, inner) -> dict[str, list[tuple[float, float] | None]]:
