@@ -250,3 +250,32 @@ def wrap(x):
 def angle_gap(a, b):
     d = abs(a - b) % TAU
     return min(d, TAU - d)
+
+
+@settings(max_examples=60, derandomize=True, deadline=None)
+@given(st.lists(st.tuples(st.floats(-3.0, 3.0), st.floats(0.2, 3.0)), min_size=3, max_size=7),
+       st.integers(0, 6), st.floats(-math.pi, math.pi))
+def test_a_planar_vertex_pinned_in_closed_form_leaves_the_same_solution_sets(links, k, t):
+    """``_pin_between_lengths`` (one link of length |a + b e^(it)|) against the general
+    renormalisation of the factors with the vertex made constant: every remaining
+    variable has the same solution set."""
+    from linkage_cli.geometry.equation import _pin_between_lengths
+    from linkage_cli.solving.propagation import project
+
+    factors = []
+    for i, (turn, length) in enumerate(links):
+        factors += [Factor("x", ((f"q{i}", 1),), turn), Factor("z", (), length)]
+    eq = normalize(factors, True, True)
+    if eq.n < 3:
+        return
+    k %= eq.n
+    fast = _pin_between_lengths(eq, k, t)
+    if fast is None:
+        return
+    pinned = eq.factors()
+    pinned[[i for i, f in enumerate(pinned) if f.axis == "x"][k]] = Factor("x", (), t)
+    slow = normalize(pinned, eq.rigid_closes, True)
+    for q in fast.variables:
+        a, b = project(fast, {}, q), project(slow, {}, q)
+        assert a.difference(b).measure() < 1e-9 and b.difference(a).measure() < 1e-9, q
+        assert len(a) == len(b), q

@@ -196,6 +196,10 @@ class Equation:
             fast = _pin_between_sides(self, k, angle)
             if fast is not None:
                 return fast
+        if self.planar and not self.has_slides and self.n >= 3:
+            fast = _pin_between_lengths(self, k, angle)
+            if fast is not None:
+                return fast
         factors = self.factors()
         at = [i for i, f in enumerate(factors) if f.axis == "x"][k]
         factors[at] = Factor("x", (), angle)
@@ -343,6 +347,33 @@ def _pin_between_sides(eq: Equation, k: int, angle: float) -> Equation | None:
     sides[before] = p
     del sides[k]
     return Equation(tuple(vertices), tuple(sides), eq.rigid_closes)
+
+
+def _pin_between_lengths(eq: Equation, k: int, angle: float) -> Equation | None:
+    """``pin_vertex`` of a planar equation in closed form: the links a and b either side
+    of the pinned vertex (turning by t) become one link of length
+    ``p = |a + b e^(it)|``, turned by ``u = arg(a + b e^(it))`` at the vertex before it
+    and followed by a turn of ``t - u`` more at the vertex after it.  Measured (the
+    Stephenson six-bar with a stop): pinning through ``normalize`` was a third of the
+    solve.  None when p is about 0 (the split of the turns is free: ``normalize``
+    decides)."""
+    n = eq.n
+    before, after = (k - 1) % n, (k + 1) % n
+    a, b = eq.sides[before], eq.sides[k]
+    x, y = a + b * math.cos(angle), b * math.sin(angle)
+    p = math.hypot(x, y)
+    if p <= 1e-9 * (a + b):
+        return None
+    u = math.atan2(y, x)
+    vertices = list(eq.vertices)
+    vertices[before] = Vertex(vertices[before].terms, wrap_angle(vertices[before].const + u))
+    vertices[after] = Vertex(vertices[after].terms,
+                             wrap_angle(vertices[after].const + angle - u))
+    del vertices[k]
+    sides = list(eq.sides)
+    sides[before] = p
+    del sides[k]
+    return Equation(tuple(vertices), tuple(sides), eq.rigid_closes, True)
 
 
 def _rigid_with_slide(factors: list[Factor], rigid_closes: bool) -> Equation:
