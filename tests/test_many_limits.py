@@ -171,3 +171,35 @@ def test_check_decides_covers_and_reaches_inside_an_unproved_brackets_inner_set(
             assert not result.passed and "cannot be decided" in result.measured, claim
         else:
             assert result.passed is expected, (claim, result.measured)
+
+
+@pytest.mark.parametrize("planar", [False, True])
+def test_narrow_limits_far_from_closing_are_proved_empty_at_once(planar):
+    """Every joint held to +-3 degrees, 25 degrees from a closing configuration: the
+    Lipschitz bound over the box proves "cannot be assembled" (the strata would take
+    2^12 steps per stratum level), and least squares within the limits finds nothing."""
+    import re
+
+    make = limited_planar_loop if planar else limited_loop
+    text = re.sub(r"limits: \[([-0-9.e]+), ([-0-9.e]+)\]",
+                  lambda m: f"limits: [{float(m.group(1)) + 25}, {float(m.group(2)) + 25}]",
+                  make(12, 0, half=3))
+    mechanism = spec.loads(text)
+    solution = solve(mechanism)
+    assert not solution.assembles and not solution.undecided
+    assert not solutions(mechanism, np.random.default_rng(1), starts=6, tol=1e-9)
+
+
+@settings(max_examples=30, deadline=None, derandomize=True)
+@given(seed=st.integers(0, 10_000), half=st.sampled_from([0.5, 3.0, 10.0, 40.0]),
+       planar=st.booleans(), shift=st.floats(-0.9, 0.9))
+def test_a_box_holding_a_closing_configuration_is_never_excluded(seed, half, planar, shift):
+    """Soundness of the bound: limits that hold the generator's closing configuration
+    (anywhere inside them, ``shift`` of the half-width off centre) are never excluded."""
+    from linkage_cli.solving import box_exclusion
+
+    make = limited_planar_loop if planar else limited_loop
+    mechanism = spec.loads(make(8, seed, half=half))
+    eq = mechanism_equations(mechanism).equations[0]
+    moved = {j.name: j.limits.shift(shift * math.radians(half)) for j in mechanism.joints}
+    assert not box_exclusion.excluded(eq, moved)

@@ -36,7 +36,7 @@ from dataclasses import dataclass
 
 from ..geometry.arcs import ATOL, ArcSet
 from ..geometry.equation import Equation
-from . import budget
+from . import box_exclusion, budget
 from .feasibility import sampled_solutions
 from .limits import arc_limited
 from .polish import ACCEPT, polish
@@ -86,7 +86,7 @@ def bracket(eq: Equation, limits: Mapping[str, ArcSet]) -> Bracket | None:
     starts = _starts(free_eq, lim)
     outer = {q: lim[q] & project(free_eq, {}, q) for q in names}
     if not starts:
-        return _empty(free_eq, outer, eq.variables)
+        return _empty(free_eq, lim, outer, eq.variables)
     inner: dict[str, ArcSet] = {}
     met: list[dict[str, float]] = list(starts)
     for done, k in enumerate(names):
@@ -104,9 +104,13 @@ def bracket(eq: Equation, limits: Mapping[str, ArcSet]) -> Bracket | None:
     return Bracket({**outer, **point}, proved | frozenset(fixed), {**inner, **point}, configs)
 
 
-def _empty(eq: Equation, outer: dict[str, ArcSet], variables) -> Bracket | None:
-    """The proof that ``eq`` has no solution within the limits, when an outer set (cut by
-    the two-limit projections) is empty; else None."""
+def _empty(eq: Equation, limits: Mapping[str, ArcSet], outer: dict[str, ArcSet],
+           variables) -> Bracket | None:
+    """The proof that ``eq`` has no solution within the limits: the loop product bounded
+    away from closing over the box of limits (``box_exclusion``), or an outer set (cut by
+    the two-limit projections) empty; else None."""
+    if box_exclusion.excluded(eq, limits):
+        return _nothing(variables)
     for q in eq.variables:
         if not outer[q].is_empty():
             outer[q] = _tightened(eq, outer, q)
