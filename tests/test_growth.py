@@ -123,3 +123,23 @@ def test_a_ring_within_the_branches_stays_exact():
     solution = solve(spec.loads(four_bar_ring(6)))
     assert solution.assembles and not solution.enclosed
     assert all(r.exact and len(r.feasible) == 64 for r in solution.joints)
+
+
+@pytest.mark.parametrize("name", ["spatial-six-bar", "cyclohexane"])
+def test_the_coarse_path_holds_the_exact_sets_and_verifies_its_witness(name, monkeypatch):
+    """With the branch limit lowered to nothing, the shipped six-bar (three triangles: the
+    witness from the cut's closed-form configurations) and cyclohexane (a two-gon: a root
+    of its gap) take the coarse path: their enclosures hold the exact sets, and the
+    witness closes by the oracle's own matrices."""
+    from linkage_cli.solving import many_branches
+
+    from .examples import solved
+
+    mechanism, solution = solved(name)
+    exact = {r.joint.name: r.feasible for r in solution.joints}
+    monkeypatch.setattr(many_branches, "MOST_BRANCHES", 0)
+    coarse = solve(mechanism)
+    assert coarse.assembles and coarse.enclosed
+    assert closure_residual(mechanism, coarse.witness) < 1e-9
+    for r in coarse.joints:
+        assert exact[r.joint.name].difference(r.feasible).measure() < 1e-9, r.joint.name
