@@ -55,9 +55,17 @@ def succ_plot(mechanism: Mechanism, path: Path, variable: str | None = None, sam
         shared = ", ".join(sorted(graph.shared_variables(equations)))
         raise UnsupportedMechanism(
             f"{mechanism.file}: --var {x} is not a joint shared by the loops (shared: {shared})")
+    limits = _limits(mechanism, reduced.auxiliary)
+    for loop, (lo, hi) in zip(mechanism.loops, reduced.loops):
+        most = max((arc_limited(eq, limits) for eq in equations[lo:hi]), default=0)
+        if most > MOST_STRATA:
+            raise UnsupportedMechanism(
+                f"{mechanism.file}: loop '{loop.name}' (line {loop.line}) has {most} limited "
+                f"joints: each of the {samples} values of {x} would take a propagation over "
+                f"2^{most} combinations of limits met; `linkage solve` gives every joint's set")
     solution = solution or solve(mechanism)
     sets = {**{r.joint.name: r.feasible for r in solution.joints}, **dict(solution.auxiliary)}
-    sampled = succ_mapping(equations, _limits(mechanism, reduced.auxiliary), x, samples)
+    sampled = succ_mapping(equations, limits, x, samples)
     fixed = sets[x]
     return x, plot_succ(mechanism.name, mechanism.units, sampled, fixed, path)
 

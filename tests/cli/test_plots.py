@@ -153,3 +153,21 @@ def test_a_map_of_a_loop_with_too_many_limits_is_refused_with_its_line(tmp_path)
     assert result.exit_code == 2
     assert "loop 'L' (line 25) has 19 limited joints besides q0" in result.output
     assert "Traceback" not in result.output and not out.exists()
+
+
+def test_a_succ_plot_of_a_cycle_holding_a_loop_with_too_many_limits_is_refused(tmp_path):
+    """A 12-joint all-limited loop sharing two joints with a four-bar: each sample of the
+    Succ plot would propagate through 2^12 strata, so it is refused at once (exit 2)."""
+    from benchmarks.families import limited_loop
+
+    text = limited_loop(12, 0).replace("loops:", "  x: {}\n  y: {}\nloops:", 1)
+    text += ("  - name: side\n    links:\n      - {joint: q0, twist: 30}\n"
+             "      - {joint: x, twist: 50}\n      - {joint: q1, twist: 40}\n"
+             "      - {joint: y, twist: 60}\n")
+    path = tmp_path / "cycle.yaml"
+    path.write_text(text)
+    out = tmp_path / "succ.png"
+    result = CliRunner().invoke(main, ["plot-succ", str(path), "-o", str(out)])
+    assert result.exit_code == 2
+    assert "loop 'L' (line 19) has 12 limited joints" in result.output
+    assert "Traceback" not in result.output and not out.exists()
