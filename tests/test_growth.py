@@ -143,3 +143,16 @@ def test_the_coarse_path_holds_the_exact_sets_and_verifies_its_witness(name, mon
     assert closure_residual(mechanism, coarse.witness) < 1e-9
     for r in coarse.joints:
         assert exact[r.joint.name].difference(r.feasible).measure() < 1e-9, r.joint.name
+
+
+def test_a_blocking_fix_in_a_fragmenting_chain_is_named_with_an_enclosure():
+    """A value outside s3's set in a chain of 12 four-bars: s3 is named, and as the
+    chain's sets were merged the set given is said to be an enclosure ("lies within")."""
+    from linkage_cli.show.report import blocked_message
+
+    mechanism = spec.loads(four_bar_chain(12))
+    solution = solve(mechanism, {"s3": math.radians(100.0)})
+    assert not solution.assembles and solution.blocked_by[0] == "s3"
+    assert not solution.blocked_by[1].contains(math.radians(100.0))
+    assert solution.merged
+    assert "its feasible set lies within" in blocked_message(solution, "deg")

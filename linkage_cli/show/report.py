@@ -292,6 +292,9 @@ def blocked_message(solution: Solution, units: str) -> str:
                 "known only to about 1e-7 rad (solve without --fix for its configurations)")
     if free.contains(at):
         return TOGETHER
+    if solution.merged:  # the chain's sets fragment: the set shown is an enclosure
+        return (f"{name} cannot be fixed at {value}: its feasible set lies within {shown} "
+                "(an enclosure: the chain's sets fragment, and their narrowest gaps were bridged)")
     return f"{name} cannot be fixed at {value}: its feasible set is {shown}"
 
 

@@ -89,10 +89,10 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
     problem = _reduce(mechanism, fix, precision, fix_width)
     found = _propagate_and_cut(problem)
     values, res, undecided = _witness(problem, found)
-    blocked_by = None
+    blocked_by, merged = None, {}
     if values is None and fix:
         blocked_by = _why_fix_fails(mechanism, fix, problem.equations, problem.domains,
-                                    precision)
+                                    precision, merged)
     if undecided:
         sets = found.sets
         results = tuple(JointResult(j, sets[j.name], False) for j in mechanism.joints)
@@ -101,6 +101,8 @@ def _solve(mechanism: Mechanism, fix: dict[str, float], precision: float,
                         auxiliary=tuple((a, sets[a]) for a in problem.reduced.auxiliary),
                         cyclic=not found.exact and not found.merged, undecided=undecided)
     solution = _report(problem, found, values, res)
+    if merged:  # the blocking joint's set shown is an enclosure
+        solution = replace(solution, merged=merged)
     return replace(solution, blocked_by=blocked_by, seconds=time.perf_counter() - start)
 
 
@@ -413,18 +415,19 @@ def _propagating(mechanism: Mechanism, domains) -> str:
 
 
 def _why_fix_fails(mechanism: Mechanism, fix: Mapping[str, float], equations, unfixed,
-                   precision: float) -> tuple[str, ArcSet | None]:
+                   precision: float, merged: dict[str, int]) -> tuple[str, ArcSet | None]:
     """The first fixed joint whose value alone is impossible, with its unfixed set; or
     one whose value is in its set (an isolated value of a rigid cycle, known only to
-    rounding: no configuration closes at a value given to a few digits)."""
+    rounding: no configuration closes at a value given to a few digits).  ``merged`` is
+    filled where the unfixed sets fragment (a chain): the set given is then an enclosure."""
     domains = {**unfixed, **{j.name: j.limits for j in mechanism.joints}}
-    free = _enclosed(equations, domains, precision)
+    free = _enclosed(equations, domains, precision, merged)
     if free is not None and not graph.is_acyclic(equations):  # the set, not a first enclosure
         from . import cycles
         free = cycles.refine(equations, free, precision, own_limits=domains)
     for name, value in fix.items():
         alone = {**domains, name: domains[name] & type(domains[name]).point(value)}
-        if _enclosed(equations, alone, precision) is None:
+        if _enclosed(equations, alone, precision, {}) is None:
             return name, free[name] if free is not None else type(domains[name]).empty()
     for name, value in fix.items():  # at an isolated value known to rounding only
         if free is not None and free[name].contains(value, graph.ISOLATED):
@@ -432,9 +435,10 @@ def _why_fix_fails(mechanism: Mechanism, fix: Mapping[str, float], equations, un
     return "", None
 
 
-def _enclosed(equations, domains, precision: float):
-    """``graph.propagate``'s sets (None: proved empty); for one equation with many limits,
-    its bracket's outer sets instead (``many_limits``: the strata would not end)."""
+def _enclosed(equations, domains, precision: float, merged: dict[str, int]):
+    """``graph.propagate``'s sets (None: proved empty), a chain's merged where they
+    fragment (``merged``: filled as ``propagate`` does); for one equation with many
+    limits, its bracket's outer sets instead (``many_limits``: the strata would not end)."""
     if len(equations) == 1 and arc_limited(equations[0], domains) >= BRACKET_FROM:
         from . import many_limits
 
@@ -442,7 +446,8 @@ def _enclosed(equations, domains, precision: float):
             equations[0]) else None
         if found is not None:
             return {**domains, **found.outer} if found.configurations else None
-    return graph.propagate(equations, domains, precision)
+    acyclic = graph.is_acyclic(equations)
+    return graph.propagate(equations, domains, precision, merged=merged if acyclic else None)
 
 
 def _mobility(mechanism: Mechanism, values: Mapping[str, float], sets, fix) -> int:
