@@ -229,7 +229,7 @@ def exact_sets(steps: Sequence[rigid_cut.Step], cut: str, enclosure: Mapping[str
         return BranchSets({q: ArcSet.empty() for q in enclosure}, {})
     cell = CELL
     for _ in range(REFINEMENTS + 1):
-        xs, arc_of = _grid(arcs, cell)
+        xs, arc_of = grid(arcs, cell)
         e, margin = branches.at(xs)
         if e.bad.any():
             return None
@@ -251,7 +251,7 @@ def exact_sets(steps: Sequence[rigid_cut.Step], cut: str, enclosure: Mapping[str
     return BranchSets({q: s & limits[q] for q, s in sets.items()}, ends)
 
 
-def _grid(arcs, cell: float) -> tuple[np.ndarray, np.ndarray]:
+def grid(arcs, cell: float) -> tuple[np.ndarray, np.ndarray]:
     """Samples of each arc, both ends included, cells at most ``cell`` wide; and the
     index of each sample's arc."""
     xs, arc_of = [], []
@@ -517,7 +517,7 @@ def _certify(steps, cut: str, arcs, cell: float, sets: Mapping[str, ArcSet],
     """Whether the live boxes (``slopes.boxes``) over cells covering the cut's enclosure
     (the sampling grid's) lie within CERTIFIED of the sets, splitting the cells whose
     boxes stick out until they fit, or give up below THINNEST (or past MAX_ROWS cells)."""
-    xs, arc_of = _grid(arcs, cell)
+    xs, arc_of = grid(arcs, cell)
     same = arc_of[1:] == arc_of[:-1]
     lo, hi = xs[:-1][same], xs[1:][same]
     widened = {q: s.widened(CERTIFIED) if not s.is_empty() else s for q, s in sets.items()}

@@ -23,6 +23,8 @@ import numpy as np
 
 from ..geometry.arcs import TAU, ArcSet
 from . import rigid_cut
+from .branches import grid
+from .sampling import contains_many
 
 #: past this many branches over the cut the exact sets are not sought: a ring of seven
 #: four-bars has 64 (exact sets in 7 s, 160 MB), of eight 128 (25 s, 570 MB), and each
@@ -54,9 +56,9 @@ def configuration(steps: Sequence[rigid_cut.Step], cut: str, domain: ArcSet,
                   limits: Mapping[str, ArcSet]) -> dict[str, float] | None:
     """One configuration over the cut's ``domain`` within the limits (module docstring),
     or None where none is found; the caller verifies it."""
-    xs = _grid(domain)
-    if not len(xs):
+    if domain.is_empty():
         return None
+    xs, arc_of = grid(domain.arcs, TAU / SAMPLES)
     if not any(s.equation.n - len(s.inputs) == 2 for s in steps):
         found = rigid_cut.points(steps, cut, xs[::max(1, len(xs) // 64)], limits)
         configs = [c for i in range(len(found.degenerate)) for c in found.at(i) or []]
@@ -68,12 +70,12 @@ def configuration(steps: Sequence[rigid_cut.Step], cut: str, domain: ArcSet,
         paths = [tuple(int(b) for b in rng.integers(0, 2, len(steps))) for _ in range(PATHS)]
     for path in paths:
         for start in range(0, len(xs) - 1, CHUNK):
-            part = xs[start:start + CHUNK + 1]
+            part, arcs_of = xs[start:start + CHUNK + 1], arc_of[start:start + CHUNK + 1]
             at = _values(steps, cut, part, path)
             alive = (at.margin >= 0.0) & ~at.bad & _within_all(at.values, limits)
             sign = np.sign(at.gap)
             change = alive[:, :-1] & alive[:, 1:] & (sign[:, :-1] * sign[:, 1:] <= 0)
-            change &= (part[1:] - part[:-1] <= TAU / SAMPLES * 1.5)[None, :]  # one arc
+            change &= (arcs_of[1:] == arcs_of[:-1])[None, :]  # two samples of one arc
             for branch, k in np.argwhere(change)[:8].tolist():
                 found = _bisected(steps, cut, branch, float(part[k]), float(part[k + 1]), path)
                 if found is not None and all(lim.contains(found[q]) for q, lim in limits.items()
@@ -103,28 +105,14 @@ def _values(steps, cut: str, xs, path: tuple[int, ...] | None) -> rigid_cut.Bran
                                   gap[None, :] if gap is not None else None, bad[None, :])
 
 
-def _grid(domain: ArcSet) -> np.ndarray:
-    """Samples of every arc of the domain, both ends included, at most TAU/SAMPLES apart."""
-    pieces = []
-    for lo, hi in domain.arcs:
-        count = max(1, int(np.ceil((hi - lo) / (TAU / SAMPLES))))
-        pieces.append(np.linspace(lo, hi, count + 1))
-    return np.concatenate(pieces) if pieces else np.array([])
-
-
 def _within_all(values: Mapping[str, np.ndarray], limits: Mapping[str, ArcSet]) -> np.ndarray:
     """Per (branch, cut value), whether every variable lies within its limits."""
-    inside = None
-    for q, v in values.items():
-        lim = limits.get(q)
-        if lim is None or lim.is_full():
-            continue
-        ok = np.zeros(v.shape, dtype=bool)
-        for lo, hi in lim.arcs:
-            ok |= np.remainder(v - lo, TAU) <= hi - lo
-        inside = ok if inside is None else inside & ok
     shape = next(iter(values.values())).shape
-    return np.ones(shape, dtype=bool) if inside is None else inside
+    inside = np.ones(shape, dtype=bool)
+    for q, v in values.items():
+        if q in limits:
+            inside &= contains_many(limits[q], v)
+    return inside
 
 
 def _bisected(steps, cut: str, branch: int, a: float, b: float,
