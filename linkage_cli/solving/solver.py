@@ -237,21 +237,28 @@ def _bracketed(problem: _Problem) -> _Found | None:
     every one is proved, or when there are too many limits for the strata (the
     unproved sets are then outer enclosures); None: the strata decide."""
     reduced, domains, equations = problem.reduced, problem.domains, problem.equations
-    if (len(equations) != 1 or reduced.indicatrix_loops or reduced.auxiliary
-            or arc_limited(equations[0], domains) < BRACKET_FROM):
+    if reduced.indicatrix_loops or reduced.auxiliary:
         return None
-    from . import many_limits
-
-    eq = equations[0]
-    found = many_limits.bracket(eq, domains) if many_limits.applies(eq) else None
-    if found is None or (len(found.proved) < len(eq.variables)
-                         and arc_limited(eq, domains) <= MOST_STRATA):
+    found = _bracket_of(equations, domains)
+    if found is None:
+        return None
+    every = len(found.proved) == len(equations[0].variables)
+    if not every and arc_limited(equations[0], domains) <= MOST_STRATA:
         return None
     if not found.configurations:  # proved: no solution within the limits
         return _Found(None, True, None, None, [], [], set(), {})
-    sets = {**domains, **found.outer}
-    return _Found(sets, len(found.proved) == len(eq.variables), None, None, [], [], set(), {},
-                  found)
+    return _Found({**domains, **found.outer}, every, None, None, [], [], set(), {}, found)
+
+
+def _bracket_of(equations, domains):
+    """``many_limits.bracket`` of a single equation with BRACKET_FROM limits or more that
+    can be bracketed (the module imported only then); else None."""
+    if len(equations) != 1 or arc_limited(equations[0], domains) < BRACKET_FROM:
+        return None
+    from . import many_limits
+
+    return many_limits.bracket(equations[0], domains) if many_limits.applies(
+        equations[0]) else None
 
 
 def _witness(problem: _Problem, found: _Found) -> tuple[dict[str, float] | None, float, str]:
@@ -439,13 +446,9 @@ def _enclosed(equations, domains, precision: float, merged: dict[str, int]):
     """``graph.propagate``'s sets (None: proved empty), a chain's merged where they
     fragment (``merged``: filled as ``propagate`` does); for one equation with many
     limits, its bracket's outer sets instead (``many_limits``: the strata would not end)."""
-    if len(equations) == 1 and arc_limited(equations[0], domains) >= BRACKET_FROM:
-        from . import many_limits
-
-        found = many_limits.bracket(equations[0], domains) if many_limits.applies(
-            equations[0]) else None
-        if found is not None:
-            return {**domains, **found.outer} if found.configurations else None
+    found = _bracket_of(equations, domains)
+    if found is not None:
+        return {**domains, **found.outer} if found.configurations else None
     acyclic = graph.is_acyclic(equations)
     return graph.propagate(equations, domains, precision, merged=merged if acyclic else None)
 
