@@ -59,27 +59,26 @@ def refine_rigid(mechanism: Mechanism, equations, shared, own, cut: str, steps,
     found they are the sets (None where one is empty: proved), and nothing else is
     computed.  Otherwise the cut is scanned (``cycles.scan``: its set's enclosure) and
     the exact sets sought again over that where it is much narrower (RETRY_SHRINK),
-    then ``cycles.refine``'s enclosure: the union
-    over blocks of the cut, and a ``BesideUnion`` computed while it runs, in a second
-    process where there is one (``forked.meanwhile``): the private variables'
-    projections under the shared domains (``graph.private_projections``: they cut the
-    union's sets), the isolated configurations of the scanned domains so cut (each
-    verified: they need no tighter domains) and reach's configurations in closed form.
-    (None, None, None) when the sets are empty."""
+    then ``cycles.refine``'s enclosure: the union over blocks of the cut, and a
+    ``BesideUnion`` computed while it runs, in a second process where there is one
+    (``forked.meanwhile``): the private variables' projections under the shared
+    domains (``graph.private_projections``: they cut the union's sets), the isolated
+    configurations of the scanned domains so cut (each verified: they need no tighter
+    domains) and reach's configurations in closed form.  (None, None, None) when the
+    sets are empty."""
     if certify:
         budget.stage(f"computing exact sets over the cut {cut}")
         certified = _certified(mechanism, steps, cut, shared, own)
         if certified is not None:
-            empty = any(s.is_empty() for s in certified.sets.values())
-            return (None if empty else {**shared, **certified.sets}), None, certified
+            return _exact(shared, certified)
     scanned = cycles.scan(equations, shared, cut, precision, own=own, trace=trace, steps=steps)
     if scanned is None:
         return None, None, None
     if certify and scanned[cut].measure() < RETRY_SHRINK * shared[cut].measure():
         certified = _certified(mechanism, steps, cut, scanned, own)
         if certified is not None:
-            empty = any(s.is_empty() for s in certified.sets.values())
-            return (None if empty else {**scanned, **certified.sets}), None, certified
+            return _exact(scanned, certified)
+    if certify:
         budget.stage(f"enclosing the sets over the cut {cut}")
 
     def beside_union():
@@ -100,6 +99,13 @@ def refine_rigid(mechanism: Mechanism, equations, shared, own, cut: str, steps,
     if private is None:
         return None, None, None
     return {**sets, **{q: sets[q] & p for q, p in private.items()}}, beside, None
+
+
+def _exact(enclosure, certified):
+    """``refine_rigid``'s answer from exact sets: (sets, None, certified), the sets None
+    where one is empty (proved)."""
+    empty = any(s.is_empty() for s in certified.sets.values())
+    return (None if empty else {**enclosure, **certified.sets}), None, certified
 
 
 #: the exact sets are sought again over the scanned cut only where the scan shrank it to
